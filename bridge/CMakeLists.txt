@@ -1,0 +1,18 @@
+# bridge: the daemon and its commands. Owns I/O, time, faults and logs.
+add_library(lauv_bridge_config STATIC
+  config/param_schema.cpp
+  config/simulation_config.cpp
+)
+target_include_directories(lauv_bridge_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lauv_bridge_config PUBLIC lauv_sim_core yaml-cpp fmt::fmt)
+
+add_library(lauv_bridge_commands STATIC
+  commands/trim_command.cpp
+  commands/sim_command.cpp
+  commands/config_command.cpp
+)
+target_include_directories(lauv_bridge_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_config CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+add_executable(lauv-hil main.cpp)
+target_link_libraries(lauv-hil PRIVATE lauv_bridge_commands)

@@ -1,0 +1,34 @@
+#include "config_command.h"
+
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "config/simulation_config.h"
+
+namespace lauv::bridge {
+
+void add_config_command(CLI::App& app, int& exit_code) {
+  struct Options {
+    std::string check;
+    bool describe = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand("config", "Check a config file, or describe every key with its unit and range");
+  cmd->add_option("--check", opt->check, "validate this file and report the first error with its line");
+  cmd->add_flag("--describe", opt->describe, "print every key, unit, range and meaning");
+  cmd->callback([opt, &exit_code] {
+    if (opt->check.empty() && !opt->describe) throw CLI::ValidationError("config", "give --check FILE or --describe");
+    if (opt->describe) {
+      SimulationConfig scratch;
+      fmt::print("{}", simulation_schema(scratch).describe());
+    }
+    if (!opt->check.empty()) {
+      const SimulationConfig c = load_simulation_config(opt->check);
+      fmt::print("{}: ok ({}, {} fins, step {} s)\n", opt->check, c.vehicle.name, c.vehicle.tail.fins.size(), c.step_s);
+    }
+    exit_code = 0;
+  });
+}
+
+}  // namespace lauv::bridge

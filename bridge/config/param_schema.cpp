@@ -1,0 +1,203 @@
+#include "param_schema.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+
+#include <fmt/format.h>
+
+namespace lauv::bridge {
+
+ConfigError::ConfigError(const std::string& file, int line, const std::string& key, const std::string& message)
+    : std::runtime_error(fmt::format("{}:{}: {}{}", file, line, key.empty() ? "" : "'" + key + "': ", message)),
+      file_(file),
+      line_(line),
+      key_(key) {}
+
+int line_of(const YAML::Node& node) {
+  const int line = node.Mark().line;
+  return line >= 0 ? line + 1 : 0;
+}
+
+YAML::Node load_yaml_file(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(file, 0, "", "cannot open the file");
+  try {
+    return YAML::Load(in);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "YAML syntax error: " + e.msg);
+  }
+}
+
+namespace {
+std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+template <typename T>
+T scalar_as(const YAML::Node& node, const std::string& file, const std::string& path, const char* what) {
+  if (!node.IsScalar()) throw ConfigError(file, line_of(node), path, fmt::format("expected {}", what));
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(file, line_of(node), path, fmt::format("expected {}, got '{}'", what, node.Scalar()));
+  }
+}
+
+double checked_number(const YAML::Node& node, const std::string& file, const std::string& path, double min, double max,
+                      const std::string& unit) {
+  const double v = scalar_as<double>(node, file, path, "a number");
+  if (!std::isfinite(v) || v < min || v > max)
+    throw ConfigError(file, line_of(node), path, fmt::format("{} {} is out of range [{}, {}]", v, unit, min, max));
+  return v;
+}
+}  // namespace
+
+ParamSchema::Entry& ParamSchema::add(const std::string& key, std::string summary) {
+  entries_.push_back(Entry{key, std::move(summary), false, {}, nullptr});
+  return entries_.back();
+}
+
+ParamSchema& ParamSchema::number(const std::string& key, double* target, double min, double max, const std::string& unit,
+                                 const std::string& description, double scale) {
+  add(key, fmt::format("number [{}] in [{}, {}]: {}", unit, min, max, description)).apply =
+      [=](const YAML::Node& n, const std::string& file, const std::string& path) {
+        *target = checked_number(n, file, path, min, max, unit) * scale;
+      };
+  return *this;
+}
+
+ParamSchema& ParamSchema::integer(const std::string& key, int* target, int min, int max, const std::string& description) {
+  add(key, fmt::format("integer in [{}, {}]: {}", min, max, description)).apply =
+      [=](const YAML::Node& n, const std::string& file, const std::string& path) {
+        const long long v = scalar_as<long long>(n, file, path, "an integer");
+        if (v < min || v > max) throw ConfigError(file, line_of(n), path, fmt::format("{} is out of range [{}, {}]", v, min, max));
+        *target = static_cast<int>(v);
+      };
+  return *this;
+}
+
+ParamSchema& ParamSchema::unsigned64(const std::string& key, std::uint64_t* target, const std::string& description) {
+  add(key, fmt::format("unsigned integer: {}", description)).apply = [=](const YAML::Node& n, const std::string& file,
+                                                                        const std::string& path) {
+    *target = scalar_as<std::uint64_t>(n, file, path, "an unsigned integer");
+  };
+  return *this;
+}
+
+ParamSchema& ParamSchema::boolean(const std::string& key, bool* target, const std::string& description) {
+  add(key, fmt::format("true/false: {}", description)).apply = [=](const YAML::Node& n, const std::string& file,
+                                                                 const std::string& path) {
+    *target = scalar_as<bool>(n, file, path, "true or false");
+  };
+  return *this;
+}
+
+ParamSchema& ParamSchema::text(const std::string& key, std::string* target, const std::string& description,
+                               std::vector<std::string> allowed) {
+  std::string summary = "text: " + description;
+  if (!allowed.empty()) summary += fmt::format(" (one of: {})", fmt::join(allowed, ", "));
+  add(key, summary).apply = [=](const YAML::Node& n, const std::string& file, const std::string& path) {
+    const auto v = scalar_as<std::string>(n, file, path, "text");
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end())
+      throw ConfigError(file, line_of(n), path, fmt::format("'{}' is not one of: {}", v, fmt::join(allowed, ", ")));
+    *target = v;
+  };
+  return *this;
+}
+
+ParamSchema& ParamSchema::vector3(const std::string& key, sim::Vector3* target, double min, double max,
+                                  const std::string& unit, const std::string& description) {
+  add(key, fmt::format("[x, y, z] [{}], each in [{}, {}]: {}", unit, min, max, description)).apply =
+      [=](const YAML::Node& n, const std::string& file, const std::string& path) {
+        if (!n.IsSequence() || n.size() != 3)
+          throw ConfigError(file, line_of(n), path, "expected a list of three numbers [x, y, z]");
+        for (size_t i = 0; i < 3; ++i)
+          (*target)(static_cast<Eigen::Index>(i)) = checked_number(n[i], file, fmt::format("{}[{}]", path, i), min, max, unit);
+      };
+  return *this;
+}
+
+ParamSchema& ParamSchema::section(const std::string& key, const std::string& description, bool optional) {
+  auto child = std::make_shared<ParamSchema>();
+  Entry& e = add(key, description);
+  e.optional = optional;
+  e.child = child;
+  e.apply = [child](const YAML::Node& n, const std::string& file, const std::string& path) { child->apply(n, file, path); };
+  return *child;
+}
+
+void ParamSchema::list(const std::string& key, const std::string& description, size_t min_count, size_t max_count,
+                       std::function<void(size_t)> resize, std::function<void(ParamSchema&, size_t)> describe_element) {
+  // For --describe: one element's keys.
+  auto example = std::make_shared<ParamSchema>();
+  {
+    // Describe against throwaway storage so the reference shows the element's keys.
+    resize(1);
+    describe_element(*example, 0);
+  }
+  Entry& e = add(key, fmt::format("list of {}..{} entries: {}", min_count, max_count, description));
+  e.child = example;
+  e.apply = [=](const YAML::Node& n, const std::string& file, const std::string& path) {
+    if (!n.IsSequence()) throw ConfigError(file, line_of(n), path, "expected a list");
+    if (n.size() < min_count || n.size() > max_count)
+      throw ConfigError(file, line_of(n), path,
+                        fmt::format("has {} entries, expected {}..{}", n.size(), min_count, max_count));
+    resize(n.size());
+    for (size_t i = 0; i < n.size(); ++i) {
+      ParamSchema element;
+      describe_element(element, i);
+      element.apply(n[i], file, fmt::format("{}[{}]", path, i));
+    }
+  };
+}
+
+void ParamSchema::apply(const YAML::Node& mapping, const std::string& file, const std::string& path) const {
+  if (!mapping.IsMap()) throw ConfigError(file, line_of(mapping), path, "expected a mapping of keys");
+  std::set<std::string> seen;
+  for (auto it = mapping.begin(); it != mapping.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    const std::string full = join(path, key);
+    if (!seen.insert(key).second) throw ConfigError(file, line_of(it->first), full, "duplicate key");
+    const auto entry = std::find_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.key == key; });
+    if (entry == entries_.end()) {
+      std::string hint;
+      size_t best = 4;
+      for (const auto& e : entries_) {
+        const size_t d = edit_distance(key, e.key);
+        if (d < best) {
+          best = d;
+          hint = fmt::format(" (did you mean '{}'?)", join(path, e.key));
+        }
+      }
+      throw ConfigError(file, line_of(it->first), full, "unknown key" + hint);
+    }
+    entry->apply(it->second, file, full);
+  }
+  for (const auto& e : entries_) {
+    if (!e.optional && !seen.count(e.key))
+      throw ConfigError(file, line_of(mapping), join(path, e.key), "missing key (" + e.summary + ")");
+  }
+}
+
+std::string ParamSchema::describe(const std::string& indent) const {
+  std::string out;
+  for (const auto& e : entries_) {
+    out += fmt::format("{}{}: {}{}\n", indent, e.key, e.summary, e.optional ? " (optional)" : "");
+    if (e.child) out += e.child->describe(indent + "  ");
+  }
+  return out;
+}
+
+}  // namespace lauv::bridge

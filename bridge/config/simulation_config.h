@@ -1,0 +1,42 @@
+// The vehicle, its environment and its sensors as one config file (config/lauv.yaml).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "param_schema.h"
+#include "sensor_models.h"
+#include "vehicle_params.h"
+#include "vehicle_state.h"
+
+namespace lauv::bridge {
+
+struct SimulationConfig {
+  std::string file;  // where it was loaded from
+  sim::VehicleParams vehicle;
+  sim::EnvironmentParams environment;
+  sim::SensorParams sensors;
+  double step_s = 0.01;
+  std::uint64_t seed = 1;
+  sim::InitialCondition initial;
+};
+
+// The declared schema of a simulation config, bound to the fields of `config`.
+ParamSchema simulation_schema(SimulationConfig& config);
+
+// Loads and validates; throws ConfigError naming file, line and key.
+SimulationConfig load_simulation_config(const std::string& file);
+
+}  // namespace lauv::bridge
+
+namespace lauv::bridge {
+// "--set a.b.c=value" overrides, applied to the YAML tree before validation so that the
+// override is checked exactly like the file (an unknown key is an error).
+struct ConfigOverride {
+  std::string key;
+  std::string value;
+};
+ConfigOverride parse_override(const std::string& text);  // throws std::invalid_argument
+SimulationConfig load_simulation_config(const std::string& file, const std::vector<ConfigOverride>& overrides);
+}  // namespace lauv::bridge

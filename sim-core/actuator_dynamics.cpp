@@ -1,0 +1,34 @@
+#include "actuator_dynamics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lauv::sim {
+
+ActuatorDynamics::ActuatorDynamics(const VehicleParams& params) : tail_(params.tail), propeller_(params.propeller) {}
+
+ActuatorState ActuatorDynamics::initial_state() const {
+  ActuatorState s;
+  s.fin_angles_rad.assign(tail_.fins.size(), 0.0);
+  return s;
+}
+
+void ActuatorDynamics::advance(const ActuatorSetpoints& sp, double dt_s, ActuatorState& state) const {
+  state.fin_angles_rad.resize(tail_.fins.size(), 0.0);
+  const double max_step_rad = tail_.slew_rate_rad_s * dt_s;
+  for (size_t i = 0; i < state.fin_angles_rad.size(); ++i) {
+    const double wanted = i < sp.fin_angles_rad.size() ? sp.fin_angles_rad[i] : 0.0;
+    const double target = std::clamp(wanted, -tail_.max_angle_rad, tail_.max_angle_rad);
+    const double error = target - state.fin_angles_rad[i];
+    state.fin_angles_rad[i] += std::clamp(error, -max_step_rad, max_step_rad);
+  }
+  const double target_rpm = std::clamp(sp.propeller_rpm, -propeller_.max_rpm, propeller_.max_rpm);
+  if (propeller_.motor_time_constant_s <= 0.0) {
+    state.propeller_rpm = target_rpm;
+  } else {
+    const double alpha = 1.0 - std::exp(-dt_s / propeller_.motor_time_constant_s);
+    state.propeller_rpm += alpha * (target_rpm - state.propeller_rpm);
+  }
+}
+
+}  // namespace lauv::sim

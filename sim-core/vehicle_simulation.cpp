@@ -1,0 +1,107 @@
+#include "vehicle_simulation.h"
+
+namespace lauv::sim {
+
+namespace {
+RigidBodySetup body_setup(const VehicleParams& p, const EnvironmentParams& env) {
+  const auto& rb = p.rigid_body;
+  const Vector3 r_g(0.0, 0.0, rb.z_G_m);
+  // The configured inertia is about the CB; ODE wants it about the CG (parallel axes).
+  Matrix3 inertia_cb = Vector3(rb.I_x_kgm2, rb.I_y_kgm2, rb.I_z_kgm2).asDiagonal();
+  RigidBodySetup s;
+  s.mass_kg = rb.mass_kg;
+  s.inertia_at_cg_kgm2 = inertia_cb - rb.mass_kg * (r_g.squaredNorm() * Matrix3::Identity() - r_g * r_g.transpose());
+  s.seabed_enabled = env.seabed_enabled;
+  s.seabed_depth_m = env.seabed_depth_m;
+  s.hull_radius_m = 0.5 * p.hull.diameter_m;
+  s.hull_length_m = p.hull.length_m;
+  s.hull_centre_from_cg_m = -r_g;
+  return s;
+}
+}  // namespace
+
+VehicleSimulation::VehicleSimulation(const VehicleParams& params, const EnvironmentParams& env, double step_s)
+    : model_(params, env),
+      actuator_dynamics_(params),
+      step_s_(step_s),
+      r_g_m_(0.0, 0.0, params.rigid_body.z_G_m),
+      current_ned_m_s_(env.current_ned_m_s),
+      body_(std::make_unique<RigidBody>(body_setup(params, env))) {
+  reset(InitialCondition{});
+}
+
+VehicleSimulation::CgMotion VehicleSimulation::cg_motion_from(const Vector3& cb_position, const Matrix3& r,
+                                                              const Vector6& nu) const {
+  const Vector3 nu1 = nu.head<3>();
+  const Vector3 nu2 = nu.tail<3>();
+  CgMotion cg;
+  cg.position_ned_m = cb_position + r * r_g_m_;
+  cg.velocity_ned_m_s = r * (nu1 + nu2.cross(r_g_m_)) + current_ned_m_s_;
+  cg.angular_velocity_ned_rad_s = r * nu2;
+  return cg;
+}
+
+void VehicleSimulation::cb_motion_from(const CgMotion& cg, const Matrix3& r, Vector3& cb_position, Vector6& nu) const {
+  const Vector3 nu2 = r.transpose() * cg.angular_velocity_ned_rad_s;
+  const Vector3 nu1 = r.transpose() * (cg.velocity_ned_m_s - current_ned_m_s_) - nu2.cross(r_g_m_);
+  cb_position = cg.position_ned_m - r * r_g_m_;
+  nu << nu1, nu2;
+}
+
+void VehicleSimulation::reset(const InitialCondition& initial) {
+  const Matrix3 r = rotation_from_euler(initial.euler);
+  const CgMotion cg = cg_motion_from(initial.position_ned_m, r, initial.nu);
+  body_->set_pose(cg.position_ned_m, r);
+  body_->set_velocity(cg.velocity_ned_m_s, cg.angular_velocity_ned_rad_s);
+  actuators_ = actuator_dynamics_.initial_state();
+  state_ = VehicleState{};
+  step_count_ = 0;
+  read_state_from_body();
+}
+
+void VehicleSimulation::set_current_ned(const Vector3& current_m_s) {
+  // Keep the motion over ground continuous; only the water moves differently from now on.
+  current_ned_m_s_ = current_m_s;
+  read_state_from_body();
+}
+
+void VehicleSimulation::read_state_from_body() {
+  CgMotion cg{body_->position(), body_->linear_velocity(), body_->angular_velocity()};
+  state_.body_to_earth = body_->rotation();
+  cb_motion_from(cg, state_.body_to_earth, state_.position_ned_m, state_.nu);
+  state_.euler = euler_from_rotation(state_.body_to_earth);
+  state_.velocity_over_ground_ned_m_s = state_.body_to_earth * state_.nu.head<3>() + current_ned_m_s_;
+}
+
+const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& setpoints) {
+  actuator_dynamics_.advance(setpoints, step_s_, actuators_);
+
+  ModelInputs in;
+  in.nu = state_.nu;
+  in.depth_m = state_.position_ned_m.z();
+  in.body_to_earth = state_.body_to_earth;
+  in.fin_angles_rad = actuators_.fin_angles_rad;
+  in.thrust_N = setpoints.thrust_N ? *setpoints.thrust_N
+                                    : propeller_thrust_N(model_.params().propeller, actuators_.propeller_rpm);
+  const ModelOutput out = model_.evaluate(in);
+
+  // d/dt of the CG's velocity over ground, R [nu1_dot + nu2_dot x r_G + nu2 x (nu1 + nu2 x r_G)]
+  // (the current is constant), and the angular acceleration R nu2_dot.
+  const Matrix3& r = state_.body_to_earth;
+  const Vector3 nu1 = state_.nu.head<3>(), nu2 = state_.nu.tail<3>();
+  const Vector3 nu1_dot = out.nu_dot.head<3>(), nu2_dot = out.nu_dot.tail<3>();
+  const Vector3 cg_accel_ned = r * (nu1_dot + nu2_dot.cross(r_g_m_) + nu2.cross(nu1 + nu2.cross(r_g_m_)));
+  const Vector3 angular_accel_ned = r * nu2_dot;
+  const Matrix3 inertia_ned = r * body_->inertia_at_cg() * r.transpose();
+
+  state_.seabed_contact = body_->step(body_->mass_kg() * cg_accel_ned, inertia_ned * angular_accel_ned, step_s_);
+  ++step_count_;  // time from the count: no drift from summing the step
+  state_.time_s = static_cast<double>(step_count_) * step_s_;
+  state_.nu_dot = out.nu_dot;
+  state_.thrust_N = in.thrust_N;
+  state_.submerged_fraction = out.submerged_fraction;
+  read_state_from_body();
+  return state_;
+}
+
+}  // namespace lauv::sim

@@ -1,0 +1,55 @@
+// One vehicle stepped at a fixed step on ODE so that its rigid body follows the paper's
+// model exactly: each step the model's acceleration (solved with the full M at the CB) is
+// turned into the force and torque that give the ODE body at the CG the same motion.
+// No clock here: time is a number that advances by the step.
+#pragma once
+
+#include <memory>
+
+#include "actuator_dynamics.h"
+#include "rigid_body.h"
+#include "vehicle_model.h"
+#include "vehicle_state.h"
+
+namespace lauv::sim {
+
+class VehicleSimulation {
+ public:
+  VehicleSimulation(const VehicleParams& params, const EnvironmentParams& env, double step_s = 0.01);
+
+  void reset(const InitialCondition& initial);
+  const VehicleState& step(const ActuatorSetpoints& setpoints);
+
+  // Constant water current in NED (the model's velocities are relative to it).
+  void set_current_ned(const Vector3& current_m_s);
+
+  const VehicleState& state() const { return state_; }
+  const ActuatorState& actuators() const { return actuators_; }
+  const VehicleModel& model() const { return model_; }
+  double step_s() const { return step_s_; }
+
+  // CB <-> CG conversion used every step; public so the tests can check it is exact.
+  struct CgMotion {
+    Vector3 position_ned_m;
+    Vector3 velocity_ned_m_s;  // over ground
+    Vector3 angular_velocity_ned_rad_s;
+  };
+  CgMotion cg_motion_from(const Vector3& cb_position_ned_m, const Matrix3& body_to_earth, const Vector6& nu) const;
+  // Body-frame nu (relative to the water) and CB position from the CG's world motion.
+  void cb_motion_from(const CgMotion& cg, const Matrix3& body_to_earth, Vector3& cb_position_ned_m, Vector6& nu) const;
+
+ private:
+  void read_state_from_body();
+
+  VehicleModel model_;
+  ActuatorDynamics actuator_dynamics_;
+  double step_s_;
+  Vector3 r_g_m_;  // CG relative to the CB, body frame
+  Vector3 current_ned_m_s_;
+  std::unique_ptr<RigidBody> body_;
+  VehicleState state_;
+  ActuatorState actuators_;
+  long long step_count_ = 0;
+};
+
+}  // namespace lauv::sim
