@@ -1,1 +1,28 @@
-# tests
+include(GoogleTest)
+
+add_library(lauv_test_support STATIC support/run_command.cpp)
+target_include_directories(lauv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(lauv_test_support PUBLIC
+  LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LAUV_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_link_libraries(lauv_test_support PUBLIC GTest::gtest GTest::gtest_main lauv_bridge_config fmt::fmt
+  nlohmann_json::nlohmann_json)
+
+function(lauv_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE lauv_test_support)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+lauv_test(sim_core_tests
+  sim-core/kinematics_test.cpp
+  sim-core/hydrodynamics_test.cpp
+  sim-core/restoring_test.cpp
+  sim-core/actuation_test.cpp
+  sim-core/actuator_dynamics_test.cpp
+  sim-core/vehicle_simulation_test.cpp
+  sim-core/sensor_models_test.cpp
+  sim-core/trim_test.cpp
+)
+lauv_test(bridge_config_tests bridge/simulation_config_test.cpp)
+lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp)
+add_dependencies(cli_tests lauv-hil)
