@@ -164,6 +164,6 @@ simulation:
   step_s: 0.01                         # the paper's Euler step
   seed: 1
   initial:
-    position_ned_m: [0.0, 0.0, 0.0]    # at the surface
+    position_ned_m: [0.0, 0.0, 0.0716]  # afloat at rest: 176/177 of the hull wet
     heading_deg: 0.0
     surge_m_s: 0.0

@@ -1,1 +1,8 @@
-# tools
+# tools/: command-line tools around the daemon; the shell tools (demo, test, build,
+# install-deps, plot-dive) live beside this file.
+if(LAUV_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(lauv-bench-physics bench/physics_bench.cpp)
+  target_compile_definitions(lauv-bench-physics PRIVATE LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(lauv-bench-physics PRIVATE lauv_bridge_config benchmark::benchmark)
+endif()
