@@ -112,6 +112,11 @@ environment:
   magnetic_field_ned_T: [26.0e-6, -0.5e-6, 36.0e-6]   # about Porto
   origin_latitude_deg: 41.1850
   origin_longitude_deg: -8.7060
+  lbl_beacons:                         # two transponders on the seabed of the test area
+    - id: 0
+      position_ned_m: [150.0, -100.0, 20.0]
+    - id: 1
+      position_ned_m: [-50.0, 200.0, 20.0]
 
 sensors:
   ahrs:                                # MicroStrain 3DM-GX3-25 class

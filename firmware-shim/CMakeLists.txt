@@ -1,1 +1,10 @@
-# firmware-shim
+# firmware-shim: device twins, transport-agnostic state machines on the virtual clock.
+add_library(lauv_firmware_shim STATIC
+  can/can_twin.cpp
+  can/motor_controller_twin.cpp
+  can/servo_controller_twin.cpp
+  can/sensor_twins.cpp
+  can/lbl_modem_twin.cpp
+)
+target_include_directories(lauv_firmware_shim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/can)
+target_link_libraries(lauv_firmware_shim PUBLIC lauv_sim_core lauv_can_defs fmt::fmt)

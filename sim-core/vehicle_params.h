@@ -109,6 +109,12 @@ struct VehicleParams {
   HullParams hull;
 };
 
+// An LBL transponder on the seabed (or moored), for acoustic ranging.
+struct LblBeacon {
+  int id = 0;
+  Vector3 position_ned_m = Vector3::Zero();
+};
+
 struct EnvironmentParams {
   double gravity_m_s2 = 9.81;
   double water_density_kg_m3 = 1025.0;  // for pressure sensing; the model's coefficients are fixed
@@ -123,6 +129,7 @@ struct EnvironmentParams {
   Vector3 magnetic_field_ned_T = Vector3(26.0e-6, -0.5e-6, 36.0e-6);
   double origin_latitude_deg = 41.1850;  // Porto harbour
   double origin_longitude_deg = -8.7060;
+  std::vector<LblBeacon> lbl_beacons;
 };
 
 }  // namespace lauv::sim

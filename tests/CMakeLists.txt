@@ -26,3 +26,11 @@ lauv_test(sim_core_tests
 lauv_test(bridge_config_tests bridge/simulation_config_test.cpp)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp)
 add_dependencies(cli_tests lauv-hil)
+
+add_subdirectory(can-defs)
+add_subdirectory(vcan)
+add_subdirectory(onboard)
+
+lauv_test(firmware_shim_tests firmware-shim/can_twins_test.cpp)
+target_link_libraries(firmware_shim_tests PRIVATE lauv_firmware_shim)
+target_include_directories(firmware_shim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/firmware-shim)

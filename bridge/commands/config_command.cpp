@@ -4,7 +4,7 @@
 
 #include <fmt/format.h>
 
-#include "config/simulation_config.h"
+#include "config/bridge_config.h"
 
 namespace lauv::bridge {
 
@@ -20,8 +20,8 @@ void add_config_command(CLI::App& app, int& exit_code) {
   cmd->callback([opt, &exit_code] {
     if (opt->check.empty() && !opt->describe) throw CLI::ValidationError("config", "give --check FILE or --describe");
     if (opt->describe) {
-      SimulationConfig scratch;
-      fmt::print("{}", simulation_schema(scratch).describe());
+      BridgeConfig scratch;
+      fmt::print("{}", bridge_schema(scratch).describe());
     }
     if (!opt->check.empty()) {
       const SimulationConfig c = load_simulation_config(opt->check);

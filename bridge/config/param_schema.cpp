@@ -129,6 +129,14 @@ ParamSchema& ParamSchema::vector3(const std::string& key, sim::Vector3* target, 
   return *this;
 }
 
+ParamSchema& ParamSchema::defaulted(const std::string& default_text) {
+  if (!entries_.empty()) {
+    entries_.back().optional = true;
+    entries_.back().summary += " (default " + default_text + ")";
+  }
+  return *this;
+}
+
 ParamSchema& ParamSchema::section(const std::string& key, const std::string& description, bool optional) {
   auto child = std::make_shared<ParamSchema>();
   Entry& e = add(key, description);
@@ -194,7 +202,8 @@ void ParamSchema::apply(const YAML::Node& mapping, const std::string& file, cons
 std::string ParamSchema::describe(const std::string& indent) const {
   std::string out;
   for (const auto& e : entries_) {
-    out += fmt::format("{}{}: {}{}\n", indent, e.key, e.summary, e.optional ? " (optional)" : "");
+    const bool says_default = e.summary.find("(default ") != std::string::npos;
+    out += fmt::format("{}{}: {}{}\n", indent, e.key, e.summary, e.optional && !says_default ? " (optional)" : "");
     if (e.child) out += e.child->describe(indent + "  ");
   }
   return out;

@@ -30,6 +30,9 @@ class ParamSchema {
                     std::vector<std::string> allowed = {});
   ParamSchema& vector3(const std::string& key, sim::Vector3* target, double min, double max, const std::string& unit,
                        const std::string& description);
+  // Marks the entry declared last as optional: left out of the file, its target keeps the
+  // value it had (the declared default, shown in --describe).
+  ParamSchema& defaulted(const std::string& default_text);
   // A nested mapping; optional sections may be left out of the file.
   ParamSchema& section(const std::string& key, const std::string& description, bool optional = false);
   // A sequence of mappings. resize(n) is called with the element count first; then

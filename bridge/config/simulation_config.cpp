@@ -1,5 +1,7 @@
 #include "simulation_config.h"
 
+#include "bridge_config.h"
+
 #include <numbers>
 
 namespace lauv::bridge {
@@ -121,6 +123,12 @@ void environment_schema(ParamSchema& e, sim::EnvironmentParams& env) {
       .vector3("magnetic_field_ned_T", &env.magnetic_field_ned_T, -1e-4, 1e-4, "T", "earth field, NED")
       .number("origin_latitude_deg", &env.origin_latitude_deg, -89.0, 89.0, "deg", "NED origin")
       .number("origin_longitude_deg", &env.origin_longitude_deg, -180.0, 180.0, "deg", "NED origin");
+  e.list(
+      "lbl_beacons", "acoustic transponders for LBL navigation", 0, 8, [&env](size_t n) { env.lbl_beacons.resize(n); },
+      [&env](ParamSchema& b, size_t i) {
+        b.integer("id", &env.lbl_beacons[i].id, 0, 7, "beacon number (bit in the ping request's mask)")
+            .vector3("position_ned_m", &env.lbl_beacons[i].position_ned_m, -1e5, 1e5, "m", "north, east, depth");
+      });
 }
 
 void sensors_schema(ParamSchema& s, sim::SensorParams& p) {
@@ -169,8 +177,7 @@ ConfigOverride parse_override(const std::string& text) {
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
-namespace {
-void apply_override(YAML::Node root, const ConfigOverride& o, const std::string& file) {
+void apply_config_override(YAML::Node root, const ConfigOverride& o, const std::string& file) {
   std::vector<std::string> parts;
   size_t start = 0;
   while (true) {
@@ -182,27 +189,22 @@ void apply_override(YAML::Node root, const ConfigOverride& o, const std::string&
   YAML::Node node;
   node.reset(root);  // Node::operator= would overwrite the root's content: reset re-points
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
-    if (!node.IsMap() || !node[parts[i]]) throw ConfigError(file, 0, o.key, "--set names a key that is not in the file");
+    if (!node.IsMap()) throw ConfigError(file, 0, o.key, "--set: '" + parts[i] + "' is not inside a mapping");
+    // Optional sections may be absent from the file: create them; the schema validates the key.
+    if (!node[parts[i]]) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
     const YAML::Node child = node[parts[i]];
     node.reset(child);
   }
-  if (!node.IsMap() || !node[parts.back()] || !node[parts.back()].IsScalar())
-    throw ConfigError(file, 0, o.key, "--set names a key that is not a value in the file");
+  if (!node.IsMap() || (node[parts.back()] && !node[parts.back()].IsScalar()))
+    throw ConfigError(file, 0, o.key, "--set names a key that is not a single value");
   node[parts.back()] = o.value;
 }
-}  // namespace
 
 SimulationConfig load_simulation_config(const std::string& file) { return load_simulation_config(file, {}); }
 
 SimulationConfig load_simulation_config(const std::string& file, const std::vector<ConfigOverride>& overrides) {
-  SimulationConfig c;
-  c.file = file;
-  YAML::Node root = load_yaml_file(file);
-  for (const auto& o : overrides) apply_override(root, o, file);
-  const ParamSchema schema = simulation_schema(c);
-  schema.apply(root, file);
-  if (c.vehicle.tail.fins.empty()) throw ConfigError(file, 0, "vehicle.tail.fins", "at least one fin is needed");
-  return c;
+  // One file holds the simulation and the bus wiring: validate it whole, keep the simulation.
+  return load_bridge_config(file, overrides).simulation;
 }
 
 }  // namespace lauv::bridge

@@ -39,4 +39,6 @@ struct ConfigOverride {
 };
 ConfigOverride parse_override(const std::string& text);  // throws std::invalid_argument
 SimulationConfig load_simulation_config(const std::string& file, const std::vector<ConfigOverride>& overrides);
+// Applies one override to a parsed tree (throws ConfigError for a key not in the file).
+void apply_config_override(YAML::Node root, const ConfigOverride& o, const std::string& file);
 }  // namespace lauv::bridge

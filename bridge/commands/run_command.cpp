@@ -1,0 +1,53 @@
+#include "run_command.h"
+
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "config/bridge_config.h"
+#include "runtime/hil_runner.h"
+
+namespace lauv::bridge {
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  struct Options {
+    std::string config = "config/lauv.yaml";
+    std::vector<std::string> overrides;
+    std::string can;
+    bool realtime = false;
+    bool fast = false;
+    std::string log_dir;
+    double duration_s = 0.0;
+    bool quiet = false;
+    std::optional<std::uint64_t> seed;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand("run", "Be the LAUV's hardware: physics + device twins on a SocketCAN bus");
+  cmd->add_option("--config", opt->config, "vehicle, environment and bus wiring (YAML)")->capture_default_str();
+  cmd->add_option("--set", opt->overrides, "override a config value, KEY=VALUE (repeatable)");
+  cmd->add_option("--can", opt->can, "CAN interface (default: the config's can.interface, vcan0)");
+  auto* rt = cmd->add_flag("--realtime", opt->realtime, "pace virtual time to the wall clock (the default)");
+  auto* fast = cmd->add_flag("--fast", opt->fast, "no pacing: as fast as the CPU goes (tests, Monte Carlo)");
+  rt->excludes(fast);
+  cmd->add_option("--log-dir", opt->log_dir, "run folder for the logs (default runs/run-<UTC time>)");
+  cmd->add_option("--duration", opt->duration_s, "stop after this much virtual time [s] (default: until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--quiet", opt->quiet, "no live status line (for services)");
+  cmd->add_option("--seed", opt->seed, "run seed for every random stream (default: the config's)");
+  cmd->callback([opt, &exit_code] {
+    std::vector<ConfigOverride> overrides;
+    for (const auto& s : opt->overrides) overrides.push_back(parse_override(s));
+    BridgeConfig config = load_bridge_config(opt->config, overrides);
+    if (!opt->can.empty()) config.can.interface = opt->can;
+    if (opt->seed) config.simulation.seed = *opt->seed;
+    RunOptions run;
+    run.realtime = !opt->fast;
+    run.duration_s = opt->duration_s;
+    run.quiet = opt->quiet;
+    run.log_dir = opt->log_dir;
+    HilRunner runner(std::move(config), run);
+    exit_code = runner.run();
+  });
+}
+
+}  // namespace lauv::bridge

@@ -1,0 +1,69 @@
+#include "bridge_config.h"
+
+#include <filesystem>
+
+#include <fmt/format.h>
+
+namespace lauv::bridge {
+
+namespace {
+// Turns a twin's declared parameters into optional schema keys with their defaults.
+class SchemaVisitor {
+ public:
+  explicit SchemaVisitor(ParamSchema& schema) : schema_(schema) {}
+  void number(const char* key, double& value, double min, double max, const char* unit, const char* description) {
+    schema_.number(key, &value, min, max, unit, description).defaulted(fmt::format("{}", value));
+  }
+  void flag(const char* key, bool& value, const char* description) {
+    schema_.boolean(key, &value, description).defaulted(value ? "true" : "false");
+  }
+
+ private:
+  ParamSchema& schema_;
+};
+
+template <class Params>
+void device_section(ParamSchema& devices, const char* key, const char* description, Params& params) {
+  ParamSchema& section = devices.section(key, description, true);
+  SchemaVisitor visitor(section);
+  params.visit(visitor);
+}
+
+std::string resolve_next_to(const std::string& config_file, const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty() || fs::path(path).is_absolute()) return path;
+  // Paths in the shipped configs are relative to the project root, the config folder's parent.
+  const fs::path root = fs::absolute(config_file).parent_path().parent_path();
+  return (root / path).lexically_normal().string();
+}
+}  // namespace
+
+ParamSchema bridge_schema(BridgeConfig& c) {
+  ParamSchema root = simulation_schema(c.simulation);
+  ParamSchema& can = root.section("can", "the CAN bus and the device twins on it (lauv-hil run)", true);
+  can.text("interface", &c.can.interface, "SocketCAN interface (vcan0, can0, ...)").defaulted(c.can.interface);
+  can.text("dbc", &c.can.dbc_path, "bus definition, relative to the project root").defaulted(c.can.dbc_path);
+  ParamSchema& devices = can.section("devices", "per-device firmware parameters (all optional)", true);
+  device_section(devices, "motor_controller", "thruster motor controller (MCU)", c.can.motor_controller);
+  device_section(devices, "servo_controller", "fin servo controller (SCU)", c.can.servo_controller);
+  device_section(devices, "ahrs", "attitude and heading reference system", c.can.ahrs);
+  device_section(devices, "depth_sensor", "pressure sensor", c.can.depth_sensor);
+  device_section(devices, "lbl_modem", "LBL acoustic modem", c.can.lbl_modem);
+  device_section(devices, "gps", "GPS receiver", c.can.gps);
+  return root;
+}
+
+BridgeConfig load_bridge_config(const std::string& file, const std::vector<ConfigOverride>& overrides) {
+  BridgeConfig c;
+  c.simulation.file = file;
+  YAML::Node root = load_yaml_file(file);
+  for (const auto& o : overrides) apply_config_override(root, o, file);
+  const ParamSchema schema = bridge_schema(c);
+  schema.apply(root, file);
+  if (c.simulation.vehicle.tail.fins.empty())
+    throw ConfigError(file, 0, "vehicle.tail.fins", "at least one fin is needed");
+  c.can.dbc_path = resolve_next_to(file, c.can.dbc_path);
+  return c;
+}
+
+}  // namespace lauv::bridge

@@ -1,0 +1,263 @@
+#include "hil_runner.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <numbers>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "lbl_modem_twin.h"
+#include "logging/run_folder.h"
+#include "motor_controller_twin.h"
+#include "sensor_twins.h"
+#include "servo_controller_twin.h"
+
+namespace lauv::bridge {
+
+namespace {
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+}
+
+HilRunner::HilRunner(BridgeConfig config, RunOptions options)
+    : config_(std::move(config)),
+      options_(std::move(options)),
+      timer_(io_),
+      signals_(io_, SIGINT, SIGTERM),
+      dbc_(can::Database::load_file(config_.can.dbc_path)),
+      simulation_(config_.simulation.vehicle, config_.simulation.environment, config_.simulation.step_s),
+      pacer_(options_.realtime) {
+  simulation_.reset(config_.simulation.initial);
+  setpoints_.fin_angles_rad.assign(config_.simulation.vehicle.tail.fins.size(), 0.0);
+  logs_ = std::make_unique<RunLogs>(create_run_folder(options_.log_dir));
+  build_twins();
+  link_ = std::make_unique<SocketCanLink>(io_, config_.can.interface, receive_filters());
+}
+
+HilRunner::~HilRunner() = default;
+
+shim::DeviceWorld HilRunner::world() {
+  return shim::DeviceWorld{simulation_.state(), simulation_.actuators(), setpoints_, config_.simulation.environment};
+}
+
+void HilRunner::build_twins() {
+  const auto& c = config_.can;
+  const auto& s = config_.simulation;
+  const std::uint64_t seed = s.seed;
+  RunLogs* events = logs_.get();
+  if (c.motor_controller.common.enabled)
+    twins_.push_back(std::make_unique<shim::MotorControllerTwin>(dbc_, c.motor_controller, sim::derive_seed(seed, "mcu"), events));
+  if (c.servo_controller.common.enabled)
+    twins_.push_back(std::make_unique<shim::ServoControllerTwin>(dbc_, c.servo_controller, s.vehicle.tail.fins.size(),
+                                                                 sim::derive_seed(seed, "scu"), events));
+  if (c.ahrs.common.enabled)
+    twins_.push_back(std::make_unique<shim::AhrsTwin>(dbc_, c.ahrs, s.sensors.ahrs, s.environment, sim::derive_seed(seed, "ahrs"), events));
+  if (c.depth_sensor.common.enabled)
+    twins_.push_back(std::make_unique<shim::DepthSensorTwin>(dbc_, c.depth_sensor, s.sensors.depth, s.environment,
+                                                             sim::derive_seed(seed, "depth"), events));
+  if (c.lbl_modem.common.enabled)
+    twins_.push_back(std::make_unique<shim::LblModemTwin>(dbc_, c.lbl_modem, sim::derive_seed(seed, "lbl"), events));
+  if (c.gps.common.enabled)
+    twins_.push_back(std::make_unique<shim::GpsTwin>(dbc_, c.gps, s.sensors.gps, s.environment, sim::derive_seed(seed, "gps"), events));
+  for (auto& twin : twins_)
+    for (std::uint32_t id : twin->subscribed_ids()) routes_[id].push_back(twin.get());
+
+  // The on-board computer's block of 16 IDs, from the IDs it transmits in the DBC.
+  bool any = false;
+  for (const auto& m : dbc_.messages()) {
+    if (m.transmitter != "OBC" || m.extended) continue;
+    obc_block_first_ = any ? std::min(obc_block_first_, m.id & ~0xFu) : (m.id & ~0xFu);
+    obc_block_last_ = any ? std::max(obc_block_last_, m.id | 0xFu) : (m.id | 0xFu);
+    any = true;
+  }
+}
+
+std::vector<can_filter> HilRunner::receive_filters() const {
+  // Only the on-board computer's block reaches us: a flood of unrelated IDs is dropped by
+  // the kernel and cannot crowd out the commands.
+  std::vector<can_filter> filters;
+  for (std::uint32_t base = obc_block_first_; base <= obc_block_last_; base += 16) filters.push_back({base, CAN_SFF_MASK & ~0xFu});
+  return filters;
+}
+
+void HilRunner::send(const can::CanFrame& frame, double t_send_s) { egress_.push({t_send_s, sequence_++, frame}); }
+
+void HilRunner::on_frame(const ReceivedCanFrame& rx) {
+  ++bus_.rx_frames;
+  logs_->can_frame(rx.wall_time_s, link_->interface(), rx.frame, true);
+  ingress_.push_back(rx);
+}
+
+void HilRunner::step() {
+  const double t_now = simulation_.state().time_s;
+  logs_->set_wall_time(Pacer::realtime_now_s());
+  // 1. Commands received since the last step take effect now.
+  shim::DeviceWorld w = world();
+  while (!ingress_.empty()) {
+    const ReceivedCanFrame rx = ingress_.front();
+    ingress_.pop_front();
+    const auto route = routes_.find(rx.frame.id);
+    if (!rx.frame.extended && route != routes_.end()) {
+      for (auto* twin : route->second) twin->receive(rx.frame, t_now, w);
+    } else if (dbc_.find_message(rx.frame.id, rx.frame.extended) != nullptr) {
+      ++bus_.not_for_a_twin;
+    } else {
+      ++bus_.unknown_from_obc;
+      logs_->event(t_now, "bus", "bad_frame", fmt::format("unknown ID 0x{:03X} from the OBC's block", rx.frame.id));
+    }
+  }
+  // 2-3. Actuators and physics.
+  const sim::VehicleState& s = simulation_.step(setpoints_);
+  ++steps_done_;
+  // 4. The twins sample the new truth and queue the frames due before the next step.
+  shim::DeviceWorld after = world();
+  for (auto& twin : twins_) twin->advance(s.time_s, config_.simulation.step_s, after, *this);
+  // 5. Truth with both clocks.
+  logs_->truth(s.time_s, Pacer::realtime_now_s(), s, simulation_.actuators());
+}
+
+void HilRunner::send_due(double t_limit_s) {
+  while (!egress_.empty() && egress_.top().t_s <= t_limit_s) {
+    const TimedFrame f = egress_.top();
+    egress_.pop();
+    if (link_->send(f.frame)) {
+      ++bus_.tx_frames;
+      logs_->can_frame(Pacer::realtime_now_s(), link_->interface(), f.frame, false);
+    }
+  }
+}
+
+void HilRunner::schedule_wake() {
+  if (stopping_) return;
+  const double next_step_t = static_cast<double>(steps_done_) * config_.simulation.step_s;
+  double next_t = next_step_t;
+  if (!egress_.empty()) next_t = std::min(next_t, egress_.top().t_s);
+  const auto deadline = std::chrono::steady_clock::time_point(std::chrono::nanoseconds(pacer_.deadline_ns(next_t)));
+  timer_.expires_at(deadline);
+  timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (!ec) wake();
+  });
+}
+
+void HilRunner::wake() {
+  const double dt = config_.simulation.step_s;
+  // The accumulator: run every step whose deadline has passed (catch-up after a late wake).
+  while (!stopping_ && pacer_.lateness_s(static_cast<double>(steps_done_) * dt) >= 0.0) {
+    max_lateness_s_ = std::max(max_lateness_s_, pacer_.lateness_s(static_cast<double>(steps_done_) * dt));
+    io_.poll();  // frames that arrived meanwhile
+    step();
+    if (options_.duration_s > 0.0 && simulation_.state().time_s >= options_.duration_s - 1e-9) stop("duration reached");
+  }
+  send_due(pacer_.wall_elapsed_s());
+  logs_->flush();
+  if (Pacer::realtime_now_s() >= next_status_wall_s_) {
+    print_status(false);
+    next_status_wall_s_ = Pacer::realtime_now_s() + options_.status_period_s;
+  }
+  schedule_wake();
+}
+
+void HilRunner::print_status(bool final_line) {
+  if (options_.quiet && !final_line) return;
+  const auto& s = simulation_.state();
+  std::uint64_t bad = bus_.unknown_from_obc;
+  for (const auto& t : twins_) bad += t->counters().bad_frames();
+  const double wall = pacer_.wall_elapsed_s();
+  const std::string line = fmt::format(
+      "t {:7.2f} s  rtf {:5.2f}  depth {:6.2f} m  speed {:4.2f} m/s  heading {:6.1f} deg  pitch {:6.1f} deg  "
+      "rx {} tx {}  bad {}  link {}",
+      s.time_s, wall > 0 ? s.time_s / wall : 0.0, s.depth_m(), s.nu(0), s.euler.psi_rad * kDegPerRad,
+      s.euler.theta_rad * kDegPerRad, bus_.rx_frames, bus_.tx_frames, bad, link_->up() ? "up" : "DOWN");
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  if (tty && !final_line) {
+    fmt::print(stderr, "\r{}\033[K", line);
+  } else {
+    fmt::print(stderr, "{}{}\n", tty ? "\r" : "", line);
+  }
+  std::fflush(stderr);
+}
+
+void HilRunner::write_summary() {
+  nlohmann::ordered_json j;
+  const auto& s = simulation_.state();
+  j["t_sim_s"] = s.time_s;
+  j["steps"] = steps_done_;
+  j["max_step_lateness_s"] = max_lateness_s_;
+  j["bus"] = {{"interface", link_->interface()},
+              {"rx_frames", bus_.rx_frames},
+              {"tx_frames", bus_.tx_frames},
+              {"tx_dropped", link_->counters().tx_dropped},
+              {"unknown_from_obc", bus_.unknown_from_obc},
+              {"not_for_a_twin", bus_.not_for_a_twin},
+              {"link_losses", link_->counters().link_losses},
+              {"reopens", link_->counters().reopens}};
+  for (const auto& t : twins_) {
+    const auto& c = t->counters();
+    j["devices"][t->name()] = {{"state", static_cast<int>(t->state())},  {"frames_in", c.frames_in},
+                               {"frames_out", c.frames_out},             {"wrong_length", c.wrong_length},
+                               {"bad_crc", c.bad_crc},                   {"stale", c.stale},
+                               {"ignored_while_booting", c.ignored_while_booting}, {"lost_commands", c.lost_commands}};
+  }
+  LogFile out(logs_->folder() + "/summary.json");
+  out.append_now(j.dump(2) + "\n");
+}
+
+void HilRunner::stop(const std::string& why) {
+  if (stopping_) return;
+  stopping_ = true;
+  logs_->event(simulation_.state().time_s, "bridge", "stop", why);
+  timer_.cancel();
+  signals_.cancel();
+  io_.stop();
+}
+
+int HilRunner::run() {
+  if (const auto error = link_->open()) {
+    fmt::print(stderr, "lauv-hil: {}\n", *error);
+    return 5;
+  }
+  if (!options_.quiet)
+    fmt::print(stderr, "lauv-hil: {} on {} ({} twins, DBC {}), {} mode, logs in {}\n", config_.simulation.vehicle.name,
+               link_->interface(), twins_.size(), dbc_.source(), options_.realtime ? "real-time" : "fast", logs_->folder());
+  link_->start([this](const ReceivedCanFrame& rx) { on_frame(rx); },
+               [this](bool up, const std::string& why) {
+                 logs_->event(simulation_.state().time_s, "bus", up ? "link_up" : "link_down", why);
+               });
+  signals_.async_wait([this](const boost::system::error_code& ec, int signal_number) {
+    if (!ec) stop(fmt::format("signal {}", signal_number));
+  });
+  logs_->event(0.0, "bridge", "start", fmt::format("seed {}", config_.simulation.seed));
+  pacer_.start();
+  // The twins' first frames (heartbeats at power-on) before the first step.
+  shim::DeviceWorld w = world();
+  for (auto& twin : twins_) twin->advance(0.0, config_.simulation.step_s, w, *this);
+
+  if (options_.realtime) {
+    schedule_wake();
+    io_.run();
+  } else {
+    while (!stopping_) {
+      io_.poll();
+      step();
+      send_due(simulation_.state().time_s + config_.simulation.step_s);
+      if (options_.duration_s > 0.0 && simulation_.state().time_s >= options_.duration_s - 1e-9) stop("duration reached");
+      if (steps_done_ % 100 == 0) {
+        logs_->flush();
+        if (Pacer::realtime_now_s() >= next_status_wall_s_) {
+          print_status(false);
+          next_status_wall_s_ = Pacer::realtime_now_s() + options_.status_period_s;
+        }
+      }
+    }
+  }
+  logs_->flush();
+  write_summary();
+  print_status(true);
+  link_->close();
+  return exit_code_;
+}
+
+}  // namespace lauv::bridge

@@ -1,0 +1,94 @@
+// The daemon's loop: receive frames, let the twins react, step the physics, let the twins
+// emit their frames at their own times, log everything, report status. One thread, one
+// Asio io_context, virtual time paced by the Pacer.
+#pragma once
+
+#include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
+#include <boost/asio.hpp>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <queue>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "can_twin.h"
+#include "config/bridge_config.h"
+#include "logging/run_logs.h"
+#include "time/pacer.h"
+#include "transport/socketcan_link.h"
+#include "vehicle_simulation.h"
+
+namespace lauv::bridge {
+
+struct RunOptions {
+  bool realtime = true;
+  double duration_s = 0.0;  // 0: until SIGINT/SIGTERM
+  bool quiet = false;
+  std::string log_dir;      // empty: runs/run-<time>
+  double status_period_s = 0.5;
+};
+
+struct BusCounters {
+  std::uint64_t rx_frames = 0;
+  std::uint64_t tx_frames = 0;
+  std::uint64_t unknown_from_obc = 0;  // an ID in the OBC's block that the DBC does not define
+  std::uint64_t not_for_a_twin = 0;    // a DBC message no twin receives (another device's)
+};
+
+class HilRunner : public shim::FrameSink {
+ public:
+  HilRunner(BridgeConfig config, RunOptions options);
+  ~HilRunner() override;
+  // Runs until the duration or a signal; returns the process exit status.
+  int run();
+
+  void send(const can::CanFrame& frame, double t_send_s) override;  // FrameSink, for the twins
+
+ private:
+  struct TimedFrame {
+    double t_s;
+    std::uint64_t sequence;
+    can::CanFrame frame;
+    bool operator>(const TimedFrame& o) const { return t_s != o.t_s ? t_s > o.t_s : sequence > o.sequence; }
+  };
+
+  void build_twins();
+  std::vector<can_filter> receive_filters() const;
+  void on_frame(const ReceivedCanFrame& rx);
+  void step();
+  void send_due(double t_limit_s);
+  void wake();
+  void schedule_wake();
+  void print_status(bool final_line);
+  void write_summary();
+  void stop(const std::string& why);
+  shim::DeviceWorld world();
+
+  BridgeConfig config_;
+  RunOptions options_;
+  boost::asio::io_context io_;
+  boost::asio::steady_timer timer_;
+  boost::asio::signal_set signals_;
+  can::Database dbc_;
+  sim::VehicleSimulation simulation_;
+  sim::ActuatorSetpoints setpoints_;
+  std::unique_ptr<RunLogs> logs_;
+  std::unique_ptr<SocketCanLink> link_;
+  std::vector<std::unique_ptr<shim::CanDeviceTwin>> twins_;
+  std::unordered_map<std::uint32_t, std::vector<shim::CanDeviceTwin*>> routes_;
+  std::uint32_t obc_block_first_ = 0, obc_block_last_ = 0;
+  std::deque<ReceivedCanFrame> ingress_;
+  std::priority_queue<TimedFrame, std::vector<TimedFrame>, std::greater<>> egress_;
+  std::uint64_t sequence_ = 0;
+  Pacer pacer_;
+  long long steps_done_ = 0;
+  double max_lateness_s_ = 0.0;
+  double next_status_wall_s_ = 0.0;
+  BusCounters bus_;
+  bool stopping_ = false;
+  int exit_code_ = 0;
+};
+
+}  // namespace lauv::bridge

@@ -1,0 +1,201 @@
+#include "socketcan_link.h"
+
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+
+#include <fmt/format.h>
+
+namespace lauv::bridge {
+
+namespace {
+double realtime_now_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+std::string errno_text(const char* what, const std::string& iface) {
+  return fmt::format("{} on {}: {}", what, iface, std::strerror(errno));
+}
+}  // namespace
+
+bool kernel_has_can() {
+  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
+  if (fd < 0) return false;
+  ::close(fd);
+  return true;
+}
+
+SocketCanLink::SocketCanLink(boost::asio::io_context& io, std::string interface, std::vector<can_filter> filters)
+    : io_(io), interface_(std::move(interface)), filters_(std::move(filters)), reopen_timer_(io) {}
+
+SocketCanLink::~SocketCanLink() {
+  stopping_ = true;
+  close();
+}
+
+std::optional<std::string> SocketCanLink::open() {
+  if (interface_.empty() || interface_.size() >= IFNAMSIZ) return fmt::format("bad CAN interface name '{}'", interface_);
+  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd < 0) {
+    return fmt::format("cannot open a CAN socket ({}): this kernel has no SocketCAN; run under tools/with-vcan",
+                       std::strerror(errno));
+  }
+  auto fail = [&](const char* what) {
+    std::string message = errno_text(what, interface_);
+    ::close(fd);
+    return message;
+  };
+  ifreq ifr{};
+  std::strncpy(ifr.ifr_name, interface_.c_str(), IFNAMSIZ - 1);
+  if (::ioctl(fd, SIOCGIFINDEX, &ifr) < 0) return fail("no such CAN interface");
+  const int ifindex = ifr.ifr_ifindex;
+  if (::ioctl(fd, SIOCGIFFLAGS, &ifr) < 0) return fail("cannot read the interface flags");
+  if (!(ifr.ifr_flags & IFF_UP)) {
+    ::close(fd);
+    return fmt::format("CAN interface {} is down", interface_);
+  }
+  if (!filters_.empty() &&
+      ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters_.data(), static_cast<socklen_t>(filters_.size() * sizeof(can_filter))) < 0)
+    return fail("cannot set CAN filters");
+  const int on = 1;
+  if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) return fail("cannot enable SO_TIMESTAMP");
+  const int rcvbuf = 1 << 20;  // ride out bursts while a step computes
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = ifindex;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) return fail("cannot bind");
+  descriptor_.emplace(io_, fd);
+  return std::nullopt;
+}
+
+void SocketCanLink::start(FrameHandler on_frame, LinkHandler on_link) {
+  on_frame_ = std::move(on_frame);
+  on_link_ = std::move(on_link);
+  if (up()) {
+    wait_readable();
+  } else {
+    schedule_reopen();
+  }
+}
+
+void SocketCanLink::close() {
+  reopen_timer_.cancel();
+  if (descriptor_) {
+    boost::system::error_code ignored;
+    descriptor_->close(ignored);
+    descriptor_.reset();
+  }
+}
+
+void SocketCanLink::wait_readable() {
+  if (!descriptor_) return;
+  descriptor_->async_wait(boost::asio::posix::stream_descriptor::wait_read, [this](const boost::system::error_code& ec) {
+    if (ec == boost::asio::error::operation_aborted || stopping_) return;
+    if (ec) {
+      lose(ec.message());
+      return;
+    }
+    drain();
+    if (descriptor_) wait_readable();
+  });
+}
+
+void SocketCanLink::drain() {
+  while (descriptor_) {
+    can_frame raw{};
+    iovec iov{&raw, sizeof raw};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(descriptor_->native_handle(), &msg, MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK) return;
+      if (errno == EINTR) continue;
+      lose(std::strerror(errno));
+      return;
+    }
+    if (static_cast<size_t>(n) < sizeof raw) {
+      ++counters_.rx_errors;  // a CAN FD or truncated frame: not ours to interpret
+      continue;
+    }
+    ReceivedCanFrame rx;
+    rx.wall_time_s = realtime_now_s();
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMP) {
+        timeval tv{};
+        std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
+        rx.wall_time_s = static_cast<double>(tv.tv_sec) + static_cast<double>(tv.tv_usec) * 1e-6;
+      }
+    }
+    if (raw.can_id & CAN_ERR_FLAG) {
+      ++counters_.rx_errors;
+      continue;
+    }
+    rx.frame.extended = (raw.can_id & CAN_EFF_FLAG) != 0;
+    rx.frame.remote = (raw.can_id & CAN_RTR_FLAG) != 0;
+    rx.frame.id = raw.can_id & (rx.frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+    rx.frame.len = std::min<std::uint8_t>(raw.len, 8);
+    std::memcpy(rx.frame.data.data(), raw.data, rx.frame.len);
+    ++counters_.rx_frames;
+    if (on_frame_) on_frame_(rx);
+  }
+}
+
+bool SocketCanLink::send(const can::CanFrame& frame) {
+  if (!descriptor_) {
+    ++counters_.tx_dropped;
+    return false;
+  }
+  can_frame raw{};
+  raw.can_id = frame.id | (frame.extended ? CAN_EFF_FLAG : 0u) | (frame.remote ? CAN_RTR_FLAG : 0u);
+  raw.len = frame.len;
+  std::memcpy(raw.data, frame.data.data(), frame.len);
+  const ssize_t n = ::write(descriptor_->native_handle(), &raw, sizeof raw);
+  if (n == static_cast<ssize_t>(sizeof raw)) {
+    ++counters_.tx_frames;
+    return true;
+  }
+  ++counters_.tx_dropped;
+  if (n < 0 && (errno == ENETDOWN || errno == ENODEV || errno == ENXIO)) lose(std::strerror(errno));
+  return false;
+}
+
+void SocketCanLink::lose(const std::string& why) {
+  if (!descriptor_) return;
+  ++counters_.link_losses;
+  close();
+  if (on_link_) on_link_(false, why);
+  schedule_reopen();
+}
+
+void SocketCanLink::schedule_reopen() {
+  if (stopping_) return;
+  reopen_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(reopen_interval_s)));
+  reopen_timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (ec || stopping_) return;
+    if (const auto error = open()) {
+      schedule_reopen();
+      return;
+    }
+    ++counters_.reopens;
+    if (on_link_) on_link_(true, "reopened");
+    wait_readable();
+  });
+}
+
+}  // namespace lauv::bridge

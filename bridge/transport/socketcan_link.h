@@ -1,0 +1,77 @@
+// A raw SocketCAN socket on Boost.Asio: kernel receive filters, kernel receive timestamps
+// (SO_TIMESTAMP), non-blocking sends, and survival of the interface going down, going
+// away and coming back (the link closes and reopens itself every reopen_interval_s).
+#pragma once
+
+#include <linux/can.h>
+
+#include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
+#include <boost/asio.hpp>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "can_frame.h"
+
+namespace lauv::bridge {
+
+struct ReceivedCanFrame {
+  can::CanFrame frame;
+  double wall_time_s = 0.0;  // CLOCK_REALTIME, from the kernel when it gave one
+};
+
+struct CanLinkCounters {
+  std::uint64_t rx_frames = 0;
+  std::uint64_t tx_frames = 0;
+  std::uint64_t tx_dropped = 0;     // queue full or link down: the frame never reached the bus
+  std::uint64_t rx_errors = 0;
+  std::uint64_t link_losses = 0;
+  std::uint64_t reopens = 0;
+};
+
+class SocketCanLink {
+ public:
+  using FrameHandler = std::function<void(const ReceivedCanFrame&)>;
+  using LinkHandler = std::function<void(bool up, const std::string& why)>;
+
+  SocketCanLink(boost::asio::io_context& io, std::string interface, std::vector<can_filter> filters);
+  ~SocketCanLink();
+  SocketCanLink(const SocketCanLink&) = delete;
+  SocketCanLink& operator=(const SocketCanLink&) = delete;
+
+  // Opens the socket; returns an error message naming the interface, or nothing.
+  std::optional<std::string> open();
+  // Starts receiving; on loss the link reports down, retries, and reports up again.
+  void start(FrameHandler on_frame, LinkHandler on_link);
+  // Returns false when the frame was dropped (counted).
+  bool send(const can::CanFrame& frame);
+  void close();
+
+  bool up() const { return descriptor_.has_value(); }
+  const std::string& interface() const { return interface_; }
+  const CanLinkCounters& counters() const { return counters_; }
+  double reopen_interval_s = 0.5;
+
+ private:
+  void wait_readable();
+  void drain();
+  void lose(const std::string& why);
+  void schedule_reopen();
+
+  boost::asio::io_context& io_;
+  std::string interface_;
+  std::vector<can_filter> filters_;
+  std::optional<boost::asio::posix::stream_descriptor> descriptor_;
+  boost::asio::steady_timer reopen_timer_;
+  FrameHandler on_frame_;
+  LinkHandler on_link_;
+  CanLinkCounters counters_;
+  bool stopping_ = false;
+};
+
+// True when this kernel can open CAN sockets at all (false on kernels without CAN).
+bool kernel_has_can();
+
+}  // namespace lauv::bridge
