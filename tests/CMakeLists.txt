@@ -1,10 +1,10 @@
 include(GoogleTest)
 
-add_library(lauv_test_support STATIC support/run_command.cpp)
+add_library(lauv_test_support STATIC support/run_command.cpp support/child_process.cpp support/test_can_socket.cpp)
 target_include_directories(lauv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(lauv_test_support PUBLIC
   LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LAUV_BINARY_DIR="${PROJECT_BINARY_DIR}")
-target_link_libraries(lauv_test_support PUBLIC GTest::gtest GTest::gtest_main lauv_bridge_config fmt::fmt
+target_link_libraries(lauv_test_support PUBLIC GTest::gtest GTest::gtest_main lauv_bridge_config lauv_can_defs fmt::fmt
   nlohmann_json::nlohmann_json)
 
 function(lauv_test name)
@@ -34,3 +34,12 @@ add_subdirectory(onboard)
 lauv_test(firmware_shim_tests firmware-shim/can_twins_test.cpp)
 target_link_libraries(firmware_shim_tests PRIVATE lauv_firmware_shim)
 target_include_directories(firmware_shim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/firmware-shim)
+
+# End-to-end on a real SocketCAN bus: the gtest binary runs inside tools/with-vcan (User-
+# Mode Linux where the kernel has no CAN). One UML boot per test binary; real-time tests
+# hold a lock so they never share the two cores with each other.
+add_executable(e2e_bus_tests e2e/bus_e2e_test.cpp)
+target_link_libraries(e2e_bus_tests PRIVATE lauv_test_support)
+add_dependencies(e2e_bus_tests lauv-hil)
+add_test(NAME e2e_bus COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_bus_tests>)
+set_tests_properties(e2e_bus PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
