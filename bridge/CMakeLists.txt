@@ -9,6 +9,7 @@ target_link_libraries(lauv_bridge_config PUBLIC lauv_sim_core lauv_firmware_shim
 
 add_library(lauv_bridge_runtime STATIC
   time/pacer.cpp
+  timing/latency_histogram.cpp
   transport/socketcan_link.cpp
   logging/run_folder.cpp
   logging/log_file.cpp

@@ -96,9 +96,11 @@ void HilRunner::step() {
   logs_->set_wall_time(Pacer::realtime_now_s());
   // 1. Commands received since the last step take effect now.
   shim::DeviceWorld w = world();
+  const double wall_now_s = Pacer::realtime_now_s();
   while (!ingress_.empty()) {
     const ReceivedCanFrame rx = ingress_.front();
     ingress_.pop_front();
+    command_latency_.record(wall_now_s - rx.wall_time_s);
     const auto route = routes_.find(rx.frame.id);
     if (!rx.frame.extended && route != routes_.end()) {
       for (auto* twin : route->second) twin->receive(rx.frame, t_now, w);
@@ -146,9 +148,13 @@ void HilRunner::wake() {
   const double dt = config_.simulation.step_s;
   // The accumulator: run every step whose deadline has passed (catch-up after a late wake).
   while (!stopping_ && pacer_.lateness_s(static_cast<double>(steps_done_) * dt) >= 0.0) {
-    max_lateness_s_ = std::max(max_lateness_s_, pacer_.lateness_s(static_cast<double>(steps_done_) * dt));
+    const double lateness_s = pacer_.lateness_s(static_cast<double>(steps_done_) * dt);
+    max_lateness_s_ = std::max(max_lateness_s_, lateness_s);
+    step_lateness_.record(lateness_s);
     io_.poll();  // frames that arrived meanwhile
+    const std::int64_t compute_start_ns = Pacer::monotonic_now_ns();
     step();
+    step_compute_.record(static_cast<double>(Pacer::monotonic_now_ns() - compute_start_ns) * 1e-9);
     if (options_.duration_s > 0.0 && simulation_.state().time_s >= options_.duration_s - 1e-9) stop("duration reached");
   }
   send_due(pacer_.wall_elapsed_s());
@@ -186,6 +192,14 @@ void HilRunner::write_summary() {
   j["t_sim_s"] = s.time_s;
   j["steps"] = steps_done_;
   j["max_step_lateness_s"] = max_lateness_s_;
+  auto stats = [](const LatencyHistogram& h) {
+    return nlohmann::ordered_json{{"count", h.count()},          {"mean_s", h.mean_s()},
+                                  {"p50_s", h.quantile_s(0.5)},  {"p99_s", h.quantile_s(0.99)},
+                                  {"p999_s", h.quantile_s(0.999)}, {"max_s", h.max_s()}};
+  };
+  j["timing"] = {{"step_lateness", stats(step_lateness_)},
+                 {"step_compute", stats(step_compute_)},
+                 {"command_to_step", stats(command_latency_)}};
   j["bus"] = {{"interface", link_->interface()},
               {"rx_frames", bus_.rx_frames},
               {"tx_frames", bus_.tx_frames},

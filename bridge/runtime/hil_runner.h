@@ -17,6 +17,7 @@
 #include "config/bridge_config.h"
 #include "logging/run_logs.h"
 #include "time/pacer.h"
+#include "timing/latency_histogram.h"
 #include "transport/socketcan_link.h"
 #include "vehicle_simulation.h"
 
@@ -85,6 +86,9 @@ class HilRunner : public shim::FrameSink {
   Pacer pacer_;
   long long steps_done_ = 0;
   double max_lateness_s_ = 0.0;
+  LatencyHistogram step_lateness_;       // wake-up after each step's deadline
+  LatencyHistogram command_latency_;     // kernel receive timestamp -> the step that applies it
+  LatencyHistogram step_compute_;        // one step's CPU time
   double next_status_wall_s_ = 0.0;
   BusCounters bus_;
   bool stopping_ = false;

@@ -1,0 +1,31 @@
+// A compact latency histogram: log-linear buckets from 1 us to ~1 s (10 per decade, plus
+// under/overflow), fixed storage, no allocation when recording, so it can sit in the step path.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace lauv::bridge {
+
+class LatencyHistogram {
+ public:
+  void record(double seconds);
+  std::uint64_t count() const { return count_; }
+  double max_s() const { return max_s_; }
+  double mean_s() const { return count_ ? sum_s_ / static_cast<double>(count_) : 0.0; }
+  // Upper edge of the bucket holding the q-quantile (0 < q <= 1): within 26 % above the truth.
+  double quantile_s(double q) const;
+
+ private:
+  static constexpr int kDecades = 6;          // 1e-6 .. 1e0 s
+  static constexpr int kPerDecade = 10;
+  static constexpr int kBuckets = kDecades * kPerDecade + 2;  // [0]: < 1 us, [last]: >= 1 s
+  static int bucket_of(double seconds);
+  static double upper_edge_s(int bucket);
+  std::array<std::uint64_t, kBuckets> buckets_{};
+  std::uint64_t count_ = 0;
+  double sum_s_ = 0.0;
+  double max_s_ = 0.0;
+};
+
+}  // namespace lauv::bridge
