@@ -11,6 +11,8 @@ add_library(lauv_bridge_runtime STATIC
   time/pacer.cpp
   timing/latency_histogram.cpp
   transport/socketcan_link.cpp
+  transport/serial_link.cpp
+  transport/byte_pacer.cpp
   logging/run_folder.cpp
   logging/log_file.cpp
   logging/run_logs.cpp

@@ -23,7 +23,7 @@ lauv_test(sim_core_tests
   sim-core/sensor_models_test.cpp
   sim-core/trim_test.cpp
 )
-lauv_test(bridge_config_tests bridge/simulation_config_test.cpp bridge/latency_histogram_test.cpp)
+lauv_test(bridge_config_tests bridge/simulation_config_test.cpp bridge/latency_histogram_test.cpp bridge/serial_link_test.cpp)
 target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp)
 add_dependencies(cli_tests lauv-hil)
@@ -31,6 +31,7 @@ add_dependencies(cli_tests lauv-hil)
 add_subdirectory(can-defs)
 add_subdirectory(vcan)
 add_subdirectory(onboard)
+add_subdirectory(serial)
 
 lauv_test(firmware_shim_tests firmware-shim/can_twins_test.cpp)
 target_link_libraries(firmware_shim_tests PRIVATE lauv_firmware_shim)

@@ -1,0 +1,363 @@
+#include "serial_link.h"
+
+#include <fcntl.h>
+#include <sys/inotify.h>
+#include <sys/ioctl.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+namespace lauv::bridge {
+
+const char* to_string(SerialLinkEvent e) {
+  switch (e) {
+    case SerialLinkEvent::kPeerOpened: return "port_opened";
+    case SerialLinkEvent::kPeerClosed: return "port_closed";
+    case SerialLinkEvent::kFlushed: return "port_flushed";
+    case SerialLinkEvent::kBaudChanged: return "baud_changed";
+    case SerialLinkEvent::kError: return "link_error";
+  }
+  return "?";
+}
+
+namespace {
+constexpr std::array<std::pair<int, unsigned>, 12> kSpeeds{{{1200, B1200},
+                                                            {2400, B2400},
+                                                            {4800, B4800},
+                                                            {9600, B9600},
+                                                            {19200, B19200},
+                                                            {38400, B38400},
+                                                            {57600, B57600},
+                                                            {115200, B115200},
+                                                            {230400, B230400},
+                                                            {460800, B460800},
+                                                            {921600, B921600},
+                                                            {0, B0}}};
+
+bool make_raw(int fd, int baud, std::string& error) {
+  termios t{};
+  if (tcgetattr(fd, &t) < 0) {
+    error = std::strerror(errno);
+    return false;
+  }
+  cfmakeraw(&t);
+  t.c_cflag |= CLOCAL | CREAD;
+  t.c_cflag &= ~(CSTOPB | PARENB | CRTSCTS);
+  const unsigned speed = speed_from_baud(baud);
+  if (speed != B0) {
+    cfsetispeed(&t, speed);
+    cfsetospeed(&t, speed);
+  }
+  if (tcsetattr(fd, TCSANOW, &t) < 0) {
+    error = std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+// Pseudo-terminal: we hold the master and one slave descriptor of our own, so the driver
+// can close and reopen the slave at will without the master seeing a hang-up; packet mode
+// tells us about flushes, inotify about the driver opening and closing the slave.
+class PtyLink : public SerialLink {
+ public:
+  PtyLink(boost::asio::io_context& io, std::string symlink_path, int baud)
+      : io_(io), symlink_(std::move(symlink_path)), baud_(baud), master_(io), notify_(io) {}
+  ~PtyLink() override {
+    std::error_code ec;
+    if (std::filesystem::is_symlink(symlink_, ec)) std::filesystem::remove(symlink_, ec);
+    if (slave_fd_ >= 0) ::close(slave_fd_);
+  }
+
+  std::optional<std::string> open() override {
+    const int m = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    if (m < 0 || grantpt(m) < 0 || unlockpt(m) < 0) return fmt::format("cannot create a pseudo-terminal: {}", std::strerror(errno));
+    const char* name = ptsname(m);
+    if (name == nullptr) return "ptsname failed";
+    slave_name_ = name;
+    slave_fd_ = ::open(slave_name_.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
+    std::string error;
+    if (slave_fd_ < 0 || !make_raw(slave_fd_, baud_, error))
+      return fmt::format("cannot set up {}: {}", slave_name_, error.empty() ? std::strerror(errno) : error);
+    int on = 1;
+    ::ioctl(m, TIOCPKT, &on);
+    master_.assign(m);
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(fs::path(symlink_).parent_path(), ec);
+    if (fs::exists(fs::symlink_status(symlink_)) && !fs::is_symlink(symlink_))
+      return fmt::format("{} exists and is not a symlink: not replacing it", symlink_);
+    fs::remove(symlink_, ec);
+    fs::create_symlink(slave_name_, symlink_, ec);
+    if (ec) return fmt::format("cannot create the symlink {} -> {}: {}", symlink_, slave_name_, ec.message());
+    // Watch the driver's opens and closes of the slave (our own open happened before).
+    const int in = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+    if (in >= 0 && ::inotify_add_watch(in, slave_name_.c_str(), IN_OPEN | IN_CLOSE) >= 0) notify_.assign(in);
+    last_speed_ = current_speed();
+    return std::nullopt;
+  }
+
+  void start(BytesHandler on_bytes, EventHandler on_event) override {
+    on_bytes_ = std::move(on_bytes);
+    on_event_ = std::move(on_event);
+    read_master();
+    if (notify_.is_open()) read_notify();
+  }
+
+  void write(const std::uint8_t* data, std::size_t n) override {
+    while (n > 0) {
+      const ssize_t w = ::write(master_.native_handle(), data, n);
+      if (w < 0) {
+        if (errno == EINTR) continue;
+        counters_.bytes_dropped += n;  // the slave's buffer is full: a driver that stopped reading
+        return;
+      }
+      counters_.bytes_out += static_cast<std::uint64_t>(w);
+      data += w;
+      n -= static_cast<std::size_t>(w);
+    }
+  }
+
+  int line_baud() const override { return baud_from_speed(last_speed_); }
+
+  void poll() override {
+    const unsigned speed = current_speed();
+    if (speed != last_speed_) {
+      last_speed_ = speed;
+      if (on_event_) on_event_(SerialLinkEvent::kBaudChanged, std::to_string(baud_from_speed(speed)));
+    }
+  }
+
+  std::string describe() const override { return fmt::format("pty {} -> {}", symlink_, slave_name_); }
+
+ private:
+  unsigned current_speed() const {
+    termios t{};
+    if (tcgetattr(slave_fd_, &t) < 0) return last_speed_;
+    return cfgetospeed(&t);
+  }
+
+  void read_master() {
+    master_.async_read_some(boost::asio::buffer(buffer_), [this](const boost::system::error_code& ec, std::size_t n) {
+      if (ec == boost::asio::error::operation_aborted) return;
+      if (ec) {
+        if (on_event_) on_event_(SerialLinkEvent::kError, ec.message());
+        return;
+      }
+      if (n > 0) {
+        // Packet mode: a status byte first; 0 means data follows.
+        const std::uint8_t status = buffer_[0];
+        if (status == TIOCPKT_DATA) {
+          counters_.bytes_in += n - 1;
+          if (on_bytes_ && n > 1) on_bytes_(buffer_.data() + 1, n - 1);
+        } else if ((status & TIOCPKT_FLUSHREAD) && on_event_) {
+          on_event_(SerialLinkEvent::kFlushed, "input");
+        }
+      }
+      read_master();
+    });
+  }
+
+  void read_notify() {
+    notify_.async_read_some(boost::asio::buffer(notify_buffer_), [this](const boost::system::error_code& ec, std::size_t n) {
+      if (ec) return;
+      std::size_t at = 0;
+      while (at + sizeof(inotify_event) <= n) {
+        inotify_event ev{};
+        std::memcpy(&ev, notify_buffer_.data() + at, sizeof ev);
+        if (on_event_) {
+          if (ev.mask & IN_OPEN) on_event_(SerialLinkEvent::kPeerOpened, slave_name_);
+          if (ev.mask & IN_CLOSE) on_event_(SerialLinkEvent::kPeerClosed, slave_name_);
+        }
+        at += sizeof(inotify_event) + ev.len;
+      }
+      read_notify();
+    });
+  }
+
+  boost::asio::io_context& io_;
+  std::string symlink_;
+  int baud_;
+  boost::asio::posix::stream_descriptor master_;
+  boost::asio::posix::stream_descriptor notify_;
+  int slave_fd_ = -1;
+  std::string slave_name_;
+  unsigned last_speed_ = 0;
+  std::array<std::uint8_t, 4097> buffer_{};
+  std::array<std::uint8_t, 4096> notify_buffer_{};
+  BytesHandler on_bytes_;
+  EventHandler on_event_;
+};
+
+// A real UART (bench HIL): the device's baud rate, 8N1, raw, no flow control.
+class SerialPortLink : public SerialLink {
+ public:
+  SerialPortLink(boost::asio::io_context& io, std::string device, int baud) : device_(std::move(device)), baud_(baud), port_(io) {}
+
+  std::optional<std::string> open() override {
+    const int fd = ::open(device_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) return fmt::format("cannot open serial port {}: {}", device_, std::strerror(errno));
+    std::string error;
+    if (speed_from_baud(baud_) == B0) {
+      ::close(fd);
+      return fmt::format("{}: unsupported baud rate {}", device_, baud_);
+    }
+    if (!make_raw(fd, baud_, error)) {
+      ::close(fd);
+      return fmt::format("cannot configure {}: {}", device_, error);
+    }
+    port_.assign(fd);
+    return std::nullopt;
+  }
+
+  void start(BytesHandler on_bytes, EventHandler on_event) override {
+    on_bytes_ = std::move(on_bytes);
+    on_event_ = std::move(on_event);
+    read();
+  }
+
+  void write(const std::uint8_t* data, std::size_t n) override {
+    const ssize_t w = ::write(port_.native_handle(), data, n);
+    if (w > 0) counters_.bytes_out += static_cast<std::uint64_t>(w);
+    if (w < static_cast<ssize_t>(n)) counters_.bytes_dropped += n - static_cast<std::size_t>(std::max<ssize_t>(w, 0));
+  }
+
+  int line_baud() const override { return baud_; }
+  std::string describe() const override { return fmt::format("serial {} at {} baud", device_, baud_); }
+
+ private:
+  void read() {
+    port_.async_read_some(boost::asio::buffer(buffer_), [this](const boost::system::error_code& ec, std::size_t n) {
+      if (ec == boost::asio::error::operation_aborted) return;
+      if (ec) {
+        if (on_event_) on_event_(SerialLinkEvent::kError, ec.message());
+        return;
+      }
+      counters_.bytes_in += n;
+      if (on_bytes_) on_bytes_(buffer_.data(), n);
+      read();
+    });
+  }
+
+  std::string device_;
+  int baud_;
+  boost::asio::posix::stream_descriptor port_;
+  std::array<std::uint8_t, 4096> buffer_{};
+  BytesHandler on_bytes_;
+  EventHandler on_event_;
+};
+
+// TCP server: one client at a time (a new one replaces the old, like a device's single port).
+class TcpServerLink : public SerialLink {
+ public:
+  TcpServerLink(boost::asio::io_context& io, std::string address, int port)
+      : io_(io), address_(std::move(address)), port_(port), acceptor_(io) {}
+
+  std::optional<std::string> open() override {
+    boost::system::error_code ec;
+    const auto address = boost::asio::ip::make_address(address_, ec);
+    if (ec) return fmt::format("bad TCP bind address '{}'", address_);
+    const boost::asio::ip::tcp::endpoint endpoint(address, static_cast<unsigned short>(port_));
+    acceptor_.open(endpoint.protocol(), ec);
+    if (!ec) acceptor_.set_option(boost::asio::ip::tcp::acceptor::reuse_address(true), ec);
+    if (!ec) acceptor_.bind(endpoint, ec);
+    if (!ec) acceptor_.listen(1, ec);
+    if (ec) return fmt::format("cannot listen on {}:{}: {}", address_, port_, ec.message());
+    return std::nullopt;
+  }
+
+  void start(BytesHandler on_bytes, EventHandler on_event) override {
+    on_bytes_ = std::move(on_bytes);
+    on_event_ = std::move(on_event);
+    accept();
+  }
+
+  void write(const std::uint8_t* data, std::size_t n) override {
+    if (!client_) {
+      counters_.bytes_dropped += n;
+      return;
+    }
+    boost::system::error_code ec;
+    const std::size_t w = boost::asio::write(*client_, boost::asio::buffer(data, n), ec);
+    counters_.bytes_out += w;
+    if (ec) counters_.bytes_dropped += n - w;
+  }
+
+  int line_baud() const override { return 0; }
+  std::string describe() const override { return fmt::format("tcp {}:{}", address_, port_); }
+
+ private:
+  void accept() {
+    auto socket = std::make_shared<boost::asio::ip::tcp::socket>(io_);
+    acceptor_.async_accept(*socket, [this, socket](const boost::system::error_code& ec) {
+      if (ec == boost::asio::error::operation_aborted) return;
+      if (!ec) {
+        if (client_) drop_client("replaced by a new connection");
+        socket->set_option(boost::asio::ip::tcp::no_delay(true));
+        client_ = socket;
+        if (on_event_) on_event_(SerialLinkEvent::kPeerOpened, socket->remote_endpoint().address().to_string());
+        read(socket);
+      }
+      accept();
+    });
+  }
+
+  void drop_client(const std::string& why) {
+    boost::system::error_code ignored;
+    if (client_) client_->close(ignored);
+    client_.reset();
+    if (on_event_) on_event_(SerialLinkEvent::kPeerClosed, why);
+  }
+
+  void read(const std::shared_ptr<boost::asio::ip::tcp::socket>& socket) {
+    socket->async_read_some(boost::asio::buffer(buffer_), [this, socket](const boost::system::error_code& ec, std::size_t n) {
+      if (socket != client_) return;  // replaced meanwhile
+      if (ec) {
+        drop_client(ec == boost::asio::error::eof ? "client closed" : ec.message());
+        return;
+      }
+      counters_.bytes_in += n;
+      if (on_bytes_) on_bytes_(buffer_.data(), n);
+      read(socket);
+    });
+  }
+
+  boost::asio::io_context& io_;
+  std::string address_;
+  int port_;
+  boost::asio::ip::tcp::acceptor acceptor_;
+  std::shared_ptr<boost::asio::ip::tcp::socket> client_;
+  std::array<std::uint8_t, 4096> buffer_{};
+  BytesHandler on_bytes_;
+  EventHandler on_event_;
+};
+}  // namespace
+
+int baud_from_speed(unsigned speed) {
+  for (const auto& [baud, s] : kSpeeds)
+    if (s == speed) return baud;
+  return 0;
+}
+
+unsigned speed_from_baud(int baud) {
+  for (const auto& [b, s] : kSpeeds)
+    if (b == baud) return s;
+  return B0;
+}
+
+std::unique_ptr<SerialLink> make_pty_link(boost::asio::io_context& io, std::string symlink_path, int baud) {
+  return std::make_unique<PtyLink>(io, std::move(symlink_path), baud);
+}
+std::unique_ptr<SerialLink> make_serial_port_link(boost::asio::io_context& io, std::string device, int baud) {
+  return std::make_unique<SerialPortLink>(io, std::move(device), baud);
+}
+std::unique_ptr<SerialLink> make_tcp_server_link(boost::asio::io_context& io, std::string bind_address, int port) {
+  return std::make_unique<TcpServerLink>(io, std::move(bind_address), port);
+}
+
+}  // namespace lauv::bridge

@@ -1,0 +1,62 @@
+// A serial device twin: the firmware of one real serial device as a state machine on the
+// virtual clock. Bytes in (exactly as the on-board driver wrote them, in any fragmentation),
+// bytes out with the virtual time the device starts sending them. No file descriptors,
+// no clocks: the bridge moves the bytes and paces them at the line's baud rate.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "can_twin.h"  // EventSink
+#include "device_world.h"
+
+namespace lauv::shim {
+
+class ByteSink {
+ public:
+  virtual ~ByteSink() = default;
+  // The device starts sending these bytes at virtual time t_send_s (the link paces them).
+  virtual void write(const std::uint8_t* data, std::size_t n, double t_send_s) = 0;
+  void write(const std::vector<std::uint8_t>& bytes, double t_send_s) { write(bytes.data(), bytes.size(), t_send_s); }
+};
+
+struct SerialCounters {
+  std::uint64_t bytes_in = 0;
+  std::uint64_t bytes_out = 0;
+  std::uint64_t requests = 0;      // complete, valid requests/sentences handled
+  std::uint64_t bad_requests = 0;  // checksum, framing or format errors (the device's reaction applied)
+  std::uint64_t discarded_bytes = 0;  // noise skipped while resynchronising
+};
+
+class SerialTwin {
+ public:
+  virtual ~SerialTwin() = default;
+  const std::string& name() const { return name_; }
+  const SerialCounters& counters() const { return counters_; }
+  virtual int default_baud() const = 0;
+
+  // Bytes from the on-board driver at virtual time t_s (the step they take effect in).
+  virtual void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) = 0;
+  // After the physics reached t_s: emit everything due in [t_s, t_s + dt_s).
+  virtual void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) = 0;
+  // The on-board side closed and reopened the port, or changed its line settings.
+  virtual void on_port_reopened(double /*t_s*/) {}
+  virtual void on_baud_changed(int /*baud*/, double /*t_s*/) {}
+  // Power cycle.
+  virtual void reset(double /*t_s*/) {}
+
+ protected:
+  SerialTwin(std::string name, EventSink* events) : name_(std::move(name)), events_(events) {}
+  void log_event(double t_s, const std::string& kind, const std::string& detail) {
+    if (events_ != nullptr) events_->event(t_s, name_, kind, detail);
+  }
+  SerialCounters counters_;
+
+ private:
+  std::string name_;
+  EventSink* events_;
+};
+
+}  // namespace lauv::shim

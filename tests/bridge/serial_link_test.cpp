@@ -1,0 +1,117 @@
+// The serial links as the on-board driver sees them: a pty at a symlink that survives the
+// driver closing, reopening and reconfiguring it; a TCP server; the UART byte pacing.
+#include "transport/serial_link.h"
+
+#include <fcntl.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "transport/byte_pacer.h"
+
+namespace lauv::bridge {
+namespace {
+
+TEST(BytePacer, BytesLeaveAtTheBaudRate) {
+  BytePacer pacer(115200);
+  std::vector<std::uint8_t> reply(79, 0x55);
+  pacer.push(reply.data(), reply.size(), 1.0);
+  // A 79-byte 3DM-GX3 reply takes 79 * 10 / 115200 = 6.86 ms on the wire.
+  EXPECT_NEAR(pacer.byte_time_s() * 79, 0.006858, 1e-6);
+  std::vector<std::uint8_t> out;
+  EXPECT_EQ(pacer.pop_due(0.999, out), 0u);
+  EXPECT_EQ(pacer.pop_due(1.0, out), 1u);                    // the first byte starts at once
+  EXPECT_EQ(pacer.pop_due(1.0 + 0.003, out), 34u);           // 35 bytes started within 3 ms
+  EXPECT_EQ(pacer.pop_due(1.0 + 0.0069, out), 79u - 35u);    // the rest by 6.9 ms
+  // A second message queued behind the first waits for the line.
+  pacer.push(reply.data(), 2, 1.0);
+  EXPECT_NEAR(pacer.next_departure_s(), 1.0 + 79 * 10.0 / 115200, 1e-12);
+}
+
+struct Events {
+  std::vector<std::pair<SerialLinkEvent, std::string>> list;
+  bool has(SerialLinkEvent e) const {
+    for (const auto& [k, d] : list)
+      if (k == e) return true;
+    return false;
+  }
+};
+
+void run_for(boost::asio::io_context& io, double seconds) {
+  io.restart();
+  io.run_for(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(seconds)));
+}
+
+TEST(PtyLink, DriverOpensWritesReadsClosesReopensAndChangesBaud) {
+  boost::asio::io_context io;
+  const std::string path = ::testing::TempDir() + "/lauv-pty-test/tty/keller";
+  auto link = make_pty_link(io, path, 9600);
+  ASSERT_FALSE(link->open()) << "pty";
+  std::vector<std::uint8_t> received;
+  Events events;
+  link->start([&](const std::uint8_t* d, std::size_t n) { received.insert(received.end(), d, d + n); },
+              [&](SerialLinkEvent e, const std::string& detail) { events.list.emplace_back(e, detail); });
+  ASSERT_TRUE(std::filesystem::is_symlink(path));
+
+  for (int round = 0; round < 2; ++round) {  // open, talk, close; then again
+    const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY);
+    ASSERT_GE(fd, 0);
+    termios t{};
+    ASSERT_EQ(tcgetattr(fd, &t), 0);
+    cfmakeraw(&t);
+    cfsetspeed(&t, round == 0 ? B9600 : B57600);
+    ASSERT_EQ(tcsetattr(fd, TCSANOW, &t), 0);
+    const std::uint8_t request[] = {0xFA, 0x30, 0x04, 0x43};
+    ASSERT_EQ(::write(fd, request, sizeof request), 4);
+    run_for(io, 0.05);
+    link->poll();
+    const std::uint8_t reply[] = {0xFA, 0x30, 0x05, 0x14, 0x0A};
+    link->write(reply, sizeof reply);
+    std::uint8_t buf[16];
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_EQ(::read(fd, buf, sizeof buf), 5);
+    EXPECT_EQ(buf[0], 0xFA);
+    EXPECT_EQ(buf[4], 0x0A);
+    ::close(fd);
+    run_for(io, 0.05);
+  }
+  EXPECT_EQ(received.size(), 8u);
+  EXPECT_EQ(link->line_baud(), 57600);
+  EXPECT_TRUE(events.has(SerialLinkEvent::kBaudChanged));
+  EXPECT_TRUE(events.has(SerialLinkEvent::kPeerOpened));
+  EXPECT_TRUE(events.has(SerialLinkEvent::kPeerClosed));
+  EXPECT_EQ(link->counters().bytes_in, 8u);
+  EXPECT_EQ(link->counters().bytes_out, 10u);
+}
+
+TEST(TcpServerLink, OneClientAtATime) {
+  boost::asio::io_context io;
+  auto link = make_tcp_server_link(io, "127.0.0.1", 0 + 39571);
+  ASSERT_FALSE(link->open());
+  std::vector<std::uint8_t> received;
+  Events events;
+  link->start([&](const std::uint8_t* d, std::size_t n) { received.insert(received.end(), d, d + n); },
+              [&](SerialLinkEvent e, const std::string& detail) { events.list.emplace_back(e, detail); });
+  link->write(reinterpret_cast<const std::uint8_t*>("lost"), 4);  // nobody connected yet
+  EXPECT_EQ(link->counters().bytes_dropped, 4u);
+  boost::asio::ip::tcp::socket client(io);
+  client.connect({boost::asio::ip::make_address("127.0.0.1"), 39571});
+  boost::asio::write(client, boost::asio::buffer(std::string("$CCCFG,SRC,1*XX\r\n")));
+  run_for(io, 0.05);
+  EXPECT_EQ(received.size(), 17u);
+  EXPECT_TRUE(events.has(SerialLinkEvent::kPeerOpened));
+  link->write(reinterpret_cast<const std::uint8_t*>("ok\r\n"), 4);
+  char buf[8];
+  EXPECT_EQ(client.read_some(boost::asio::buffer(buf)), 4u);
+  client.close();
+  run_for(io, 0.05);
+  EXPECT_TRUE(events.has(SerialLinkEvent::kPeerClosed));
+}
+
+}  // namespace
+}  // namespace lauv::bridge
