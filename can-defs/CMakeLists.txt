@@ -1,1 +1,17 @@
-# can-defs
+# can-defs: the LAUV CAN bus as a DBC (lauv.dbc) and the codec that loads it at run time.
+add_library(lauv_can_defs STATIC
+  dbc.cpp
+  dbc_tokenizer.cpp
+  dbc_parser.cpp
+  codec.cpp
+  e2e.cpp
+)
+target_include_directories(lauv_can_defs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lauv_can_defs PRIVATE fmt::fmt)
+
+if(LAUV_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(lauv-bench-can-codec ${PROJECT_SOURCE_DIR}/tools/bench/can_codec_bench.cpp)
+  target_compile_definitions(lauv-bench-can-codec PRIVATE LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(lauv-bench-can-codec PRIVATE lauv_can_defs benchmark::benchmark)
+endif()

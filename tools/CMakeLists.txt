@@ -1,8 +1,15 @@
 # tools/: command-line tools around the daemon; the shell tools (demo, test, build,
-# install-deps, plot-dive) live beside this file.
+# install-deps, plot-dive, with-vcan) live beside this file.
 if(LAUV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(lauv-bench-physics bench/physics_bench.cpp)
   target_compile_definitions(lauv-bench-physics PRIVATE LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(lauv-bench-physics PRIVATE lauv_bridge_config benchmark::benchmark)
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/candump-decode/CMakeLists.txt)
+  add_subdirectory(candump-decode)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/onboard-demo/CMakeLists.txt)
+  add_subdirectory(onboard-demo)
 endif()

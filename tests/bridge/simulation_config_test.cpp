@@ -17,7 +17,9 @@ std::string edited_config(const std::string& from, const std::string& to) {
   const auto at = text.find(from);
   EXPECT_NE(at, std::string::npos) << from;
   text.replace(at, from.size(), to);
-  const std::string path = ::testing::TempDir() + "/edited-lauv.yaml";
+  // One file per test: ctest runs the tests of this binary in parallel processes.
+  const std::string path = ::testing::TempDir() + "/edited-" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name() + "-lauv.yaml";
   std::ofstream(path) << text;
   return path;
 }

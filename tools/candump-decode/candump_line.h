@@ -1,0 +1,28 @@
+// One line of a `candump -l` log: "(1702450000.123456) vcan0 123#DEADBEEF", "123#R" for a
+// remote frame, 8 hex digits for an extended ID; anything after the frame is a comment.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "can_frame.h"
+
+namespace lauv::tools {
+
+struct LogLine {
+  std::string_view timestamp;   // between the parentheses, as written: "1702450000.123456"
+  std::string_view iface;       // "vcan0"
+  std::string_view frame_text;  // "123#DEADBEEF", as written
+  can::CanFrame frame;
+};
+
+enum class LineKind {
+  kFrame,
+  kBlank,      // empty, or a '#' comment
+  kMalformed,  // error says why
+};
+
+// The views in `out` point into `line`. No allocation unless the line is malformed.
+LineKind parse_candump_line(std::string_view line, LogLine& out, std::string& error);
+
+}  // namespace lauv::tools

@@ -1,0 +1,112 @@
+// lauv-candump-decode: decodes `candump -l` logs with a DBC, one line (or JSON object) per
+// frame, with the E2E verdict (CRC, counter) of every protected message.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "candump_line.h"
+#include "dbc.h"
+#include "frame_reporter.h"
+
+namespace {
+
+constexpr std::size_t kFlushBytes = 1 << 16;
+
+void flush(fmt::memory_buffer& out) {
+  std::fwrite(out.data(), 1, out.size(), stdout);
+  out.clear();
+}
+
+struct Input {
+  std::FILE* file;
+  std::string name;  // for warnings
+};
+
+// Returns the number of malformed lines.
+std::uint64_t decode_stream(const Input& input, lauv::tools::FrameReporter& reporter, fmt::memory_buffer& out) {
+  char* buffer = nullptr;
+  std::size_t capacity = 0;
+  std::uint64_t line_number = 0;
+  std::uint64_t malformed = 0;
+  lauv::tools::LogLine line;
+  std::string error;
+  ssize_t n;
+  while ((n = ::getline(&buffer, &capacity, input.file)) >= 0) {
+    ++line_number;
+    switch (lauv::tools::parse_candump_line(std::string_view(buffer, static_cast<std::size_t>(n)), line, error)) {
+      case lauv::tools::LineKind::kFrame:
+        reporter.report(line, out);
+        if (out.size() >= kFlushBytes) flush(out);
+        break;
+      case lauv::tools::LineKind::kBlank:
+        break;
+      case lauv::tools::LineKind::kMalformed:
+        ++malformed;
+        flush(out);  // keep stdout and stderr in order on a terminal
+        std::fflush(stdout);
+        fmt::print(stderr, "{}:{}: warning: malformed line: {}\n", input.name, line_number, error);
+        break;
+    }
+  }
+  std::free(buffer);
+  return malformed;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"lauv-candump-decode: decodes candump -l logs with a DBC (signals, units, E2E verdicts)"};
+  std::string dbc_path;
+  bool json = false;
+  std::vector<std::string> logs;
+  app.add_option("--dbc", dbc_path, "the bus definition, e.g. can-defs/lauv.dbc")->required();
+  app.add_flag("--json", json, "one JSON object per frame instead of text");
+  app.add_option("logs", logs, "candump -l log files; none or '-': standard input");
+  app.footer(
+      "Input lines: (1702450000.123456) vcan0 123#DEADBEEF  (123#R: remote, 8 hex digits: extended ID).\n"
+      "Exit status: 0 ok, 1 some lines were malformed, 2 bad arguments, DBC or unreadable log.");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  lauv::can::Database dbc;
+  try {
+    dbc = lauv::can::Database::load_file(dbc_path);
+  } catch (const lauv::can::DbcError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
+  }
+  if (logs.empty()) logs.push_back("-");
+
+  lauv::tools::FrameReporter reporter(dbc, json ? lauv::tools::FrameReporter::Format::kJson : lauv::tools::FrameReporter::Format::kText);
+  fmt::memory_buffer out;
+  std::uint64_t malformed = 0;
+  for (const std::string& log : logs) {
+    Input input{stdin, "<stdin>"};
+    if (log != "-") {
+      input = {std::fopen(log.c_str(), "r"), log};
+      if (input.file == nullptr) {
+        flush(out);
+        fmt::print(stderr, "error: cannot open {}: {}\n", log, std::strerror(errno));
+        return 2;
+      }
+    }
+    malformed += decode_stream(input, reporter, out);
+    if (input.file != stdin) std::fclose(input.file);
+  }
+  flush(out);
+  std::fflush(stdout);
+
+  const auto& c = reporter.counts();
+  fmt::print(stderr, "lauv-candump-decode: frames={} decoded={} remote={} unknown={} malformed={} e2e_errors={}\n", c.frames,
+             c.decoded, c.remote, c.unknown, malformed, c.e2e_errors);
+  return malformed > 0 ? 1 : 0;
+}
