@@ -16,7 +16,10 @@ add_library(lauv_bridge_runtime STATIC
   logging/run_folder.cpp
   logging/log_file.cpp
   logging/run_logs.cpp
+  logging/serial_traffic_log.cpp
   runtime/hil_runner.cpp
+  runtime/serial_port_runtime.cpp
+  runtime/serial_devices.cpp
 )
 target_include_directories(lauv_bridge_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/logging)
 target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_config lauv_firmware_shim Boost::headers nlohmann_json::nlohmann_json)

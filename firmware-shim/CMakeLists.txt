@@ -1,6 +1,10 @@
 # firmware-shim: device twins, transport-agnostic state machines on the virtual clock.
 # Serial twins: one or two files per device in serial/ (picked up as they are added).
-file(GLOB LAUV_SERIAL_TWIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serial/*.cpp)
+option(LAUV_SERIAL_TWINS "Build the serial device twins" ON)
+set(LAUV_SERIAL_TWIN_SOURCES)
+if(LAUV_SERIAL_TWINS)
+  file(GLOB LAUV_SERIAL_TWIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serial/*.cpp)
+endif()
 add_library(lauv_firmware_shim STATIC
   can/can_twin.cpp
   can/motor_controller_twin.cpp

@@ -38,8 +38,28 @@ std::string resolve_next_to(const std::string& config_file, const std::string& p
 }
 }  // namespace
 
+void serial_wiring_section(ParamSchema& devices, const char* key, const char* description, SerialDeviceWiring& w) {
+  ParamSchema& s = devices.section(key, description, true);
+  s.boolean("enabled", &w.enabled, "the twin is on its link").defaulted(w.enabled ? "true" : "false");
+  s.text("link", &w.link, "how the on-board side reaches it", {"pty", "serial", "tcp"}).defaulted(w.link);
+  s.text("path", &w.path, "pty: symlink (relative: under serial.tty_dir); serial: the port's device").defaulted(w.path);
+  s.number("baud", &w.baud, 0, 4e6, "bit/s", "line speed (byte pacing); 0: the device's default").defaulted(fmt::format("{}", w.baud));
+  s.text("tcp_address", &w.tcp_address, "tcp: address to listen on (loopback by default)").defaulted(w.tcp_address);
+  s.number("tcp_port", &w.tcp_port, 0, 65535, "", "tcp: port to listen on").defaulted(fmt::format("{}", w.tcp_port));
+}
+
 ParamSchema bridge_schema(BridgeConfig& c) {
   ParamSchema root = simulation_schema(c.simulation);
+  root.text("devices_on", &c.devices_on, "which twins lauv-hil run puts on the wire", {"can", "serial"}).defaulted(c.devices_on);
+  ParamSchema& serial = root.section("serial", "the real LAUV's serial devices (lauv-hil run with devices_on: serial)", true);
+  serial.text("tty_dir", &c.serial.tty_dir, "folder of the pty symlinks").defaulted(c.serial.tty_dir);
+  ParamSchema& sd = serial.section("devices", "per-device link and firmware parameters (all optional)", true);
+  serial_wiring_section(sd, "broom", "BROOM motor controller", c.serial.broom);
+  serial_wiring_section(sd, "scrtv4", "SCRTv4 servo controller", c.serial.scrtv4);
+  serial_wiring_section(sd, "keller", "Keller depth sensor", c.serial.keller);
+  serial_wiring_section(sd, "ahrs", "MicroStrain 3DM-GX3 AHRS", c.serial.ahrs);
+  serial_wiring_section(sd, "umodem", "WHOI Micro-Modem (LBL)", c.serial.umodem);
+  serial_wiring_section(sd, "gps", "u-blox NMEA GPS", c.serial.gps);
   ParamSchema& can = root.section("can", "the CAN bus and the device twins on it (lauv-hil run)", true);
   can.text("interface", &c.can.interface, "SocketCAN interface (vcan0, can0, ...)").defaulted(c.can.interface);
   can.text("dbc", &c.can.dbc_path, "bus definition, relative to the project root").defaulted(c.can.dbc_path);

@@ -24,9 +24,31 @@ struct CanWiring {
   shim::SensorDeviceParams gps;
 };
 
+// How one serial twin reaches the on-board side.
+struct SerialDeviceWiring {
+  bool enabled = true;
+  std::string link = "pty";  // pty | serial | tcp
+  std::string path;          // pty: symlink (relative paths under serial.tty_dir); serial: device
+  double baud = 0;           // 0: the device's own default
+  std::string tcp_address = "127.0.0.1";
+  double tcp_port = 0;
+};
+
+struct SerialWiring {
+  std::string tty_dir = "/tmp/lauv-hil/tty";  // where the pty symlinks go (the on-board config points there)
+  SerialDeviceWiring broom{true, "pty", "broom", 115200};
+  SerialDeviceWiring scrtv4{true, "pty", "scrtv4", 115200};
+  SerialDeviceWiring keller{true, "pty", "keller", 9600};
+  SerialDeviceWiring ahrs{true, "pty", "ahrs", 115200};
+  SerialDeviceWiring umodem{true, "pty", "umodem", 19200};
+  SerialDeviceWiring gps{true, "pty", "gps", 57600};
+};
+
 struct BridgeConfig {
   SimulationConfig simulation;
+  std::string devices_on = "can";  // can: the twins of can-defs/lauv.dbc; serial: the real LAUV's serial devices
   CanWiring can;
+  SerialWiring serial;
 };
 
 // The simulation schema plus the optional `can:` section with each twin's declared params.

@@ -13,6 +13,7 @@
 #include "lbl_modem_twin.h"
 #include "logging/run_folder.h"
 #include "motor_controller_twin.h"
+#include "runtime/serial_devices.h"
 #include "sensor_twins.h"
 #include "servo_controller_twin.h"
 
@@ -33,8 +34,16 @@ HilRunner::HilRunner(BridgeConfig config, RunOptions options)
   simulation_.reset(config_.simulation.initial);
   setpoints_.fin_angles_rad.assign(config_.simulation.vehicle.tail.fins.size(), 0.0);
   logs_ = std::make_unique<RunLogs>(create_run_folder(options_.log_dir));
-  build_twins();
-  link_ = std::make_unique<SocketCanLink>(io_, config_.can.interface, receive_filters());
+  if (config_.devices_on == "can") {
+    build_twins();
+    link_ = std::make_unique<SocketCanLink>(io_, config_.can.interface, receive_filters());
+  } else {
+    build_serial_ports();
+  }
+}
+
+void HilRunner::build_serial_ports() {
+  serial_ports_ = make_serial_ports(config_, io_, logs_->folder(), *logs_);
 }
 
 HilRunner::~HilRunner() = default;
@@ -111,17 +120,24 @@ void HilRunner::step() {
       logs_->event(t_now, "bus", "bad_frame", fmt::format("unknown ID 0x{:03X} from the OBC's block", rx.frame.id));
     }
   }
+  for (auto& port : serial_ports_) port->before_step(t_now, w);
   // 2-3. Actuators and physics.
   const sim::VehicleState& s = simulation_.step(setpoints_);
   ++steps_done_;
   // 4. The twins sample the new truth and queue the frames due before the next step.
   shim::DeviceWorld after = world();
   for (auto& twin : twins_) twin->advance(s.time_s, config_.simulation.step_s, after, *this);
+  for (auto& port : serial_ports_) port->after_step(s.time_s, config_.simulation.step_s, after);
+  sim_time_s_ = s.time_s;
   // 5. Truth with both clocks.
   logs_->truth(s.time_s, Pacer::realtime_now_s(), s, simulation_.actuators());
 }
 
 void HilRunner::send_due(double t_limit_s) {
+  if (!serial_ports_.empty()) {
+    const double wall_s = Pacer::realtime_now_s();
+    for (auto& port : serial_ports_) port->send_due(t_limit_s, wall_s);
+  }
   while (!egress_.empty() && egress_.top().t_s <= t_limit_s) {
     const TimedFrame f = egress_.top();
     egress_.pop();
@@ -137,6 +153,7 @@ void HilRunner::schedule_wake() {
   const double next_step_t = static_cast<double>(steps_done_) * config_.simulation.step_s;
   double next_t = next_step_t;
   if (!egress_.empty()) next_t = std::min(next_t, egress_.top().t_s);
+  for (const auto& port : serial_ports_) next_t = std::min(next_t, port->next_departure_s());
   const auto deadline = std::chrono::steady_clock::time_point(std::chrono::nanoseconds(pacer_.deadline_ns(next_t)));
   timer_.expires_at(deadline);
   timer_.async_wait([this](const boost::system::error_code& ec) {
@@ -159,11 +176,22 @@ void HilRunner::wake() {
   }
   send_due(pacer_.wall_elapsed_s());
   logs_->flush();
+  for (auto& port : serial_ports_) port->flush();
   if (Pacer::realtime_now_s() >= next_status_wall_s_) {
     print_status(false);
     next_status_wall_s_ = Pacer::realtime_now_s() + options_.status_period_s;
   }
   schedule_wake();
+}
+
+std::string HilRunner::link_status() const {
+  if (link_) return link_->up() ? "can up" : "can DOWN";
+  std::uint64_t in = 0, out = 0;
+  for (const auto& p : serial_ports_) {
+    in += p->link().counters().bytes_in;
+    out += p->link().counters().bytes_out;
+  }
+  return fmt::format("serial {} B in {} B out", in, out);
 }
 
 void HilRunner::print_status(bool final_line) {
@@ -176,7 +204,7 @@ void HilRunner::print_status(bool final_line) {
       "t {:7.2f} s  rtf {:5.2f}  depth {:6.2f} m  speed {:4.2f} m/s  heading {:6.1f} deg  pitch {:6.1f} deg  "
       "rx {} tx {}  bad {}  link {}",
       s.time_s, wall > 0 ? s.time_s / wall : 0.0, s.depth_m(), s.nu(0), s.euler.psi_rad * kDegPerRad,
-      s.euler.theta_rad * kDegPerRad, bus_.rx_frames, bus_.tx_frames, bad, link_->up() ? "up" : "DOWN");
+      s.euler.theta_rad * kDegPerRad, bus_.rx_frames, bus_.tx_frames, bad, link_status());
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   if (tty && !final_line) {
     fmt::print(stderr, "\r{}\033[K", line);
@@ -200,14 +228,24 @@ void HilRunner::write_summary() {
   j["timing"] = {{"step_lateness", stats(step_lateness_)},
                  {"step_compute", stats(step_compute_)},
                  {"command_to_step", stats(command_latency_)}};
-  j["bus"] = {{"interface", link_->interface()},
-              {"rx_frames", bus_.rx_frames},
-              {"tx_frames", bus_.tx_frames},
-              {"tx_dropped", link_->counters().tx_dropped},
-              {"unknown_from_obc", bus_.unknown_from_obc},
-              {"not_for_a_twin", bus_.not_for_a_twin},
-              {"link_losses", link_->counters().link_losses},
-              {"reopens", link_->counters().reopens}};
+  if (link_) {
+    j["bus"] = {{"interface", link_->interface()},
+                {"rx_frames", bus_.rx_frames},
+                {"tx_frames", bus_.tx_frames},
+                {"tx_dropped", link_->counters().tx_dropped},
+                {"unknown_from_obc", bus_.unknown_from_obc},
+                {"not_for_a_twin", bus_.not_for_a_twin},
+                {"link_losses", link_->counters().link_losses},
+                {"reopens", link_->counters().reopens}};
+  }
+  for (const auto& p : serial_ports_) {
+    const auto& tc = p->twin().counters();
+    const auto& lc = p->link().counters();
+    j["serial"][p->twin().name()] = {{"link", p->link().describe()},      {"bytes_in", lc.bytes_in},
+                                     {"bytes_out", lc.bytes_out},         {"bytes_dropped", lc.bytes_dropped},
+                                     {"requests", tc.requests},           {"bad_requests", tc.bad_requests},
+                                     {"discarded_bytes", tc.discarded_bytes}};
+  }
   for (const auto& t : twins_) {
     const auto& c = t->counters();
     j["devices"][t->name()] = {{"state", static_cast<int>(t->state())},  {"frames_in", c.frames_in},
@@ -229,17 +267,27 @@ void HilRunner::stop(const std::string& why) {
 }
 
 int HilRunner::run() {
-  if (const auto error = link_->open()) {
-    fmt::print(stderr, "lauv-hil: {}\n", *error);
-    return 5;
+  if (link_) {
+    if (const auto error = link_->open()) {
+      fmt::print(stderr, "lauv-hil: {}\n", *error);
+      return 5;
+    }
+    if (!options_.quiet)
+      fmt::print(stderr, "lauv-hil: {} on {} ({} twins, DBC {}), {} mode, logs in {}\n", config_.simulation.vehicle.name,
+                 link_->interface(), twins_.size(), dbc_.source(), options_.realtime ? "real-time" : "fast", logs_->folder());
+    link_->start([this](const ReceivedCanFrame& rx) { on_frame(rx); },
+                 [this](bool up, const std::string& why) {
+                   logs_->event(simulation_.state().time_s, "bus", up ? "link_up" : "link_down", why);
+                 });
   }
-  if (!options_.quiet)
-    fmt::print(stderr, "lauv-hil: {} on {} ({} twins, DBC {}), {} mode, logs in {}\n", config_.simulation.vehicle.name,
-               link_->interface(), twins_.size(), dbc_.source(), options_.realtime ? "real-time" : "fast", logs_->folder());
-  link_->start([this](const ReceivedCanFrame& rx) { on_frame(rx); },
-               [this](bool up, const std::string& why) {
-                 logs_->event(simulation_.state().time_s, "bus", up ? "link_up" : "link_down", why);
-               });
+  for (auto& port : serial_ports_) {
+    if (const auto error = port->open()) {
+      fmt::print(stderr, "lauv-hil: {}: {}\n", port->twin().name(), *error);
+      return 5;
+    }
+    port->start(&sim_time_s_);
+    if (!options_.quiet) fmt::print(stderr, "lauv-hil: {} on {}\n", port->twin().name(), port->link().describe());
+  }
   signals_.async_wait([this](const boost::system::error_code& ec, int signal_number) {
     if (!ec) stop(fmt::format("signal {}", signal_number));
   });
@@ -270,7 +318,7 @@ int HilRunner::run() {
   logs_->flush();
   write_summary();
   print_status(true);
-  link_->close();
+  if (link_) link_->close();
   return exit_code_;
 }
 

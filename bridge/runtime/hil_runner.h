@@ -16,6 +16,7 @@
 #include "can_twin.h"
 #include "config/bridge_config.h"
 #include "logging/run_logs.h"
+#include "runtime/serial_port_runtime.h"
 #include "time/pacer.h"
 #include "timing/latency_histogram.h"
 #include "transport/socketcan_link.h"
@@ -56,6 +57,7 @@ class HilRunner : public shim::FrameSink {
   };
 
   void build_twins();
+  void build_serial_ports();
   std::vector<can_filter> receive_filters() const;
   void on_frame(const ReceivedCanFrame& rx);
   void step();
@@ -63,6 +65,7 @@ class HilRunner : public shim::FrameSink {
   void wake();
   void schedule_wake();
   void print_status(bool final_line);
+  std::string link_status() const;
   void write_summary();
   void stop(const std::string& why);
   shim::DeviceWorld world();
@@ -76,7 +79,9 @@ class HilRunner : public shim::FrameSink {
   sim::VehicleSimulation simulation_;
   sim::ActuatorSetpoints setpoints_;
   std::unique_ptr<RunLogs> logs_;
-  std::unique_ptr<SocketCanLink> link_;
+  std::unique_ptr<SocketCanLink> link_;  // only when CAN twins are wired
+  std::vector<std::unique_ptr<SerialPortRuntime>> serial_ports_;
+  double sim_time_s_ = 0.0;  // for the serial links' timestamps
   std::vector<std::unique_ptr<shim::CanDeviceTwin>> twins_;
   std::unordered_map<std::uint32_t, std::vector<shim::CanDeviceTwin*>> routes_;
   std::uint32_t obc_block_first_ = 0, obc_block_last_ = 0;

@@ -1,0 +1,41 @@
+#include "runtime/serial_devices.h"
+
+#include <filesystem>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace lauv::bridge {
+
+namespace {
+std::unique_ptr<SerialLink> make_link(const SerialWiring& wiring, const SerialDeviceWiring& w, boost::asio::io_context& io,
+                                      int baud) {
+  if (w.link == "tcp") return make_tcp_server_link(io, w.tcp_address, static_cast<int>(w.tcp_port));
+  if (w.link == "serial") return make_serial_port_link(io, w.path, baud);
+  const std::filesystem::path p(w.path);
+  return make_pty_link(io, p.is_absolute() ? w.path : (std::filesystem::path(wiring.tty_dir) / p).string(), baud);
+}
+}  // namespace
+
+std::vector<std::unique_ptr<SerialPortRuntime>> make_serial_ports(const BridgeConfig& config, boost::asio::io_context& io,
+                                                                  const std::string& run_folder, shim::EventSink& events) {
+  std::vector<std::unique_ptr<SerialPortRuntime>> ports;
+  struct Entry {
+    const char* name;
+    const SerialDeviceWiring& wiring;
+    std::unique_ptr<shim::SerialTwin> (*make)(const BridgeConfig&, shim::EventSink&);
+  };
+  const std::vector<Entry> entries = {};  // the serial twins register here
+  for (const auto& e : entries) {
+    if (!e.wiring.enabled) continue;
+    auto twin = e.make(config, events);
+    const int baud = e.wiring.baud > 0 ? static_cast<int>(e.wiring.baud) : twin->default_baud();
+    auto link = make_link(config.serial, e.wiring, io, baud);
+    ports.push_back(std::make_unique<SerialPortRuntime>(std::move(twin), std::move(link), baud,
+                                                        fmt::format("{}/serial-{}.log", run_folder, e.name), events));
+  }
+  if (ports.empty()) throw std::runtime_error("devices_on: serial, but no serial twin is enabled or built in");
+  return ports;
+}
+
+}  // namespace lauv::bridge

@@ -1,0 +1,59 @@
+#include "serial_port_runtime.h"
+
+#include "time/pacer.h"
+
+namespace lauv::bridge {
+
+SerialPortRuntime::SerialPortRuntime(std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
+                                     const std::string& traffic_log_path, shim::EventSink& events)
+    : twin_(std::move(twin)), link_(std::move(link)), pacer_(baud > 0 ? baud : twin_->default_baud()),
+      log_(traffic_log_path), events_(events) {}
+
+std::optional<std::string> SerialPortRuntime::open() { return link_->open(); }
+
+void SerialPortRuntime::start(double* sim_time_s) {
+  sim_time_s_ = sim_time_s;
+  link_->start(
+      [this](const std::uint8_t* data, std::size_t n) {
+        log_.record(*sim_time_s_, Pacer::realtime_now_s(), true, data, n);
+        ingress_.insert(ingress_.end(), data, data + n);
+      },
+      [this](SerialLinkEvent e, const std::string& detail) {
+        events_.event(*sim_time_s_, twin_->name(), to_string(e), detail);
+        if (e == SerialLinkEvent::kPeerOpened) reopened_ = true;
+        if (e == SerialLinkEvent::kBaudChanged) changed_baud_ = std::atoi(detail.c_str());
+        if (e == SerialLinkEvent::kFlushed) pacer_.clear();  // what the driver flushed never arrives
+      });
+}
+
+void SerialPortRuntime::before_step(double t_s, shim::DeviceWorld& world) {
+  link_->poll();
+  if (reopened_) {
+    reopened_ = false;
+    twin_->on_port_reopened(t_s);
+  }
+  if (changed_baud_ > 0) {
+    // The line now runs at the driver's speed (a mismatch with the device would garble it
+    // on a real UART; the twin decides what it does about it).
+    pacer_.set_baud(changed_baud_);
+    twin_->on_baud_changed(changed_baud_, t_s);
+    changed_baud_ = 0;
+  }
+  if (!ingress_.empty()) {
+    twin_->receive(ingress_.data(), ingress_.size(), t_s, world);
+    ingress_.clear();
+  }
+}
+
+void SerialPortRuntime::after_step(double t_s, double dt_s, shim::DeviceWorld& world) { twin_->advance(t_s, dt_s, world, *this); }
+
+void SerialPortRuntime::write(const std::uint8_t* data, std::size_t n, double t_send_s) { pacer_.push(data, n, t_send_s); }
+
+void SerialPortRuntime::send_due(double t_s, double t_wall_s) {
+  egress_scratch_.clear();
+  if (pacer_.pop_due(t_s, egress_scratch_) == 0) return;
+  link_->write(egress_scratch_.data(), egress_scratch_.size());
+  log_.record(t_s, t_wall_s, false, egress_scratch_.data(), egress_scratch_.size());
+}
+
+}  // namespace lauv::bridge
