@@ -38,7 +38,7 @@ std::string resolve_next_to(const std::string& config_file, const std::string& p
 }
 }  // namespace
 
-void serial_wiring_section(ParamSchema& devices, const char* key, const char* description, SerialDeviceWiring& w) {
+ParamSchema& serial_wiring_section(ParamSchema& devices, const char* key, const char* description, SerialDeviceWiring& w) {
   ParamSchema& s = devices.section(key, description, true);
   s.boolean("enabled", &w.enabled, "the twin is on its link").defaulted(w.enabled ? "true" : "false");
   s.text("link", &w.link, "how the on-board side reaches it", {"pty", "serial", "tcp"}).defaulted(w.link);
@@ -46,6 +46,16 @@ void serial_wiring_section(ParamSchema& devices, const char* key, const char* de
   s.number("baud", &w.baud, 0, 4e6, "bit/s", "line speed (byte pacing); 0: the device's default").defaulted(fmt::format("{}", w.baud));
   s.text("tcp_address", &w.tcp_address, "tcp: address to listen on (loopback by default)").defaulted(w.tcp_address);
   s.number("tcp_port", &w.tcp_port, 0, 65535, "", "tcp: port to listen on").defaulted(fmt::format("{}", w.tcp_port));
+  return s;
+}
+
+// A serial device's section: its link, then the twin's own declared parameters.
+template <class Params>
+void serial_device_section(ParamSchema& devices, const char* key, const char* description, SerialDeviceWiring& w,
+                           Params& params) {
+  ParamSchema& s = serial_wiring_section(devices, key, description, w);
+  SchemaVisitor visitor(s);
+  params.visit(visitor);
 }
 
 ParamSchema bridge_schema(BridgeConfig& c) {
@@ -54,12 +64,12 @@ ParamSchema bridge_schema(BridgeConfig& c) {
   ParamSchema& serial = root.section("serial", "the real LAUV's serial devices (lauv-hil run with devices_on: serial)", true);
   serial.text("tty_dir", &c.serial.tty_dir, "folder of the pty symlinks").defaulted(c.serial.tty_dir);
   ParamSchema& sd = serial.section("devices", "per-device link and firmware parameters (all optional)", true);
-  serial_wiring_section(sd, "broom", "BROOM motor controller", c.serial.broom);
-  serial_wiring_section(sd, "scrtv4", "SCRTv4 servo controller", c.serial.scrtv4);
+  serial_device_section(sd, "broom", "BROOM motor controller", c.serial.broom, c.serial.broom_params);
+  serial_device_section(sd, "scrtv4", "SCRTv4 servo controller", c.serial.scrtv4, c.serial.scrtv4_params);
   serial_wiring_section(sd, "keller", "Keller depth sensor", c.serial.keller);
   serial_wiring_section(sd, "ahrs", "MicroStrain 3DM-GX3 AHRS", c.serial.ahrs);
-  serial_wiring_section(sd, "umodem", "WHOI Micro-Modem (LBL)", c.serial.umodem);
-  serial_wiring_section(sd, "gps", "u-blox NMEA GPS", c.serial.gps);
+  serial_device_section(sd, "umodem", "WHOI Micro-Modem (LBL)", c.serial.umodem, c.serial.umodem_params);
+  serial_device_section(sd, "gps", "u-blox NMEA GPS", c.serial.gps, c.serial.gps_params);
   ParamSchema& can = root.section("can", "the CAN bus and the device twins on it (lauv-hil run)", true);
   can.text("interface", &c.can.interface, "SocketCAN interface (vcan0, can0, ...)").defaulted(c.can.interface);
   can.text("dbc", &c.can.dbc_path, "bus definition, relative to the project root").defaulted(c.can.dbc_path);

@@ -9,6 +9,10 @@
 #include "motor_controller_twin.h"
 #include "sensor_twins.h"
 #include "servo_controller_twin.h"
+#include "broom_twin.h"
+#include "scrtv4_twin.h"
+#include "micromodem_twin.h"
+#include "nmea_gps_twin.h"
 #include "simulation_config.h"
 
 namespace lauv::bridge {
@@ -42,6 +46,10 @@ struct SerialWiring {
   SerialDeviceWiring ahrs{true, "pty", "ahrs", 115200};
   SerialDeviceWiring umodem{true, "pty", "umodem", 19200};
   SerialDeviceWiring gps{true, "pty", "gps", 57600};
+  shim::BroomParams broom_params;
+  shim::Scrtv4Params scrtv4_params;
+  shim::MicroModemParams umodem_params;
+  shim::NmeaGpsParams gps_params;
 };
 
 struct BridgeConfig {

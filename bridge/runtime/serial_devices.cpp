@@ -5,6 +5,12 @@
 
 #include <fmt/format.h>
 
+#include "broom_twin.h"
+#include "random.h"
+#include "micromodem_twin.h"
+#include "nmea_gps_twin.h"
+#include "scrtv4_twin.h"
+
 namespace lauv::bridge {
 
 namespace {
@@ -25,7 +31,25 @@ std::vector<std::unique_ptr<SerialPortRuntime>> make_serial_ports(const BridgeCo
     const SerialDeviceWiring& wiring;
     std::unique_ptr<shim::SerialTwin> (*make)(const BridgeConfig&, shim::EventSink&);
   };
-  const std::vector<Entry> entries = {};  // the serial twins register here
+  const std::vector<Entry> entries = {
+      {"broom", config.serial.broom,
+       [](const BridgeConfig& c, shim::EventSink& ev) -> std::unique_ptr<shim::SerialTwin> {
+         return std::make_unique<shim::BroomTwin>(c.serial.broom_params, &ev);
+       }},
+      {"scrtv4", config.serial.scrtv4,
+       [](const BridgeConfig& c, shim::EventSink& ev) -> std::unique_ptr<shim::SerialTwin> {
+         return std::make_unique<shim::Scrtv4Twin>(c.serial.scrtv4_params, sim::derive_seed(c.simulation.seed, "scrtv4"), &ev);
+       }},
+      {"umodem", config.serial.umodem,
+       [](const BridgeConfig& c, shim::EventSink& ev) -> std::unique_ptr<shim::SerialTwin> {
+         return std::make_unique<shim::MicroModemTwin>(c.serial.umodem_params, sim::derive_seed(c.simulation.seed, "umodem"), &ev);
+       }},
+      {"gps", config.serial.gps,
+       [](const BridgeConfig& c, shim::EventSink& ev) -> std::unique_ptr<shim::SerialTwin> {
+         return std::make_unique<shim::NmeaGpsTwin>(c.serial.gps_params, c.simulation.sensors.gps, c.simulation.environment,
+                                                    sim::derive_seed(c.simulation.seed, "gps-serial"), &ev);
+       }},
+  };
   for (const auto& e : entries) {
     if (!e.wiring.enabled) continue;
     auto twin = e.make(config, events);
