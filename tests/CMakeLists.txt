@@ -51,3 +51,6 @@ target_link_libraries(e2e_mission_tests PRIVATE lauv_test_support)
 add_dependencies(e2e_mission_tests lauv-hil lauv-onboard-demo)
 add_test(NAME e2e_mission COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_mission_tests>)
 set_tests_properties(e2e_mission PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml)
+
+lauv_test(e2e_serial_tests e2e/serial_e2e_test.cpp)
+add_dependencies(e2e_serial_tests lauv-hil)

@@ -1,0 +1,108 @@
+// The serial devices end to end, on pseudo-terminals (no special kernel needed): `lauv-hil run`
+// with devices_on: serial as a separate process; the test opens the pty symlinks the way the
+// on-board drivers do and talks the devices' own protocols.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "child_process.h"
+#include "run_command.h"
+#include "test_paths.h"
+
+namespace lauv::test {
+namespace {
+
+int open_like_a_driver(const std::string& path, speed_t speed) {
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY);
+    if (fd >= 0) {
+      termios t{};
+      tcgetattr(fd, &t);
+      cfmakeraw(&t);
+      cfsetspeed(&t, speed);
+      tcsetattr(fd, TCSANOW, &t);
+      return fd;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return -1;
+}
+
+std::string read_for(int fd, double seconds) {
+  std::string out;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 20) > 0) {
+      char buf[512];
+      const ssize_t n = ::read(fd, buf, sizeof buf);
+      if (n > 0) out.append(buf, static_cast<size_t>(n));
+    }
+  }
+  return out;
+}
+
+TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
+  const std::string dir = ::testing::TempDir() + "/lauv-e2e-serial";
+  run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  const std::string tty = dir + "/tty";
+  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--set",
+                       "devices_on=serial", "--set", "serial.tty_dir=" + tty, "--log-dir", dir + "/run", "--quiet"},
+                      dir + "/bridge.out");
+
+  // GPS (57600 on the vehicle): the NMEA cycle every second, $GPVTG, $GPZDA, $PUBX,00.
+  const int gps = open_like_a_driver(tty + "/gps", B57600);
+  ASSERT_GE(gps, 0) << read_file(dir + "/bridge.out");
+  const std::string nmea = read_for(gps, 3.0);
+  EXPECT_NE(nmea.find("$GPVTG,"), std::string::npos) << nmea;
+  EXPECT_NE(nmea.find("$GPZDA,"), std::string::npos) << nmea;
+  EXPECT_NE(nmea.find("$PUBX,00,"), std::string::npos) << nmea;
+  EXPECT_LT(nmea.find("$GPVTG,"), nmea.find("$GPZDA,"));
+
+  // BROOM: the driver's baud probe (zero bytes) gets a 0x2A-framed answer; the driver closes
+  // and reopens the port (as DUNE does after the probe) and the link goes on.
+  int broom = open_like_a_driver(tty + "/broom", B115200);
+  ASSERT_GE(broom, 0);
+  const std::uint8_t zeros[4] = {0, 0, 0, 0};
+  ASSERT_EQ(::write(broom, zeros, sizeof zeros), 4);
+  const std::string probe_reply = read_for(broom, 0.5);
+  ASSERT_FALSE(probe_reply.empty());
+  EXPECT_EQ(static_cast<std::uint8_t>(probe_reply[0]), 0x2A);
+  ::close(broom);
+  broom = open_like_a_driver(tty + "/broom", B115200);
+  ASSERT_GE(broom, 0);
+  // broom.md vector 11: ACTUATE u = +0.5 (1250 rpm, inverted) -> a 6-byte ACTUATE reply frame.
+  const std::uint8_t actuate[] = {0x2A, 0x03, 0x02, 0xC3, 0x6A, 0x82};
+  ASSERT_EQ(::write(broom, actuate, sizeof actuate), 6);
+  const std::string actuate_reply = read_for(broom, 0.5);
+  ASSERT_GE(actuate_reply.size(), 10u);
+  EXPECT_EQ(static_cast<std::uint8_t>(actuate_reply[0]), 0x2A);
+  EXPECT_EQ(static_cast<std::uint8_t>(actuate_reply[1]), 0x07);
+  EXPECT_EQ(static_cast<std::uint8_t>(actuate_reply[2]), 0x02);
+  ::close(broom);
+  ::close(gps);
+
+  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  const auto summary = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
+  EXPECT_GE(summary["serial"]["broom"]["requests"].get<int>(), 1);
+  EXPECT_GT(summary["serial"]["gps"]["bytes_out"].get<int>(), 200);
+  // Traffic logged as timestamped hex, both directions.
+  const std::string broom_log = read_file(dir + "/run/serial-broom.log");
+  EXPECT_NE(broom_log.find("D>dev    6 2a 03 02 c3 6a 82"), std::string::npos) << broom_log;
+  EXPECT_NE(broom_log.find("dev>D"), std::string::npos);
+  const std::string events = read_file(dir + "/run/events.jsonl");
+  EXPECT_NE(events.find("port_opened"), std::string::npos);
+  EXPECT_NE(events.find("port_closed"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace lauv::test
