@@ -66,8 +66,8 @@ ParamSchema bridge_schema(BridgeConfig& c) {
   ParamSchema& sd = serial.section("devices", "per-device link and firmware parameters (all optional)", true);
   serial_device_section(sd, "broom", "BROOM motor controller", c.serial.broom, c.serial.broom_params);
   serial_device_section(sd, "scrtv4", "SCRTv4 servo controller", c.serial.scrtv4, c.serial.scrtv4_params);
-  serial_wiring_section(sd, "keller", "Keller depth sensor", c.serial.keller);
-  serial_wiring_section(sd, "ahrs", "MicroStrain 3DM-GX3 AHRS", c.serial.ahrs);
+  serial_device_section(sd, "keller", "Keller depth sensor", c.serial.keller, c.serial.keller_params);
+  serial_device_section(sd, "ahrs", "MicroStrain 3DM-GX3 AHRS", c.serial.ahrs, c.serial.ahrs_params);
   serial_device_section(sd, "umodem", "WHOI Micro-Modem (LBL)", c.serial.umodem, c.serial.umodem_params);
   serial_device_section(sd, "gps", "u-blox NMEA GPS", c.serial.gps, c.serial.gps_params);
   ParamSchema& can = root.section("can", "the CAN bus and the device twins on it (lauv-hil run)", true);

@@ -13,6 +13,8 @@
 #include "scrtv4_twin.h"
 #include "micromodem_twin.h"
 #include "nmea_gps_twin.h"
+#include "keller_twin.h"
+#include "microstrain_3dm_gx3_twin.h"
 #include "simulation_config.h"
 
 namespace lauv::bridge {
@@ -50,6 +52,8 @@ struct SerialWiring {
   shim::Scrtv4Params scrtv4_params;
   shim::MicroModemParams umodem_params;
   shim::NmeaGpsParams gps_params;
+  shim::KellerParams keller_params;
+  shim::Microstrain3dmGx3Params ahrs_params;
 };
 
 struct BridgeConfig {

@@ -7,7 +7,9 @@
 
 #include "broom_twin.h"
 #include "random.h"
+#include "keller_twin.h"
 #include "micromodem_twin.h"
+#include "microstrain_3dm_gx3_twin.h"
 #include "nmea_gps_twin.h"
 #include "scrtv4_twin.h"
 
@@ -39,6 +41,17 @@ std::vector<std::unique_ptr<SerialPortRuntime>> make_serial_ports(const BridgeCo
       {"scrtv4", config.serial.scrtv4,
        [](const BridgeConfig& c, shim::EventSink& ev) -> std::unique_ptr<shim::SerialTwin> {
          return std::make_unique<shim::Scrtv4Twin>(c.serial.scrtv4_params, sim::derive_seed(c.simulation.seed, "scrtv4"), &ev);
+       }},
+      {"keller", config.serial.keller,
+       [](const BridgeConfig& c, shim::EventSink& ev) -> std::unique_ptr<shim::SerialTwin> {
+         return std::make_unique<shim::KellerTwin>(c.serial.keller_params, c.simulation.sensors.depth, c.simulation.environment,
+                                                   sim::derive_seed(c.simulation.seed, "keller"), &ev);
+       }},
+      {"ahrs", config.serial.ahrs,
+       [](const BridgeConfig& c, shim::EventSink& ev) -> std::unique_ptr<shim::SerialTwin> {
+         return std::make_unique<shim::Microstrain3dmGx3Twin>(c.serial.ahrs_params, c.simulation.sensors.ahrs,
+                                                              c.simulation.environment,
+                                                              sim::derive_seed(c.simulation.seed, "gx3"), &ev);
        }},
       {"umodem", config.serial.umodem,
        [](const BridgeConfig& c, shim::EventSink& ev) -> std::unique_ptr<shim::SerialTwin> {

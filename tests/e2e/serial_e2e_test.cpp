@@ -91,6 +91,30 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   ::close(broom);
   ::close(gps);
 
+  // Keller at 9600 baud with local echo: F48 `FA 30 04 43` comes back, then the 10-byte reply,
+  // paced at the baud rate (14 bytes take 14.6 ms).
+  const int keller = open_like_a_driver(tty + "/keller", B9600);
+  ASSERT_GE(keller, 0);
+  const std::uint8_t f48[] = {0xFA, 0x30, 0x04, 0x43};
+  ASSERT_EQ(::write(keller, f48, sizeof f48), 4);
+  const std::string keller_reply = read_for(keller, 0.5);
+  ASSERT_EQ(keller_reply.size(), 14u);
+  EXPECT_EQ(keller_reply.substr(0, 4), std::string(reinterpret_cast<const char*>(f48), 4));
+  EXPECT_EQ(static_cast<std::uint8_t>(keller_reply[4]), 0xFA);
+  EXPECT_EQ(static_cast<std::uint8_t>(keller_reply[5]), 0x30);
+  ::close(keller);
+
+  // 3DM-GX3 at 115200: a CC poll gets exactly the 79-byte reply, never a partial one.
+  const int ahrs = open_like_a_driver(tty + "/ahrs", B115200);
+  ASSERT_GE(ahrs, 0);
+  const std::uint8_t cc = 0xCC;
+  ASSERT_EQ(::write(ahrs, &cc, 1), 1);
+  const std::string gx3_reply = read_for(ahrs, 0.5);
+  EXPECT_EQ(gx3_reply.size(), 79u);
+  ASSERT_FALSE(gx3_reply.empty());
+  EXPECT_EQ(static_cast<std::uint8_t>(gx3_reply[0]), 0xCC);
+  ::close(ahrs);
+
   EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
   const auto summary = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
   EXPECT_GE(summary["serial"]["broom"]["requests"].get<int>(), 1);
