@@ -17,6 +17,10 @@ ServoControllerTwin::ServoControllerTwin(const can::Database& dbc, const ServoCo
       command_(dbc.message("OBC_FinCmd")),
       status_(dbc.message("SCU_FinStatus")),
       commanded_rad_(std::min<std::size_t>(fin_count, kDbcFins), 0.0) {
+  for (int i = 0; i < kDbcFins; ++i) {
+    command_angles_.push_back(&command_.signal(fmt::format("Fin{}Angle", i)));
+    status_angles_.push_back(&status_.signal(fmt::format("Fin{}Actual", i)));
+  }
   add_periodic(status_.name);
 }
 
@@ -30,7 +34,7 @@ void ServoControllerTwin::on_command(const can::MessageDef& m, const can::CanFra
   if (&m != &command_) return;
   unsigned mask = 0;
   for (std::size_t i = 0; i < commanded_rad_.size(); ++i) {
-    const double wanted = can::decode(m.signal(fmt::format("Fin{}Angle", i)), frame.data.data());
+    const double wanted = can::decode(*command_angles_[i], frame.data.data());
     commanded_rad_[i] = std::clamp(wanted, -params_.max_angle_rad, params_.max_angle_rad);
     if (commanded_rad_[i] != wanted) mask |= 1u << i;
   }
@@ -43,7 +47,7 @@ void ServoControllerTwin::fill_periodic(const Periodic&, double, DeviceWorld& wo
   auto* d = frame.data.data();
   for (std::size_t i = 0; i < kDbcFins; ++i) {
     const double actual = i < world.actuators.fin_angles_rad.size() ? world.actuators.fin_angles_rad[i] : 0.0;
-    can::encode(status_.signal(fmt::format("Fin{}Actual", i)), actual, d);
+    can::encode(*status_angles_[i], actual, d);
   }
   can::encode(status_.signal("FaultClampedMask"), clamped_mask_, d);
 }

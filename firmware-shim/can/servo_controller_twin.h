@@ -34,6 +34,8 @@ class ServoControllerTwin : public CanDeviceTwin {
   ServoControllerParams params_;
   const can::MessageDef& command_;
   const can::MessageDef& status_;
+  std::vector<const can::SignalDef*> command_angles_;  // Fin<i>Angle, resolved once by name
+  std::vector<const can::SignalDef*> status_angles_;   // Fin<i>Actual
   std::vector<double> commanded_rad_;
   unsigned clamped_mask_ = 0;
 };
