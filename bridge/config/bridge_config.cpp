@@ -60,7 +60,10 @@ void serial_device_section(ParamSchema& devices, const char* key, const char* de
 
 ParamSchema bridge_schema(BridgeConfig& c) {
   ParamSchema root = simulation_schema(c.simulation);
-  root.text("devices_on", &c.devices_on, "which twins lauv-hil run puts on the wire", {"can", "serial"}).defaulted(c.devices_on);
+  root.text("devices_on", &c.devices_on,
+            "which twins lauv-hil run puts on the wire (both: each device's `enabled` flag picks its bus)",
+            {"can", "serial", "both"})
+      .defaulted(c.devices_on);
   ParamSchema& serial = root.section("serial", "the real LAUV's serial devices (lauv-hil run with devices_on: serial)", true);
   serial.text("tty_dir", &c.serial.tty_dir, "folder of the pty symlinks").defaulted(c.serial.tty_dir);
   ParamSchema& sd = serial.section("devices", "per-device link and firmware parameters (all optional)", true);

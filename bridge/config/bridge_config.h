@@ -58,7 +58,7 @@ struct SerialWiring {
 
 struct BridgeConfig {
   SimulationConfig simulation;
-  std::string devices_on = "can";  // can: the twins of can-defs/lauv.dbc; serial: the real LAUV's serial devices
+  std::string devices_on = "can";  // can: the twins of can-defs/lauv.dbc; serial: the real LAUV's serial devices; both
   CanWiring can;
   SerialWiring serial;
 };

@@ -34,12 +34,12 @@ HilRunner::HilRunner(BridgeConfig config, RunOptions options)
   simulation_.reset(config_.simulation.initial);
   setpoints_.fin_angles_rad.assign(config_.simulation.vehicle.tail.fins.size(), 0.0);
   logs_ = std::make_unique<RunLogs>(create_run_folder(options_.log_dir));
-  if (config_.devices_on == "can") {
+  // "both" mixes them: each device's own `enabled` flag then picks its bus.
+  if (config_.devices_on == "can" || config_.devices_on == "both") {
     build_twins();
     link_ = std::make_unique<SocketCanLink>(io_, config_.can.interface, receive_filters());
-  } else {
-    build_serial_ports();
   }
+  if (config_.devices_on == "serial" || config_.devices_on == "both") build_serial_ports();
 }
 
 void HilRunner::build_serial_ports() {

@@ -71,7 +71,8 @@ std::vector<std::unique_ptr<SerialPortRuntime>> make_serial_ports(const BridgeCo
     ports.push_back(std::make_unique<SerialPortRuntime>(std::move(twin), std::move(link), baud,
                                                         fmt::format("{}/serial-{}.log", run_folder, e.name), events));
   }
-  if (ports.empty()) throw std::runtime_error("devices_on: serial, but no serial twin is enabled or built in");
+  if (ports.empty() && config.devices_on == "serial")
+    throw std::runtime_error("devices_on: serial, but every serial twin is disabled");
   return ports;
 }
 

@@ -235,5 +235,25 @@ TEST(BusEndToEnd, NoCommandLostWhileCangenFloodsTheBus) {
   EXPECT_EQ(summary["devices"]["motor_controller"]["lost_commands"].get<int>(), 0);
 }
 
+TEST(BusEndToEnd, OneRunMixesCanAndSerialDevices) {
+  // The GPS on its serial line (NMEA on a pty), everything else on the CAN bus.
+  const std::string tty = ::testing::TempDir() + "/lauv-e2e-mixed-tty";
+  Bridge bridge("mixed", {"--set", "devices_on=both", "--set", "can.devices.gps.enabled=false", "--set",
+                          "serial.tty_dir=" + tty, "--set", "serial.devices.broom.enabled=false", "--set",
+                          "serial.devices.scrtv4.enabled=false", "--set", "serial.devices.keller.enabled=false", "--set",
+                          "serial.devices.ahrs.enabled=false", "--set", "serial.devices.umodem.enabled=false"});
+  sleep_s(2.5);
+  TestCanSocket bus("vcan0");
+  bus.drain();
+  EXPECT_TRUE(bus.receive_id(dbc().message("AHRS_Euler").id, 0.5));
+  EXPECT_FALSE(bus.receive_id(dbc().message("GPS_Heartbeat").id, 1.5));  // not on CAN any more
+  const auto nmea = run_command("timeout 2 cat " + tty + "/gps; true");
+  EXPECT_NE(nmea.out.find("$GPZDA,"), std::string::npos) << nmea.out << nmea.err;
+  const auto summary = bridge.stop_and_summary();
+  EXPECT_TRUE(summary["serial"].contains("gps"));
+  EXPECT_FALSE(summary["devices"].contains("gps"));
+  EXPECT_TRUE(summary["devices"].contains("ahrs"));
+}
+
 }  // namespace
 }  // namespace lauv::test
