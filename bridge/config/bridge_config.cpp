@@ -86,10 +86,43 @@ ParamSchema bridge_schema(BridgeConfig& c) {
   return root;
 }
 
+namespace {
+// Overlay's keys replace the base's; mappings merge key by key (lists and values replace).
+void merge_into(YAML::Node base, const YAML::Node& overlay) {
+  for (auto it = overlay.begin(); it != overlay.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    YAML::Node existing = base[key];
+    if (existing && existing.IsMap() && it->second.IsMap()) {
+      merge_into(existing, it->second);
+    } else {
+      base[key] = it->second;  // shares the node: its line marks stay for the errors
+    }
+  }
+}
+
+// A file with `extends: BASE` is the base (a complete config, validated on its own first so
+// its errors name it) with this file's keys on top.
+YAML::Node load_config_tree(const std::string& file, int depth = 0) {
+  YAML::Node root = load_yaml_file(file);
+  if (!root.IsMap() || !root["extends"]) return root;
+  const YAML::Node extends = root["extends"];
+  if (!extends.IsScalar()) throw ConfigError(file, line_of(extends), "extends", "expected the path of the base config");
+  if (depth > 8) throw ConfigError(file, line_of(extends), "extends", "more than 8 levels of extends (a cycle?)");
+  const std::filesystem::path base_path = std::filesystem::path(file).parent_path() / extends.Scalar();
+  if (!std::filesystem::exists(base_path))
+    throw ConfigError(file, line_of(extends), "extends", "no such file: " + base_path.string());
+  load_bridge_config(base_path.string());
+  YAML::Node merged = load_config_tree(base_path.string(), depth + 1);
+  root.remove("extends");
+  merge_into(merged, root);
+  return merged;
+}
+}  // namespace
+
 BridgeConfig load_bridge_config(const std::string& file, const std::vector<ConfigOverride>& overrides) {
   BridgeConfig c;
   c.simulation.file = file;
-  YAML::Node root = load_yaml_file(file);
+  YAML::Node root = load_config_tree(file);
   for (const auto& o : overrides) apply_config_override(root, o, file);
   const ParamSchema schema = bridge_schema(c);
   schema.apply(root, file);

@@ -1,4 +1,7 @@
+#include "config/bridge_config.h"
 #include "config/simulation_config.h"
+
+#include <filesystem>
 
 #include <gtest/gtest.h>
 
@@ -127,6 +130,52 @@ TEST(SimulationConfig, DescribeListsEveryKeyWithUnits) {
   const std::string text = simulation_schema(scratch).describe();
   EXPECT_NE(text.find("X_u|u|: number [N s^2/m^2]"), std::string::npos);
   EXPECT_NE(text.find("position_angle_deg: number [deg]"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace lauv::bridge
+
+namespace lauv::bridge {
+namespace {
+
+TEST(BridgeConfig, SerialConfigsExtendTheVehicle) {
+  const auto serial = load_bridge_config(test::source_path("config/lauv-serial.yaml"));
+  EXPECT_EQ(serial.devices_on, "serial");
+  EXPECT_DOUBLE_EQ(serial.simulation.vehicle.rigid_body.weight_N, 176.0);  // from lauv.yaml
+  EXPECT_EQ(serial.simulation.vehicle.tail.fins.size(), 4u);
+  EXPECT_EQ(serial.serial.keller.link, "pty");
+  EXPECT_DOUBLE_EQ(serial.serial.gps.baud, 57600);
+  EXPECT_TRUE(serial.serial.keller_params.local_echo);
+  const auto bench = load_bridge_config(test::source_path("config/lauv-bench.yaml"));
+  EXPECT_EQ(bench.serial.keller.link, "serial");
+  EXPECT_EQ(bench.serial.keller.path, "/dev/ttyUSB2");
+  EXPECT_FALSE(bench.serial.keller_params.local_echo);
+  EXPECT_EQ(bench.serial.gps.link, "tcp");
+  EXPECT_DOUBLE_EQ(bench.serial.gps.tcp_port, 5005);
+}
+
+TEST(BridgeConfig, ErrorsInAnExtendingFileNameThatFile) {
+  const std::string dir = ::testing::TempDir() + "/extends-test";
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(test::source_path("config/lauv.yaml"), dir + "/base.yaml",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::ofstream(dir + "/child.yaml") << "extends: base.yaml\ndevices_on: serial\nserial:\n  devices:\n    keller:\n      echo: true\n";
+  try {
+    load_bridge_config(dir + "/child.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), dir + "/child.yaml");
+    EXPECT_EQ(e.line(), 6);
+    EXPECT_EQ(e.key(), "serial.devices.keller.echo");
+  }
+  std::ofstream(dir + "/orphan.yaml") << "extends: nowhere.yaml\n";
+  try {
+    load_bridge_config(dir + "/orphan.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "extends");
+    EXPECT_EQ(e.line(), 1);
+  }
 }
 
 }  // namespace
