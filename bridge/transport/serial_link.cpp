@@ -1,12 +1,14 @@
 #include "serial_link.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/inotify.h>
 #include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -194,19 +196,23 @@ class PtyLink : public SerialLink {
   EventHandler on_event_;
 };
 
-// A real UART (bench HIL): the device's baud rate, 8N1, raw, no flow control.
+// A real UART (bench HIL): the device's baud rate, 8N1, raw, no flow control. An adapter
+// unplugged while running (read error, EOF) closes the port; it is reopened every
+// reopen_interval_s until it is back, and the run goes on meanwhile.
 class SerialPortLink : public SerialLink {
  public:
-  SerialPortLink(boost::asio::io_context& io, std::string device, int baud) : device_(std::move(device)), baud_(baud), port_(io) {}
+  SerialPortLink(boost::asio::io_context& io, std::string device, int baud)
+      : device_(std::move(device)), baud_(baud), port_(io), reopen_timer_(io) {}
 
   std::optional<std::string> open() override {
+    if (speed_from_baud(baud_) == B0) return fmt::format("{}: unsupported baud rate {}", device_, baud_);
     const int fd = ::open(device_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0) return fmt::format("cannot open serial port {}: {}", device_, std::strerror(errno));
-    std::string error;
-    if (speed_from_baud(baud_) == B0) {
+    if (::flock(fd, LOCK_EX | LOCK_NB) < 0) {
       ::close(fd);
-      return fmt::format("{}: unsupported baud rate {}", device_, baud_);
+      return fmt::format("serial port {} is busy (another program holds it)", device_);
     }
+    std::string error;
     if (!make_raw(fd, baud_, error)) {
       ::close(fd);
       return fmt::format("cannot configure {}: {}", device_, error);
@@ -222,6 +228,10 @@ class SerialPortLink : public SerialLink {
   }
 
   void write(const std::uint8_t* data, std::size_t n) override {
+    if (!port_.is_open()) {
+      counters_.bytes_dropped += n;
+      return;
+    }
     const ssize_t w = ::write(port_.native_handle(), data, n);
     if (w > 0) counters_.bytes_out += static_cast<std::uint64_t>(w);
     if (w < static_cast<ssize_t>(n)) counters_.bytes_dropped += n - static_cast<std::size_t>(std::max<ssize_t>(w, 0));
@@ -230,12 +240,14 @@ class SerialPortLink : public SerialLink {
   int line_baud() const override { return baud_; }
   std::string describe() const override { return fmt::format("serial {} at {} baud", device_, baud_); }
 
+  static constexpr double reopen_interval_s = 1.0;
+
  private:
   void read() {
     port_.async_read_some(boost::asio::buffer(buffer_), [this](const boost::system::error_code& ec, std::size_t n) {
       if (ec == boost::asio::error::operation_aborted) return;
       if (ec) {
-        if (on_event_) on_event_(SerialLinkEvent::kError, ec.message());
+        lose(ec == boost::asio::error::eof ? "end of file (adapter gone?)" : ec.message());
         return;
       }
       counters_.bytes_in += n;
@@ -244,9 +256,30 @@ class SerialPortLink : public SerialLink {
     });
   }
 
+  void lose(const std::string& why) {
+    boost::system::error_code ignored;
+    port_.close(ignored);
+    if (on_event_) on_event_(SerialLinkEvent::kPeerClosed, fmt::format("{}: {}; retrying", device_, why));
+    schedule_reopen();
+  }
+
+  void schedule_reopen() {
+    reopen_timer_.expires_after(std::chrono::milliseconds(static_cast<int>(reopen_interval_s * 1000)));
+    reopen_timer_.async_wait([this](const boost::system::error_code& ec) {
+      if (ec) return;
+      if (open()) {
+        schedule_reopen();
+        return;
+      }
+      if (on_event_) on_event_(SerialLinkEvent::kPeerOpened, device_ + " reopened");
+      read();
+    });
+  }
+
   std::string device_;
   int baud_;
   boost::asio::posix::stream_descriptor port_;
+  boost::asio::steady_timer reopen_timer_;
   std::array<std::uint8_t, 4096> buffer_{};
   BytesHandler on_bytes_;
   EventHandler on_event_;

@@ -115,3 +115,63 @@ TEST(TcpServerLink, OneClientAtATime) {
 
 }  // namespace
 }  // namespace lauv::bridge
+
+namespace lauv::bridge {
+namespace {
+
+// A "USB-serial adapter" played by a pty whose slave is reached through a symlink: pulling
+// it (closing the master) and plugging another one in behind the same path.
+struct FakeAdapter {
+  int master = -1;
+  explicit FakeAdapter(const std::string& link_path) {
+    master = ::posix_openpt(O_RDWR | O_NOCTTY);
+    grantpt(master);
+    unlockpt(master);
+    std::filesystem::remove(link_path);
+    std::filesystem::create_symlink(ptsname(master), link_path);
+  }
+  ~FakeAdapter() { unplug(); }
+  void unplug() {
+    if (master >= 0) ::close(master);
+    master = -1;
+  }
+};
+
+TEST(SerialPortLink, BusyOrMissingPortIsAClearErrorAndAnUnpluggedAdapterIsReopened) {
+  boost::asio::io_context io;
+  const std::string path = ::testing::TempDir() + "/lauv-fake-ttyUSB0";
+  std::filesystem::remove(path);
+  auto missing = make_serial_port_link(io, path, 115200);
+  const auto error = missing->open();
+  ASSERT_TRUE(error);
+  EXPECT_NE(error->find(path), std::string::npos) << *error;
+
+  auto adapter = std::make_unique<FakeAdapter>(path);
+  auto link = make_serial_port_link(io, path, 115200);
+  ASSERT_FALSE(link->open());
+  auto busy = make_serial_port_link(io, path, 115200);
+  const auto busy_error = busy->open();
+  ASSERT_TRUE(busy_error);
+  EXPECT_NE(busy_error->find("busy"), std::string::npos) << *busy_error;
+
+  std::vector<std::uint8_t> received;
+  Events events;
+  link->start([&](const std::uint8_t* d, std::size_t n) { received.insert(received.end(), d, d + n); },
+              [&](SerialLinkEvent e, const std::string& detail) { events.list.emplace_back(e, detail); });
+  ASSERT_EQ(::write(adapter->master, "ab", 2), 2);
+  run_for(io, 0.1);
+  EXPECT_EQ(received.size(), 2u);
+
+  adapter->unplug();  // the slave side now reads EOF/EIO
+  run_for(io, 0.2);
+  EXPECT_TRUE(events.has(SerialLinkEvent::kPeerClosed));
+  adapter = std::make_unique<FakeAdapter>(path);  // plugged back in
+  run_for(io, 1.5);
+  EXPECT_TRUE(events.has(SerialLinkEvent::kPeerOpened));
+  ASSERT_EQ(::write(adapter->master, "cd", 2), 2);
+  run_for(io, 0.1);
+  EXPECT_EQ(received.size(), 4u);
+}
+
+}  // namespace
+}  // namespace lauv::bridge
