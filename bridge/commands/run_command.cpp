@@ -22,7 +22,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
     std::optional<std::uint64_t> seed;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("run", "Be the LAUV's hardware: physics + device twins on a SocketCAN bus");
+  CLI::App* cmd = app.add_subcommand("run", "Be the LAUV's hardware: physics + device twins on SocketCAN and serial lines");
   cmd->add_option("--config", opt->config, "vehicle, environment and bus wiring (YAML)")->capture_default_str();
   cmd->add_option("--set", opt->overrides, "override a config value, KEY=VALUE (repeatable)");
   cmd->add_option("--can", opt->can, "CAN interface (default: the config's can.interface, vcan0)");
