@@ -168,7 +168,8 @@ void HilRunner::wake() {
     const double lateness_s = pacer_.lateness_s(static_cast<double>(steps_done_) * dt);
     max_lateness_s_ = std::max(max_lateness_s_, lateness_s);
     step_lateness_.record(lateness_s);
-    io_.poll();  // frames that arrived meanwhile
+    // (No io_.poll() here: Asio forbids polling from inside run(). Frames arriving during a
+    // catch-up are taken by their handler right after and apply at the next step.)
     const std::int64_t compute_start_ns = Pacer::monotonic_now_ns();
     step();
     step_compute_.record(static_cast<double>(Pacer::monotonic_now_ns() - compute_start_ns) * 1e-9);
