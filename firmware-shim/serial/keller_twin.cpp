@@ -118,13 +118,7 @@ void KellerTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& 
   // Silence ends an incomplete request: answer it if it is a frame at all, else drop it.
   if (!rx_.empty() && t_s - last_rx_s_ >= params_.frame_gap_s) parse_requests(t_s, world, true);
   const double t_end_s = t_s + dt_s;
-  std::size_t due = 0;
-  while (due < tx_.size() && tx_[due].t_send_s < t_end_s) {
-    out.write(tx_[due].bytes, tx_[due].t_send_s);
-    counters_.bytes_out += tx_[due].bytes.size();
-    ++due;
-  }
-  tx_.erase(tx_.begin(), tx_.begin() + static_cast<std::ptrdiff_t>(due));
+  counters_.bytes_out += tx_.emit_due(t_end_s, out);
 }
 
 void KellerTwin::on_port_reopened(double t_s) {
@@ -309,9 +303,7 @@ void KellerTwin::reject(std::uint8_t address, std::uint8_t function, KellerExcep
 
 void KellerTwin::schedule(std::vector<std::uint8_t> bytes, double t_send_s) {
   // Stable by time: an echo and the reply it precedes keep their order.
-  const auto at = std::upper_bound(tx_.begin(), tx_.end(), t_send_s,
-                                   [](double t, const Outgoing& o) { return t < o.t_send_s; });
-  tx_.insert(at, Outgoing{t_send_s, std::move(bytes)});
+  tx_.push(std::move(bytes), t_send_s);
 }
 
 const sim::DepthSample& KellerTwin::sample_at(double t_s, const sim::VehicleState& truth) {

@@ -12,6 +12,7 @@
 
 #include "sensor_models.h"
 #include "serial_twin.h"
+#include "timed_byte_queue.h"
 
 namespace lauv::shim {
 
@@ -84,11 +85,6 @@ class KellerTwin : public SerialTwin {
   double absolute_pressure_Pa(const sim::DepthSample& sample) const;
 
  private:
-  struct Outgoing {
-    double t_send_s;
-    std::vector<std::uint8_t> bytes;
-  };
-
   bool addressed_to_me(std::uint8_t address) const;
   bool booting(double t_s) const { return t_s < power_on_s_ + params_.boot_time_s; }
   std::size_t well_formed_length(std::size_t pos) const;
@@ -118,7 +114,7 @@ class KellerTwin : public SerialTwin {
 
   std::vector<std::uint8_t> rx_;
   double last_rx_s_ = 0.0;
-  std::vector<Outgoing> tx_;  // by send time
+  TimedByteQueue tx_;
 };
 
 }  // namespace lauv::shim

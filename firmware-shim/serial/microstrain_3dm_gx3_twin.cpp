@@ -145,9 +145,7 @@ void Microstrain3dmGx3Twin::soft_reset(double t_s) {
 
 void Microstrain3dmGx3Twin::reply(std::vector<std::uint8_t> bytes, double t_request_s) {
   const double t_send_s = t_request_s + params_.reply_latency_s;
-  const auto at = std::upper_bound(tx_.begin(), tx_.end(), t_send_s,
-                                   [](double t, const Outgoing& o) { return t < o.t_send_s; });
-  tx_.insert(at, Outgoing{t_send_s, std::move(bytes)});
+  tx_.push(std::move(bytes), t_send_s);
 }
 
 void Microstrain3dmGx3Twin::advance(double t_s, double dt_s, DeviceWorld&, ByteSink& out) {
@@ -158,13 +156,7 @@ void Microstrain3dmGx3Twin::advance(double t_s, double dt_s, DeviceWorld&, ByteS
     rx_.clear();
   }
   const double t_end_s = t_s + dt_s;
-  std::size_t due = 0;
-  while (due < tx_.size() && tx_[due].t_send_s < t_end_s) {
-    out.write(tx_[due].bytes, tx_[due].t_send_s);
-    counters_.bytes_out += tx_[due].bytes.size();
-    ++due;
-  }
-  tx_.erase(tx_.begin(), tx_.begin() + static_cast<std::ptrdiff_t>(due));
+  counters_.bytes_out += tx_.emit_due(t_end_s, out);
 }
 
 void Microstrain3dmGx3Twin::on_port_reopened(double t_s) {

@@ -12,6 +12,7 @@
 #include "microstrain_3dm_gx3_frames.h"
 #include "sensor_models.h"
 #include "serial_twin.h"
+#include "timed_byte_queue.h"
 
 namespace lauv::shim {
 
@@ -51,11 +52,6 @@ class Microstrain3dmGx3Twin : public SerialTwin {
   Gx3Measurement measurement(const sim::AhrsSample& sample, double t_s) const;
 
  private:
-  struct Outgoing {
-    double t_send_s;
-    std::vector<std::uint8_t> bytes;
-  };
-
   void parse_commands(double t_s, DeviceWorld& world);
   void handle_command(const std::uint8_t* command, double t_s, DeviceWorld& world);
   void reply(std::vector<std::uint8_t> bytes, double t_request_s);
@@ -72,7 +68,7 @@ class Microstrain3dmGx3Twin : public SerialTwin {
 
   std::vector<std::uint8_t> rx_;
   double last_rx_s_ = 0.0;
-  std::vector<Outgoing> tx_;  // by send time
+  TimedByteQueue tx_;
 };
 
 }  // namespace lauv::shim

@@ -1,0 +1,47 @@
+// Bytes a serial device has decided to send, each block at its own virtual time (replies
+// after the device's latency, echoes). Stable by time: an echo and the reply it precedes
+// keep their order. Shared by the polled twins so each does not keep its own copy.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "serial_twin.h"
+
+namespace lauv::shim {
+
+class TimedByteQueue {
+ public:
+  void push(std::vector<std::uint8_t> bytes, double t_send_s) {
+    const auto at = std::upper_bound(blocks_.begin(), blocks_.end(), t_send_s,
+                                     [](double t, const Block& b) { return t < b.t_send_s; });
+    blocks_.insert(at, Block{t_send_s, std::move(bytes)});
+  }
+
+  // Writes every block due before t_end_s; returns the number of bytes written.
+  std::size_t emit_due(double t_end_s, ByteSink& out) {
+    std::size_t due = 0, bytes = 0;
+    while (due < blocks_.size() && blocks_[due].t_send_s < t_end_s) {
+      out.write(blocks_[due].bytes, blocks_[due].t_send_s);
+      bytes += blocks_[due].bytes.size();
+      ++due;
+    }
+    blocks_.erase(blocks_.begin(), blocks_.begin() + static_cast<std::ptrdiff_t>(due));
+    return bytes;
+  }
+
+  void clear() { blocks_.clear(); }
+  bool empty() const { return blocks_.empty(); }
+
+ private:
+  struct Block {
+    double t_send_s;
+    std::vector<std::uint8_t> bytes;
+  };
+  std::vector<Block> blocks_;
+};
+
+}  // namespace lauv::shim
