@@ -10,6 +10,7 @@ target_link_libraries(lauv_bridge_config PUBLIC lauv_sim_core lauv_firmware_shim
 add_library(lauv_bridge_runtime STATIC
   time/pacer.cpp
   timing/latency_histogram.cpp
+  timing/timing_report.cpp
   transport/socketcan_link.cpp
   transport/serial_link.cpp
   transport/byte_pacer.cpp
@@ -17,21 +18,63 @@ add_library(lauv_bridge_runtime STATIC
   logging/log_file.cpp
   logging/run_logs.cpp
   logging/serial_traffic_log.cpp
+  logging/fault_mark_log.cpp
+  faults/condition.cpp
+  faults/scenario_loader.cpp
+  faults/fault_engine.cpp
+  faults/fault_effects_can.cpp
+  faults/fault_effects_serial.cpp
+  faults/fault_effects_device.cpp
   runtime/hil_runner.cpp
+  runtime/runner_control.cpp
   runtime/serial_port_runtime.cpp
   runtime/serial_devices.cpp
 )
 target_include_directories(lauv_bridge_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/logging)
 target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_config lauv_firmware_shim Boost::headers nlohmann_json::nlohmann_json)
 
+# The jitter analysis (`lauv-hil jitter`): candump captures and the bridge's timing files.
+add_library(lauv_bridge_analysis STATIC
+  analysis/capture.cpp
+  analysis/period_statistics.cpp
+  analysis/bus_load.cpp
+  analysis/pair_latency.cpp
+  analysis/capture_analysis.cpp
+  analysis/capture_report_output.cpp
+  analysis/timing_file.cpp
+  analysis/period_plots.cpp
+)
+target_include_directories(lauv_bridge_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lauv_bridge_analysis PUBLIC lauv_can_defs lauv_candump_decode fmt::fmt nlohmann_json::nlohmann_json)
+
+# The live control socket: the daemon's server and the `lauv-hil ctl` client.
+add_library(lauv_bridge_control STATIC
+  control/control_protocol.cpp
+  control/line_framer.cpp
+  control/control_session.cpp
+  control/unix_socket_file.cpp
+  control/loopback_address.cpp
+  control/control_server.cpp
+  control/control_client.cpp
+  control/yaml_to_json.cpp
+  control/ctl_request.cpp
+)
+target_include_directories(lauv_bridge_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lauv_bridge_control PUBLIC Boost::headers nlohmann_json::nlohmann_json yaml-cpp fmt::fmt)
+
 add_library(lauv_bridge_commands STATIC
   commands/trim_command.cpp
   commands/sim_command.cpp
   commands/config_command.cpp
   commands/run_command.cpp
+  commands/ctl_command.cpp
+  commands/jitter_command.cpp
 )
 target_include_directories(lauv_bridge_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_config lauv_bridge_runtime CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_control)
+target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_config lauv_bridge_runtime lauv_bridge_analysis CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(lauv-hil main.cpp)
 target_link_libraries(lauv-hil PRIVATE lauv_bridge_commands)
+# The runner answers the control socket.
+target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_control)

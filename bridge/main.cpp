@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include "commands/config_command.h"
+#include "commands/ctl_command.h"
+#include "commands/jitter_command.h"
 #include "commands/run_command.h"
 #include "commands/sim_command.h"
 #include "commands/trim_command.h"
@@ -17,6 +19,8 @@ int main(int argc, char** argv) {
   lauv::bridge::add_sim_command(app, exit_code);
   lauv::bridge::add_config_command(app, exit_code);
   lauv::bridge::add_run_command(app, exit_code);
+  lauv::bridge::add_ctl_command(app, exit_code);
+  lauv::bridge::add_jitter_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -16,6 +16,20 @@ struct ActuatorSetpoints {
   std::optional<double> thrust_N;
 };
 
+// Hardware failures of the actuators (fault injection): what the servo or motor really does
+// whatever it is told. Defaults: healthy.
+struct FinFault {
+  std::optional<double> stuck_rad;        // jammed at this angle
+  std::optional<double> slew_rate_rad_s;  // slower servo (a worn gear, a weak supply)
+};
+struct ActuatorFaults {
+  std::vector<FinFault> fins;    // one per fin; missing entries are healthy
+  bool motor_dead = false;       // the motor does not turn (speed decays to 0)
+  bool motor_reversed = false;   // wired backwards: turns the other way at the commanded speed
+  double thrust_fraction = 1.0;  // fouled/damaged propeller: this fraction of the healthy thrust
+  bool any() const;
+};
+
 struct ActuatorState {
   std::vector<double> fin_angles_rad;
   double propeller_rpm = 0.0;
@@ -26,7 +40,8 @@ struct ActuatorState {
 class ActuatorDynamics {
  public:
   explicit ActuatorDynamics(const VehicleParams& params);
-  void advance(const ActuatorSetpoints& setpoints, double dt_s, ActuatorState& state) const;
+  void advance(const ActuatorSetpoints& setpoints, double dt_s, ActuatorState& state,
+               const ActuatorFaults& faults = {}) const;
   ActuatorState initial_state() const;
 
  private:

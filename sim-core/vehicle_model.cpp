@@ -11,7 +11,7 @@ Vector6 VehicleModel::total_force(const ModelInputs& in, double* submerged_fract
   const RestoringResult restoring = restoring_force(params_, env_, in.depth_m, in.body_to_earth);
   if (submerged_fraction != nullptr) *submerged_fraction = restoring.submerged_fraction;
   return propeller_force(params_.propeller, in.thrust_N) + fin_force(params_.tail, fins_, in.fin_angles_rad, in.nu(0)) +
-         hydro_.velocity_dependent_force(in.nu) + restoring.force_body;
+         hydro_.velocity_dependent_force(in.nu) + restoring.force_body + in.external_tau;
 }
 
 ModelOutput VehicleModel::evaluate(const ModelInputs& in) const {

@@ -16,6 +16,8 @@ struct ModelInputs {
   Matrix3 body_to_earth = Matrix3::Identity();
   std::vector<double> fin_angles_rad;
   double thrust_N = 0.0;
+  // Any other force and moment on the hull at the CB, body frame (a leak's added weight).
+  Vector6 external_tau = Vector6::Zero();
 };
 
 struct ModelOutput {

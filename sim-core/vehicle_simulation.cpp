@@ -59,6 +59,11 @@ void VehicleSimulation::reset(const InitialCondition& initial) {
   read_state_from_body();
 }
 
+void VehicleSimulation::set_leak(double added_weight_N, const Vector3& position_from_cb_m) {
+  leak_weight_N_ = added_weight_N;
+  leak_position_m_ = position_from_cb_m;
+}
+
 void VehicleSimulation::set_current_ned(const Vector3& current_m_s) {
   // Keep the motion over ground continuous; only the water moves differently from now on.
   current_ned_m_s_ = current_m_s;
@@ -74,7 +79,7 @@ void VehicleSimulation::read_state_from_body() {
 }
 
 const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& setpoints) {
-  actuator_dynamics_.advance(setpoints, step_s_, actuators_);
+  actuator_dynamics_.advance(setpoints, step_s_, actuators_, actuator_faults_);
 
   ModelInputs in;
   in.nu = state_.nu;
@@ -83,6 +88,13 @@ const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& setpoints) 
   in.fin_angles_rad = actuators_.fin_angles_rad;
   in.thrust_N = setpoints.thrust_N ? *setpoints.thrust_N
                                     : propeller_thrust_N(model_.params().propeller, actuators_.propeller_rpm);
+  in.thrust_N *= actuator_faults_.thrust_fraction;
+  if (leak_weight_N_ != 0.0) {
+    // Weight acts down in NED, at the leak's point of the hull.
+    const Vector3 force_body = state_.body_to_earth.transpose() * Vector3(0.0, 0.0, leak_weight_N_);
+    in.external_tau.head<3>() = force_body;
+    in.external_tau.tail<3>() = leak_position_m_.cross(force_body);
+  }
   const ModelOutput out = model_.evaluate(in);
 
   // d/dt of the CG's velocity over ground, R [nu1_dot + nu2_dot x r_G + nu2 x (nu1 + nu2 x r_G)]

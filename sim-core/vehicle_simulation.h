@@ -22,6 +22,12 @@ class VehicleSimulation {
 
   // Constant water current in NED (the model's velocities are relative to it).
   void set_current_ned(const Vector3& current_m_s);
+  const Vector3& current_ned() const { return current_ned_m_s_; }
+  // Failures (fault injection): actuators that do not do what they are told, and water in
+  // the hull. The leak adds weight at a point of the hull (not mass or inertia: the water
+  // sloshes with the hull only approximately, and the weight is what dominates).
+  void set_actuator_faults(const ActuatorFaults& faults) { actuator_faults_ = faults; }
+  void set_leak(double added_weight_N, const Vector3& position_from_cb_m);
 
   const VehicleState& state() const { return state_; }
   const ActuatorState& actuators() const { return actuators_; }
@@ -46,6 +52,9 @@ class VehicleSimulation {
   double step_s_;
   Vector3 r_g_m_;  // CG relative to the CB, body frame
   Vector3 current_ned_m_s_;
+  ActuatorFaults actuator_faults_;
+  double leak_weight_N_ = 0.0;
+  Vector3 leak_position_m_ = Vector3::Zero();
   std::unique_ptr<RigidBody> body_;
   VehicleState state_;
   ActuatorState actuators_;

@@ -1,6 +1,7 @@
 include(GoogleTest)
 
-add_library(lauv_test_support STATIC support/run_command.cpp support/child_process.cpp support/test_can_socket.cpp)
+add_library(lauv_test_support STATIC support/run_command.cpp support/child_process.cpp support/test_can_socket.cpp
+  support/pty_driver.cpp support/truth_log.cpp)
 target_include_directories(lauv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(lauv_test_support PUBLIC
   LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LAUV_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -28,6 +29,18 @@ target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp)
 add_dependencies(cli_tests lauv-hil)
 
+# The live control socket: protocol, server on real sockets, `lauv-hil ctl` against it.
+lauv_test(control_tests
+  control/control_test_support.cpp
+  control/line_framer_test.cpp
+  control/control_protocol_test.cpp
+  control/control_server_test.cpp
+  control/ctl_request_test.cpp
+  control/ctl_command_test.cpp
+)
+target_link_libraries(control_tests PRIVATE lauv_bridge_control)
+add_dependencies(control_tests lauv-hil)
+
 add_subdirectory(can-defs)
 add_subdirectory(vcan)
 add_subdirectory(onboard)
@@ -54,3 +67,43 @@ set_tests_properties(e2e_mission PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_u
 
 lauv_test(e2e_serial_tests e2e/serial_e2e_test.cpp)
 add_dependencies(e2e_serial_tests lauv-hil)
+
+# The serial closed loop in real time (~75 s): lauv-hil's serial twins on ptys flown by
+# lauv-onboard-serial; judged on truth.csv.
+lauv_test(e2e_serial_closed_loop_tests e2e/serial_closed_loop_test.cpp)
+add_dependencies(e2e_serial_closed_loop_tests lauv-hil lauv-onboard-serial)
+
+# lauv-hil jitter: capture reader, statistics, bus load, pairs, timing files and the CLI.
+lauv_test(analysis_tests
+  analysis/capture_test.cpp
+  analysis/period_statistics_test.cpp
+  analysis/bus_load_test.cpp
+  analysis/pair_latency_test.cpp
+  analysis/timing_report_test.cpp
+  analysis/jitter_cli_test.cpp
+)
+target_link_libraries(analysis_tests PRIVATE lauv_bridge_analysis lauv_bridge_runtime)
+add_dependencies(analysis_tests lauv-hil)
+
+# A real capture: lauv-hil run on vcan0 (UML where needed), then lauv-hil jitter on its can.log.
+add_executable(e2e_jitter_tests e2e/jitter_e2e_test.cpp)
+target_link_libraries(e2e_jitter_tests PRIVATE lauv_test_support)
+add_dependencies(e2e_jitter_tests lauv-hil)
+add_test(NAME e2e_jitter COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_jitter_tests>)
+set_tests_properties(e2e_jitter PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+
+# Each serial twin through its pty, this process playing the on-board driver from the spec
+# (one lauv-hil per test, only that device enabled; gtest_discover_tests runs them in parallel).
+lauv_test(e2e_serial_devices_tests e2e/serial_devices_e2e_test.cpp)
+add_dependencies(e2e_serial_devices_tests lauv-hil)
+
+# Fault injection: the scenario loader and the engine in virtual time.
+lauv_test(fault_tests faults/scenario_loader_test.cpp faults/fault_engine_test.cpp)
+target_link_libraries(fault_tests PRIVATE lauv_bridge_runtime)
+
+# Fault injection end to end on vcan (inside User-Mode Linux where the kernel has no CAN).
+add_executable(e2e_fault_tests e2e/fault_e2e_test.cpp)
+target_link_libraries(e2e_fault_tests PRIVATE lauv_test_support)
+add_dependencies(e2e_fault_tests lauv-hil)
+add_test(NAME e2e_faults COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_fault_tests>)
+set_tests_properties(e2e_faults PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml)

@@ -20,6 +20,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
     double duration_s = 0.0;
     bool quiet = false;
     std::optional<std::uint64_t> seed;
+    std::vector<std::string> scenarios;
+    std::string control_socket;
+    std::string control_tcp;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("run", "Be the LAUV's hardware: physics + device twins on SocketCAN and serial lines");
@@ -33,7 +36,11 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--duration", opt->duration_s, "stop after this much virtual time [s] (default: until SIGINT/SIGTERM)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet", opt->quiet, "no live status line (for services)");
-  cmd->add_option("--seed", opt->seed, "run seed for every random stream (default: the config's)");
+  cmd->add_option("--seed", opt->seed, "run seed for every random stream, faults included (default: the config's)");
+  cmd->add_option("--scenario", opt->scenarios, "fault scenario YAML (repeatable; see config/scenarios/)")->check(CLI::ExistingFile);
+  cmd->add_option("--control", opt->control_socket,
+                  "control socket path (default <run folder>/control.sock, owner-only; 'none': no socket)");
+  cmd->add_option("--control-tcp", opt->control_tcp, "also listen for control on loopback TCP, HOST:PORT (port 0: any)");
   cmd->callback([opt, &exit_code] {
     std::vector<ConfigOverride> overrides;
     for (const auto& s : opt->overrides) overrides.push_back(parse_override(s));
@@ -45,6 +52,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
     run.duration_s = opt->duration_s;
     run.quiet = opt->quiet;
     run.log_dir = opt->log_dir;
+    run.scenario_files = opt->scenarios;
+    run.control_socket = opt->control_socket;
+    run.control_tcp = opt->control_tcp;
     HilRunner runner(std::move(config), run);
     exit_code = runner.run();
   });

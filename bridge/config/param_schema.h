@@ -62,5 +62,7 @@ class ParamSchema {
 YAML::Node load_yaml_file(const std::string& file);
 
 int line_of(const YAML::Node& node);  // 1-based, 0 when unknown
+// Levenshtein distance, for "did you mean" hints.
+size_t edit_distance(const std::string& a, const std::string& b);
 
 }  // namespace lauv::bridge

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "time/pacer.h"
+
 namespace lauv::bridge {
 
 std::string serial_traffic_line(double t_sim_s, double t_wall_s, bool from_driver, const std::uint8_t* data, std::size_t n) {
@@ -19,6 +21,23 @@ SerialTrafficLog::SerialTrafficLog(const std::string& path) : file_(path) {
 
 void SerialTrafficLog::record(double t_sim_s, double t_wall_s, bool from_driver, const std::uint8_t* data, std::size_t n) {
   const std::string line = serial_traffic_line(t_sim_s, t_wall_s, from_driver, data, n);
+  if (from_driver) {
+    file_.append_now(line);
+  } else {
+    file_.append(line);
+  }
+}
+
+std::string serial_decoded_line(double t_sim_s, double t_wall_s, bool from_driver, std::string_view text) {
+  return fmt::format("{:11.6f} {:.6f} {} {}\n", t_sim_s, t_wall_s, from_driver ? "D>dev" : "dev>D", text);
+}
+
+SerialDecodedLog::SerialDecodedLog(const std::string& path) : file_(path) {
+  file_.append_now("# t_sim[s] t_unix dir text  (D>dev = what the twin understood of the driver's frame, dev>D = what it answered)\n");
+}
+
+void SerialDecodedLog::decoded(double t_sim_s, bool from_driver, std::string_view text) {
+  const std::string line = serial_decoded_line(t_sim_s, Pacer::realtime_now_s(), from_driver, text);
   if (from_driver) {
     file_.append_now(line);
   } else {

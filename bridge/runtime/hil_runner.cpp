@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "config/config_error.h"
+#include "faults/scenario_loader.h"
 #include "lbl_modem_twin.h"
 #include "logging/run_folder.h"
 #include "motor_controller_twin.h"
@@ -40,6 +42,37 @@ HilRunner::HilRunner(BridgeConfig config, RunOptions options)
     link_ = std::make_unique<SocketCanLink>(io_, config_.can.interface, receive_filters());
   }
   if (config_.devices_on == "serial" || config_.devices_on == "both") build_serial_ports();
+  build_faults();
+}
+
+void HilRunner::build_faults() {
+  FaultRunInfo info;
+  if (link_) info.can_interface = link_->interface();
+  for (const auto& t : twins_) {
+    info.can_devices.push_back(t->name());
+    info.can_nodes.push_back(t->node());
+  }
+  for (const auto& p : serial_ports_) info.serial_devices.push_back(p->twin().name());
+  info.fin_count = config_.simulation.vehicle.tail.fins.size();
+  fault_marks_ = std::make_unique<FaultMarkLog>(logs_->folder() + "/faults.log");
+  faults_ = std::make_unique<FaultEngine>(dbc_, sim::derive_seed(config_.simulation.seed, "faults"), std::move(info), *logs_,
+                                          *fault_marks_);
+  for (const auto& file : options_.scenario_files) {
+    const Scenario scenario = load_scenario_file(file, dbc_);
+    for (const auto& fault : scenario.faults) {
+      try {
+        faults_->add(fault, 0.0);
+      } catch (const std::invalid_argument& e) {
+        const auto colon = fault.origin.rfind(':');
+        throw ConfigError(file, std::atoi(fault.origin.c_str() + colon + 1), "", std::string(e.what()).substr(fault.origin.size() + 2));
+      }
+    }
+  }
+  for (auto& port : serial_ports_) port->set_faults(faults_.get());
+}
+
+double HilRunner::wall_now_s() const {
+  return options_.realtime ? Pacer::realtime_now_s() : kFastModeEpoch_s + simulation_.state().time_s;
 }
 
 void HilRunner::build_serial_ports() {
@@ -96,60 +129,144 @@ void HilRunner::send(const can::CanFrame& frame, double t_send_s) { egress_.push
 
 void HilRunner::on_frame(const ReceivedCanFrame& rx) {
   ++bus_.rx_frames;
-  logs_->can_frame(rx.wall_time_s, link_->interface(), rx.frame, true);
-  ingress_.push_back(rx);
+  ReceivedCanFrame stamped = rx;
+  if (!options_.realtime) stamped.wall_time_s = wall_now_s();  // fast mode: virtual stamps, reproducible logs
+  logs_->can_frame(stamped.wall_time_s, link_->interface(), rx.frame, true);
+  ingress_.push_back(stamped);
+}
+
+void HilRunner::route_command(const can::CanFrame& frame, double t_now, double wall_rx_s, shim::DeviceWorld& w) {
+  if (options_.realtime) command_latency_.record(Pacer::realtime_now_s() - wall_rx_s);
+  const auto route = routes_.find(frame.id);
+  if (!frame.extended && route != routes_.end()) {
+    for (auto* twin : route->second) twin->receive(frame, t_now, w);
+    if (!first_command_seen_) {
+      first_command_seen_ = true;
+      faults_->notify("first_command", t_now);
+    }
+  } else if (dbc_.find_message(frame.id, frame.extended) != nullptr) {
+    ++bus_.not_for_a_twin;
+  } else {
+    ++bus_.unknown_from_obc;
+    logs_->event(t_now, "bus", "bad_frame", fmt::format("unknown ID 0x{:03X} from the OBC's block", frame.id));
+  }
 }
 
 void HilRunner::step() {
   const double t_now = simulation_.state().time_s;
-  logs_->set_wall_time(Pacer::realtime_now_s());
-  // 1. Commands received since the last step take effect now.
+  const double wall_now = wall_now_s();
+  logs_->set_wall_time(wall_now);
+  // 0. Faults: triggers fire or end; physics faults reach the simulation; reboots happen.
+  faults_->update(t_now, wall_now, simulation_.state(), simulation_);
+  for (const auto& device : faults_->take_reboots()) {
+    for (auto& twin : twins_)
+      if (twin->name() == device) twin->reset(t_now);
+    for (auto& port : serial_ports_)
+      if (port->twin().name() == device) port->twin().reset(t_now);
+  }
+  // 1. Commands received since the last step (or held by a delay fault until now) take effect.
   shim::DeviceWorld w = world();
-  const double wall_now_s = Pacer::realtime_now_s();
+  while (!delayed_ingress_.empty() && delayed_ingress_.top().t_s <= t_now + 1e-9) {
+    const TimedFrame f = delayed_ingress_.top();
+    delayed_ingress_.pop();
+    route_command(f.frame, t_now, f.wall_rx_s, w);
+  }
   while (!ingress_.empty()) {
     const ReceivedCanFrame rx = ingress_.front();
     ingress_.pop_front();
-    command_latency_.record(wall_now_s - rx.wall_time_s);
-    const auto route = routes_.find(rx.frame.id);
-    if (!rx.frame.extended && route != routes_.end()) {
-      for (auto* twin : route->second) twin->receive(rx.frame, t_now, w);
-    } else if (dbc_.find_message(rx.frame.id, rx.frame.extended) != nullptr) {
-      ++bus_.not_for_a_twin;
-    } else {
-      ++bus_.unknown_from_obc;
-      logs_->event(t_now, "bus", "bad_frame", fmt::format("unknown ID 0x{:03X} from the OBC's block", rx.frame.id));
+    faulted_scratch_.clear();
+    faults_->can_in(rx.frame, t_now, wall_now, faulted_scratch_);
+    for (const auto& f : faulted_scratch_) {
+      if (f.t_s <= t_now + 1e-12) {
+        route_command(f.frame, t_now, rx.wall_time_s, w);
+      } else {
+        TimedFrame held{f.t_s, sequence_++, f.frame};
+        held.wall_rx_s = rx.wall_time_s;
+        delayed_ingress_.push(held);
+      }
     }
   }
-  for (auto& port : serial_ports_) port->before_step(t_now, w);
+  for (auto& port : serial_ports_) {
+    shim::DeviceWorld pw{faults_->truth_for(port->twin().name(), simulation_.state()), simulation_.actuators(), setpoints_,
+                         config_.simulation.environment};
+    port->before_step(t_now, pw);
+    if (!first_serial_request_seen_ && port->twin().counters().requests > 0) {
+      first_serial_request_seen_ = true;
+      faults_->notify("first_serial_request", t_now);
+    }
+  }
   // 2-3. Actuators and physics.
   const sim::VehicleState& s = simulation_.step(setpoints_);
   ++steps_done_;
-  // 4. The twins sample the new truth and queue the frames due before the next step.
-  shim::DeviceWorld after = world();
-  for (auto& twin : twins_) twin->advance(s.time_s, config_.simulation.step_s, after, *this);
-  for (auto& port : serial_ports_) port->after_step(s.time_s, config_.simulation.step_s, after);
+  // 4. The twins sample the new truth (as each of them sees it) and queue the frames due
+  // before the next step; faults inject theirs.
+  const double dt = config_.simulation.step_s;
+  for (auto& twin : twins_) {
+    shim::DeviceWorld tw{faults_->truth_for(twin->name(), s), simulation_.actuators(), setpoints_, config_.simulation.environment};
+    twin->advance(s.time_s, dt, tw, *this);
+  }
+  for (auto& port : serial_ports_) {
+    shim::DeviceWorld pw{faults_->truth_for(port->twin().name(), s), simulation_.actuators(), setpoints_,
+                         config_.simulation.environment};
+    port->after_step(s.time_s, dt, pw);
+  }
+  if (link_) {
+    faulted_scratch_.clear();
+    faults_->can_injections(s.time_s, s.time_s + dt, faulted_scratch_);
+    for (const auto& f : faulted_scratch_) {
+      TimedFrame injected{f.t_s, sequence_++, f.frame, true};
+      injected.fault_id = f.fault_id;
+      injected.fault_action = f.action;
+      egress_.push(injected);
+    }
+  }
   sim_time_s_ = s.time_s;
   // 5. Truth with both clocks.
-  logs_->truth(s.time_s, Pacer::realtime_now_s(), s, simulation_.actuators());
+  logs_->truth(s.time_s, wall_now_s(), s, simulation_.actuators());
 }
 
 void HilRunner::send_due(double t_limit_s) {
   if (!serial_ports_.empty()) {
-    const double wall_s = Pacer::realtime_now_s();
+    const double wall_s = wall_now_s();
     for (auto& port : serial_ports_) port->send_due(t_limit_s, wall_s);
   }
   while (!egress_.empty() && egress_.top().t_s <= t_limit_s) {
     const TimedFrame f = egress_.top();
     egress_.pop();
-    if (link_->send(f.frame)) {
-      ++bus_.tx_frames;
-      logs_->can_frame(Pacer::realtime_now_s(), link_->interface(), f.frame, false);
+    if (f.faults_applied) {
+      transmit(f);
+      continue;
+    }
+    // Faults act when the frame would leave the device: dropped, held, copied or altered here.
+    faulted_scratch_.clear();
+    faults_->can_out(f.frame, f.t_s, options_.realtime ? Pacer::realtime_now_s() : kFastModeEpoch_s + f.t_s, faulted_scratch_);
+    for (const auto& o : faulted_scratch_) {
+      TimedFrame g{o.t_s, sequence_++, o.frame, true};
+      g.fault_id = o.fault_id;
+      g.fault_action = o.action;
+      if (o.t_s <= f.t_s) {
+        transmit(g);
+      } else {
+        egress_.push(g);
+      }
     }
   }
 }
 
+void HilRunner::transmit(const TimedFrame& f) {
+  const double stamp_s = options_.realtime ? Pacer::realtime_now_s() : kFastModeEpoch_s + f.t_s;
+  if (link_->send(f.frame)) {
+    ++bus_.tx_frames;
+    logs_->can_frame(stamp_s, link_->interface(), f.frame, false);
+  }
+  if (f.fault_action != nullptr) {
+    const FaultEngine::Entry* e = faults_->find(f.fault_id);
+    fault_marks_->can(stamp_s, f.t_s, link_->interface(), f.frame, true, f.fault_action, f.fault_id, e ? e->spec.name : "?");
+  }
+}
+
 void HilRunner::schedule_wake() {
-  if (stopping_) return;
+  if (stopping_ || paused_) return;
   const double next_step_t = static_cast<double>(steps_done_) * config_.simulation.step_s;
   double next_t = next_step_t;
   if (!egress_.empty()) next_t = std::min(next_t, egress_.top().t_s);
@@ -164,7 +281,7 @@ void HilRunner::schedule_wake() {
 void HilRunner::wake() {
   const double dt = config_.simulation.step_s;
   // The accumulator: run every step whose deadline has passed (catch-up after a late wake).
-  while (!stopping_ && pacer_.lateness_s(static_cast<double>(steps_done_) * dt) >= 0.0) {
+  while (!stopping_ && !paused_ && pacer_.lateness_s(static_cast<double>(steps_done_) * dt) >= 0.0) {
     const double lateness_s = pacer_.lateness_s(static_cast<double>(steps_done_) * dt);
     max_lateness_s_ = std::max(max_lateness_s_, lateness_s);
     step_lateness_.record(lateness_s);
@@ -177,6 +294,7 @@ void HilRunner::wake() {
   }
   send_due(pacer_.wall_elapsed_s());
   logs_->flush();
+  fault_marks_->flush();
   for (auto& port : serial_ports_) port->flush();
   if (Pacer::realtime_now_s() >= next_status_wall_s_) {
     print_status(false);
@@ -229,6 +347,12 @@ void HilRunner::write_summary() {
   j["timing"] = {{"step_lateness", stats(step_lateness_)},
                  {"step_compute", stats(step_compute_)},
                  {"command_to_step", stats(command_latency_)}};
+  nlohmann::ordered_json faults = nlohmann::ordered_json::array();
+  for (const auto& e : faults_->faults())
+    faults.push_back({{"id", e.id}, {"name", e.spec.name}, {"kind", to_string(e.spec.kind)}, {"state", to_string(e.state)},
+                      {"activations", e.activations}, {"frames_touched", e.frames_touched}});
+  j["faults"] = faults;
+  j["fault_marks"] = fault_marks_->lines();
   if (link_) {
     j["bus"] = {{"interface", link_->interface()},
                 {"rx_frames", bus_.rx_frames},
@@ -289,10 +413,15 @@ int HilRunner::run() {
     port->start(&sim_time_s_);
     if (!options_.quiet) fmt::print(stderr, "lauv-hil: {} on {}\n", port->twin().name(), port->link().describe());
   }
+  open_control();
   signals_.async_wait([this](const boost::system::error_code& ec, int signal_number) {
     if (!ec) stop(fmt::format("signal {}", signal_number));
   });
   logs_->event(0.0, "bridge", "start", fmt::format("seed {}", config_.simulation.seed));
+  if (!options_.quiet || !faults_->faults().empty())
+    fmt::print(stderr, "lauv-hil: seed {}{}\n", config_.simulation.seed,
+               faults_->faults().empty() ? "" : fmt::format(", {} faults armed (faults.log marks every frame they touch)", faults_->faults().size()));
+  faults_->notify("start", 0.0);
   pacer_.start();
   // The twins' first frames (heartbeats at power-on) before the first step.
   shim::DeviceWorld w = world();
@@ -304,11 +433,17 @@ int HilRunner::run() {
   } else {
     while (!stopping_) {
       io_.poll();
+      if (paused_) {
+        io_.run_one_for(std::chrono::milliseconds(100));  // only the control socket and signals
+        io_.restart();
+        continue;
+      }
       step();
       send_due(simulation_.state().time_s + config_.simulation.step_s);
       if (options_.duration_s > 0.0 && simulation_.state().time_s >= options_.duration_s - 1e-9) stop("duration reached");
       if (steps_done_ % 100 == 0) {
         logs_->flush();
+        fault_marks_->flush();
         if (Pacer::realtime_now_s() >= next_status_wall_s_) {
           print_status(false);
           next_status_wall_s_ = Pacer::realtime_now_s() + options_.status_period_s;
@@ -317,9 +452,12 @@ int HilRunner::run() {
     }
   }
   logs_->flush();
+  fault_marks_->flush();
+  for (auto& port : serial_ports_) port->flush();
   write_summary();
   print_status(true);
   if (link_) link_->close();
+  if (control_) control_->close();
   return exit_code_;
 }
 

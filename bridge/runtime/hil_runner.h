@@ -15,6 +15,9 @@
 
 #include "can_twin.h"
 #include "config/bridge_config.h"
+#include "control/control_handler.h"
+#include "control/control_server.h"
+#include "faults/fault_engine.h"
 #include "logging/run_logs.h"
 #include "runtime/serial_port_runtime.h"
 #include "time/pacer.h"
@@ -30,7 +33,14 @@ struct RunOptions {
   bool quiet = false;
   std::string log_dir;      // empty: runs/run-<time>
   double status_period_s = 0.5;
+  std::vector<std::string> scenario_files;  // fault scenarios (config/scenarios/*.yaml)
+  std::string control_socket;  // empty: <run folder>/control.sock; "none": no control socket
+  std::string control_tcp;     // "127.0.0.1:PORT" to listen on loopback TCP too (empty: no)
 };
+
+// Fast mode stamps its logs with this epoch + virtual time instead of the wall clock, so the
+// same scenario and seed give byte-identical logs (2023-11-14T22:13:20Z).
+inline constexpr double kFastModeEpoch_s = 1700000000.0;
 
 struct BusCounters {
   std::uint64_t rx_frames = 0;
@@ -39,7 +49,7 @@ struct BusCounters {
   std::uint64_t not_for_a_twin = 0;    // a DBC message no twin receives (another device's)
 };
 
-class HilRunner : public shim::FrameSink {
+class HilRunner : public shim::FrameSink, public ControlHandler {
  public:
   HilRunner(BridgeConfig config, RunOptions options);
   ~HilRunner() override;
@@ -47,12 +57,18 @@ class HilRunner : public shim::FrameSink {
   int run();
 
   void send(const can::CanFrame& frame, double t_send_s) override;  // FrameSink, for the twins
+  // ControlHandler: the control socket's commands (runner_control.cpp).
+  nlohmann::ordered_json handle(const std::string& command, const nlohmann::json& arguments) override;
 
  private:
   struct TimedFrame {
     double t_s;
     std::uint64_t sequence;
     can::CanFrame frame;
+    bool faults_applied = false;
+    double wall_rx_s = 0.0;  // received commands: the kernel's receive time  // already through the fault engine (delayed, injected)
+    int fault_id = 0;
+    const char* fault_action = nullptr;  // marked in faults.log when it is sent
     bool operator>(const TimedFrame& o) const { return t_s != o.t_s ? t_s > o.t_s : sequence > o.sequence; }
   };
 
@@ -60,6 +76,10 @@ class HilRunner : public shim::FrameSink {
   void build_serial_ports();
   std::vector<can_filter> receive_filters() const;
   void on_frame(const ReceivedCanFrame& rx);
+  void route_command(const can::CanFrame& frame, double t_now, double wall_rx_s, shim::DeviceWorld& world);
+  void build_faults();
+  void transmit(const TimedFrame& f);
+  double wall_now_s() const;  // CLOCK_REALTIME in real time; the fast-mode epoch + virtual time otherwise
   void step();
   void send_due(double t_limit_s);
   void wake();
@@ -68,6 +88,10 @@ class HilRunner : public shim::FrameSink {
   std::string link_status() const;
   void write_summary();
   void stop(const std::string& why);
+  void open_control();
+  void set_paused(bool paused);
+  nlohmann::ordered_json status_json() const;
+  nlohmann::ordered_json timing_json() const;
   shim::DeviceWorld world();
 
   BridgeConfig config_;
@@ -87,6 +111,12 @@ class HilRunner : public shim::FrameSink {
   std::uint32_t obc_block_first_ = 0, obc_block_last_ = 0;
   std::deque<ReceivedCanFrame> ingress_;
   std::priority_queue<TimedFrame, std::vector<TimedFrame>, std::greater<>> egress_;
+  std::priority_queue<TimedFrame, std::vector<TimedFrame>, std::greater<>> delayed_ingress_;  // by a delay fault
+  std::unique_ptr<FaultMarkLog> fault_marks_;
+  std::unique_ptr<FaultEngine> faults_;
+  std::vector<FaultedFrame> faulted_scratch_;
+  bool first_command_seen_ = false;
+  bool first_serial_request_seen_ = false;
   std::uint64_t sequence_ = 0;
   Pacer pacer_;
   long long steps_done_ = 0;
@@ -96,6 +126,8 @@ class HilRunner : public shim::FrameSink {
   LatencyHistogram step_compute_;        // one step's CPU time
   double next_status_wall_s_ = 0.0;
   BusCounters bus_;
+  std::unique_ptr<ControlServer> control_;
+  bool paused_ = false;
   bool stopping_ = false;
   int exit_code_ = 0;
 };

@@ -69,7 +69,8 @@ std::vector<std::unique_ptr<SerialPortRuntime>> make_serial_ports(const BridgeCo
     const int baud = e.wiring.baud > 0 ? static_cast<int>(e.wiring.baud) : twin->default_baud();
     auto link = make_link(config.serial, e.wiring, io, baud);
     ports.push_back(std::make_unique<SerialPortRuntime>(std::move(twin), std::move(link), baud,
-                                                        fmt::format("{}/serial-{}.log", run_folder, e.name), events));
+                                                        fmt::format("{}/serial-{}.log", run_folder, e.name), events,
+                                                        fmt::format("{}/serial-{}.decoded.log", run_folder, e.name)));
   }
   if (ports.empty() && config.devices_on == "serial")
     throw std::runtime_error("devices_on: serial, but every serial twin is disabled");

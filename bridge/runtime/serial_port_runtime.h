@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "faults/fault_engine.h"
 #include "logging/serial_traffic_log.h"
 #include "serial_twin.h"
 #include "transport/byte_pacer.h"
@@ -15,8 +16,9 @@ namespace lauv::bridge {
 
 class SerialPortRuntime : public shim::ByteSink {
  public:
+  // decoded_log_path: the twin's decoded event lines (empty: none).
   SerialPortRuntime(std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
-                    const std::string& traffic_log_path, shim::EventSink& events);
+                    const std::string& traffic_log_path, shim::EventSink& events, const std::string& decoded_log_path = {});
 
   std::optional<std::string> open();
   void start(double* sim_time_s);  // the runner's current virtual time, for timestamps
@@ -27,9 +29,14 @@ class SerialPortRuntime : public shim::ByteSink {
   // Writes the bytes whose time has come (virtual time t_s).
   void send_due(double t_s, double t_wall_s);
   double next_departure_s() const { return pacer_.next_departure_s(); }
-  void flush() { log_.flush(); }
+  void flush() {
+    log_.flush();
+    if (decoded_log_) decoded_log_->flush();
+  }
 
   void write(const std::uint8_t* data, std::size_t n, double t_send_s) override;  // ByteSink
+  // Faults on this link (drop, delay, corrupt, inject, garbage ...); null: none.
+  void set_faults(FaultEngine* faults) { faults_ = faults; }
 
   shim::SerialTwin& twin() { return *twin_; }
   const SerialLink& link() const { return *link_; }
@@ -39,8 +46,12 @@ class SerialPortRuntime : public shim::ByteSink {
   std::unique_ptr<SerialLink> link_;
   BytePacer pacer_;
   SerialTrafficLog log_;
+  std::unique_ptr<SerialDecodedLog> decoded_log_;  // the twin reports into it
   shim::EventSink& events_;
   std::vector<std::uint8_t> ingress_;
+  FaultEngine* faults_ = nullptr;
+  std::vector<ByteChunk> fault_scratch_;
+  std::vector<ByteChunk> delayed_ingress_;  // driver bytes a delay fault holds back
   std::vector<std::uint8_t> egress_scratch_;
   double* sim_time_s_ = nullptr;
   bool reopened_ = false;

@@ -18,4 +18,16 @@ double Pacer::realtime_now_s() {
 
 void Pacer::start() { start_ns_ = monotonic_now_ns(); }
 
+void Pacer::pause() {
+  if (paused_) return;
+  paused_ = true;
+  paused_at_ns_ = monotonic_now_ns();
+}
+
+void Pacer::resume() {
+  if (!paused_) return;
+  paused_ = false;
+  start_ns_ += monotonic_now_ns() - paused_at_ns_;
+}
+
 }  // namespace lauv::bridge

@@ -20,12 +20,19 @@ class Pacer {
   // Virtual time elapsed on the wall since start (for the real-time factor).
   double wall_elapsed_s() const { return static_cast<double>(monotonic_now_ns() - start_ns_) * 1e-9; }
 
+  // Pause: virtual time stands still; on resume every later deadline moves by the pause.
+  void pause();
+  void resume();
+  bool paused() const { return paused_; }
+
   static std::int64_t monotonic_now_ns();
   static double realtime_now_s();  // CLOCK_REALTIME, for log timestamps
 
  private:
   bool realtime_;
   std::int64_t start_ns_ = 0;
+  bool paused_ = false;
+  std::int64_t paused_at_ns_ = 0;
 };
 
 }  // namespace lauv::bridge

@@ -18,6 +18,15 @@ double LatencyHistogram::upper_edge_s(int bucket) {
   return 1e-6 * std::pow(10.0, static_cast<double>(bucket) / kPerDecade);
 }
 
+double LatencyHistogram::bucket_lower_edge_s(int bucket) { return bucket <= 0 ? 0.0 : upper_edge_s(bucket - 1); }
+
+double LatencyHistogram::bucket_upper_edge_s(int bucket) { return upper_edge_s(bucket); }
+
+std::uint64_t LatencyHistogram::bucket_hits(int bucket) const {
+  if (bucket < 0 || bucket >= kBuckets) return 0;
+  return buckets_[static_cast<size_t>(bucket)];
+}
+
 void LatencyHistogram::record(double seconds) {
   ++buckets_[static_cast<size_t>(bucket_of(seconds))];
   ++count_;

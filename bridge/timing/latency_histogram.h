@@ -16,6 +16,13 @@ class LatencyHistogram {
   // Upper edge of the bucket holding the q-quantile (0 < q <= 1): within 26 % above the truth.
   double quantile_s(double q) const;
 
+  // Read-only view of the buckets (for timing.json/csv). Bucket 0 holds everything below
+  // 1 us (also negative and NaN), the last one everything from 1 s up.
+  static constexpr int bucket_count() { return kBuckets; }
+  static double bucket_lower_edge_s(int bucket);  // 0 for bucket 0
+  static double bucket_upper_edge_s(int bucket);  // INFINITY for the last bucket
+  std::uint64_t bucket_hits(int bucket) const;     // 0 for a bucket outside 0..bucket_count()-1
+
  private:
   static constexpr int kDecades = 6;          // 1e-6 .. 1e0 s
   static constexpr int kPerDecade = 10;

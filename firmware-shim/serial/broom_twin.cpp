@@ -130,7 +130,9 @@ void BroomTwin::on_frame(const lucl::Frame& f, double t_s, DeviceWorld& world) {
       const auto u8 = [](double v) { return static_cast<std::uint8_t>(std::lround(v)); };
       const std::uint8_t version[] = {u8(params_.firmware_major), u8(params_.firmware_minor), u8(params_.firmware_patch)};
       ++counters_.requests;
-      return reply(lucl::kCmdVersion, version, t_s);
+      decoded_request(t_s, "VERSION request");
+      return reply(lucl::kCmdVersion, version, t_s,
+                   decoded_text("VERSION {}.{}.{}", version[0], version[1], version[2]));
     }
     case kCmdState:
       return on_state(f, t_s, world);
@@ -143,6 +145,7 @@ void BroomTwin::on_frame(const lucl::Frame& f, double t_s, DeviceWorld& world) {
       return on_config(f, t_s);
     case lucl::kCmdReset:
       ++counters_.requests;
+      decoded_request(t_s, "RESET: rebooting for {:.3f} s", params_.boot_time_s);
       log_event(t_s, "reset", "RESET command");
       world.setpoints.propeller_rpm = 0.0;
       return reset(t_s);
@@ -177,6 +180,7 @@ void BroomTwin::on_actuate(const lucl::Frame& f, double t_s, DeviceWorld& world)
       break;
   }
   shaft_rpm_setpoint_ = rotation_sign() * device_rpm;
+  decoded_request(t_s, "ACTUATE mode={} a={:+d} -> {:+.0f} rpm", mode_name(mode), a, shaft_rpm_setpoint_);
   last_actuate_s_ = t_s;
   if (watchdog_tripped_) log_event(t_s, "watchdog_cleared", "ACTUATE frames arriving");
   watchdog_tripped_ = false;
@@ -191,7 +195,16 @@ void BroomTwin::on_actuate(const lucl::Frame& f, double t_s, DeviceWorld& world)
   put_be16(payload, saturate<std::int16_t>(e.motor_V / kVoltageLsb_V));
   put_be16(payload, saturate<std::int16_t>(e.motor_A / (legacy ? kLegacyCurrentPerLsb_A : kCurrentPerLsb_A)));
   put_be16(payload, saturate<std::int16_t>(speed_raw));
-  reply(kCmdActuate, payload, t_s);
+  std::string decoded;
+  if (decoding()) {
+    const auto be16 = [&](std::size_t i) { return static_cast<std::int16_t>((payload[i] << 8) | payload[i + 1]); };
+    const double amps = be16(2) * (legacy ? kLegacyCurrentPerLsb_A : kCurrentPerLsb_A);
+    // DUNE's reading: integer arithmetic truncating towards zero, its sign for inverted rotation.
+    const long dune_rpm = static_cast<long>(rotation_sign()) * (be16(4) * 10L / std::lround(params_.pole_pairs));
+    decoded = decoded_text("ACTUATE reply {:.3f} V {:.3f} A speed {:+d} -> {:+d} rpm", be16(0) * kVoltageLsb_V, amps,
+                           be16(4), dune_rpm);
+  }
+  reply(kCmdActuate, payload, t_s, std::move(decoded));
 }
 
 void BroomTwin::on_state(const lucl::Frame& f, double t_s, DeviceWorld& world) {
@@ -199,6 +212,7 @@ void BroomTwin::on_state(const lucl::Frame& f, double t_s, DeviceWorld& world) {
     return reply_error(lucl::kErrorInvalidArguments, t_s, fmt::format("STATE with {} bytes", f.payload.size()));
   ++counters_.requests;
   latched_errors_ = static_cast<std::uint8_t>(latched_errors_ & ~f.payload[0]);  // acknowledged
+  decoded_request(t_s, "STATE request ack=0x{:02X}", f.payload[0]);
   if (!temperatures_known_) update_temperatures(0.0, world);
   update_errors(t_s);
   const Electrical e = electrical(world);
@@ -212,7 +226,14 @@ void BroomTwin::on_state(const lucl::Frame& f, double t_s, DeviceWorld& world) {
       saturate<std::uint8_t>(e.bus_V / kBridgeVoltageLsb_V),
   };
   put_be16(payload, saturate<std::int16_t>(e.bridge_A / kBridgeCurrentPerLsb_A));
-  reply(kCmdState, payload, t_s);
+  std::string decoded;
+  if (decoding()) {
+    const auto s8 = [&](std::size_t i) { return static_cast<int>(static_cast<std::int8_t>(payload[i])); };
+    decoded = decoded_text("STATE errors=0x{:02X} MCU {} degC bridge {} degC motor {} degC MCU {:.3f} V bridge {:.2f} V {:.3f} A",
+                           payload[0], s8(1), s8(2), s8(3), payload[4] * kMcuVoltageLsb_V, payload[5] * kBridgeVoltageLsb_V,
+                           static_cast<std::int16_t>((payload[6] << 8) | payload[7]) * kBridgeCurrentPerLsb_A);
+  }
+  reply(kCmdState, payload, t_s, std::move(decoded));
 }
 
 void BroomTwin::on_config(const lucl::Frame& f, double t_s) {
@@ -222,12 +243,18 @@ void BroomTwin::on_config(const lucl::Frame& f, double t_s) {
     return reply_error(lucl::kErrorInvalidArguments, t_s,
                        fmt::format("CONFIG {:02X} with {} bytes (expects 0 or {})", f.cmd, f.payload.size(), size));
   ++counters_.requests;
+  static constexpr const char* kAreaNames[] = {"general", "DCYC", "IADC", "ERPM"};
+  const char* area_name = kAreaNames[f.cmd - kCmdConfigGeneral];
+  if (f.payload.empty())
+    decoded_request(t_s, "CONFIG {} read", area_name);
+  else
+    decoded_request(t_s, "CONFIG {} write {}{}", area_name, lucl::to_hex(f.payload), f.payload == area ? " (unchanged)" : "");
   if (!f.payload.empty() && f.payload != area) {
     log_event(t_s, "config_written",
               fmt::format("area {:02X}: {} -> {}", f.cmd, lucl::to_hex(area), lucl::to_hex(f.payload)));
     area = f.payload;
   }
-  reply(f.cmd, area, t_s);
+  reply(f.cmd, area, t_s, decoded_text("CONFIG {} = {}", area_name, decoding() ? lucl::to_hex(area) : std::string()));
 }
 
 BroomTwin::Temperatures BroomTwin::steady_temperatures(const DeviceWorld& world) const {

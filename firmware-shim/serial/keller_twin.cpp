@@ -31,6 +31,11 @@ float get_be_float(const std::uint8_t* p) {
 }
 
 // Valid request lengths per function (F95 has an optional 4-byte set-point).
+const char* channel_name(std::uint8_t channel) {
+  static constexpr const char* kNames[] = {"CH0", "P1", "P2", "T", "TOB1", "TOB2"};
+  return channel < 6 ? kNames[channel] : "?";
+}
+
 std::vector<std::size_t> request_lengths(std::uint8_t function) {
   switch (static_cast<KellerFunction>(function)) {
     case KellerFunction::kInitialise:
@@ -118,7 +123,7 @@ void KellerTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& 
   // Silence ends an incomplete request: answer it if it is a frame at all, else drop it.
   if (!rx_.empty() && t_s - last_rx_s_ >= params_.frame_gap_s) parse_requests(t_s, world, true);
   const double t_end_s = t_s + dt_s;
-  counters_.bytes_out += tx_.emit_due(t_end_s, out);
+  counters_.bytes_out += tx_.emit_due(t_end_s, out, decoded_sink());
 }
 
 void KellerTwin::on_port_reopened(double t_s) {
@@ -192,6 +197,7 @@ void KellerTwin::parse_requests(double t_s, DeviceWorld& world, bool line_idle) 
     // A corrupted request or noise: the real device stays silent.
     if (!request_lengths(rx_[pos + 1]).empty()) {
       ++counters_.bad_requests;
+      decoded_request(t_s, "rejected F{} frame: bad CRC or truncated, no reply", rx_[pos + 1]);
       log_event(t_s, "bad_request", fmt::format("F{} frame with a bad CRC or truncated: no reply", rx_[pos + 1]));
     }
     ++pos;
@@ -215,18 +221,24 @@ void KellerTwin::handle_request(const std::uint8_t* frame, std::size_t n, double
     case KellerFunction::kInitialise:
       if (!expects(0)) return reject(address, function, KellerException::kWrongLength, t_s, "F48 takes no data");
       ++counters_.requests;
-      reply(keller_f48_reply(address, initialised_), t_s);
+      decoded_request(t_s, "F48 initialise (address {})", address);
+      reply(keller_f48_reply(address, initialised_), t_s,
+            decoded_text("F48 reply class {} group {} firmware {}/{} STAT {}", kDeviceClass, kDeviceGroup, kFirmwareYear,
+                         kFirmwareWeek, initialised_ ? 1 : 0));
       if (!initialised_) log_event(t_s, "initialised", "first F48 since power-on");
       initialised_ = true;
       return;
     case KellerFunction::kSerialNumber:
       if (!expects(0)) return reject(address, function, KellerException::kWrongLength, t_s, "F69 takes no data");
       ++counters_.requests;
-      reply(keller_f69_reply(address, static_cast<std::uint32_t>(params_.serial_number)), t_s);
+      decoded_request(t_s, "F69 serial number read");
+      reply(keller_f69_reply(address, static_cast<std::uint32_t>(params_.serial_number)), t_s,
+            decoded_text("F69 reply SN {}", static_cast<std::uint32_t>(params_.serial_number)));
       return;
     case KellerFunction::kReadChannel: {
       if (!expects(1)) return reject(address, function, KellerException::kWrongLength, t_s, "F73 takes one byte");
       const std::uint8_t channel = data[0];
+      decoded_request(t_s, "F73 ch{} {} read", channel, channel_name(channel));
       if (channel > static_cast<std::uint8_t>(KellerChannel::kTob2))
         return reject(address, function, KellerException::kInvalidParameter, t_s, "no such channel");
       const sim::DepthSample& s = sample_at(t_s, world.truth);
@@ -241,7 +253,17 @@ void KellerTwin::handle_request(const std::uint8_t* frame, std::size_t n, double
         case KellerChannel::kTob2: break;
       }
       ++counters_.requests;
-      reply(keller_f73_reply(address, static_cast<float>(value)), t_s);
+      const float reported = static_cast<float>(value);
+      std::string decoded;
+      if (decoding()) {
+        const auto ch = static_cast<KellerChannel>(channel);
+        if (ch == KellerChannel::kT || ch == KellerChannel::kTob1 || ch == KellerChannel::kTob2)
+          decoded = decoded_text("F73 reply {}={:.3f} degC", channel_name(channel), reported);
+        else  // with DUNE's conversion: 1025 kg/m^3, standard gravity
+          decoded = decoded_text("F73 reply {}={:.5f} bar ({:.4f} m)", channel_name(channel), reported,
+                                 static_cast<double>(reported) * kPaPerBar / (kStandardGravity_m_s2 * 1025.0));
+      }
+      reply(keller_f73_reply(address, reported), t_s, std::move(decoded));
       return;
     }
     case KellerFunction::kZeroPoint:
@@ -259,6 +281,7 @@ void KellerTwin::handle_zero_point(std::uint8_t address, const std::uint8_t* dat
   if (!std::isfinite(set_point_Pa))
     return reject(address, u8(95), KellerException::kInvalidParameter, t_s, "set-point not a number");
   const std::uint8_t command = data[0];
+  decoded_request(t_s, "F95 zero-point CMD {}{}", command, data_n == 5 ? fmt::format(" set-point {:.5f} bar", set_point_Pa / kPaPerBar) : "");
   switch (command) {
     case 0: {
       const double p_abs_Pa = absolute_pressure_Pa(sample_at(t_s, world.truth));
@@ -285,11 +308,11 @@ void KellerTwin::handle_zero_point(std::uint8_t address, const std::uint8_t* dat
     default: return reject(address, u8(95), KellerException::kInvalidParameter, t_s, "unknown F95 command");
   }
   ++counters_.requests;
-  reply(keller_f95_reply(address), t_s);
+  reply(keller_f95_reply(address), t_s, decoded_text("F95 reply 0 (P1 zero {:.0f} Pa)", p1_zero_Pa_));
 }
 
-void KellerTwin::reply(std::vector<std::uint8_t> bytes, double t_request_s) {
-  schedule(std::move(bytes), t_request_s + params_.reply_latency_s);
+void KellerTwin::reply(std::vector<std::uint8_t> bytes, double t_request_s, std::string decoded) {
+  tx_.push(std::move(bytes), t_request_s + params_.reply_latency_s, std::move(decoded));
 }
 
 void KellerTwin::reject(std::uint8_t address, std::uint8_t function, KellerException code, double t_s, const char* why) {
@@ -298,7 +321,9 @@ void KellerTwin::reject(std::uint8_t address, std::uint8_t function, KellerExcep
   else
     ++counters_.bad_requests;
   log_event(t_s, "exception", fmt::format("F{} -> exception {}: {}", function, static_cast<int>(code), why));
-  reply(keller_exception_reply(address, function, code), t_s);
+  decoded_request(t_s, "rejected F{}: {}", function, why);
+  reply(keller_exception_reply(address, function, code), t_s,
+        decoded_text("F{} exception {}", function, static_cast<int>(code)));
 }
 
 void KellerTwin::schedule(std::vector<std::uint8_t> bytes, double t_send_s) {

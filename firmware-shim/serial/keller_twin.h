@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "sensor_models.h"
@@ -94,7 +95,7 @@ class KellerTwin : public SerialTwin {
   void handle_request(const std::uint8_t* frame, std::size_t n, double t_s, DeviceWorld& world);
   void handle_zero_point(std::uint8_t address, const std::uint8_t* data, std::size_t data_n, double t_s,
                          DeviceWorld& world);
-  void reply(std::vector<std::uint8_t> bytes, double t_request_s);
+  void reply(std::vector<std::uint8_t> bytes, double t_request_s, std::string decoded = {});
   void reject(std::uint8_t address, std::uint8_t function, KellerException code, double t_s, const char* why);
   void schedule(std::vector<std::uint8_t> bytes, double t_send_s);
   const sim::DepthSample& sample_at(double t_s, const sim::VehicleState& truth);

@@ -83,6 +83,20 @@ std::string to_hex(std::span<const std::uint8_t> bytes) {
   return s;
 }
 
+const char* error_name(std::uint8_t code) {
+  switch (code) {
+    case kErrorInvalidCommand: return "invalid command";
+    case kErrorLostSync: return "lost synchronization";
+    case kErrorParser: return "parser error";
+    case kErrorDataOverrun: return "data overrun";
+    case kErrorBufferOverflow: return "buffer overflow";
+    case kErrorInvalidChecksum: return "invalid checksum";
+    case kErrorParserBug: return "parser bug";
+    case kErrorInvalidArguments: return "invalid command arguments";
+    default: return "unknown error";
+  }
+}
+
 }  // namespace lauv::shim::lucl
 
 namespace lauv::shim {
@@ -127,7 +141,8 @@ void LuclDeviceTwin::handle_parser_result(lucl::FrameParser::Result result, std:
     case Result::kStrayByte:
       // The firmware reports every byte outside a frame (DUNE's BROOM baud probe relies on it).
       ++counters_.discarded_bytes;
-      reply(lucl::kErrorLostSync, {}, t_s);
+      decoded_request(t_s, "stray byte {:02X} outside a frame", byte);
+      reply(lucl::kErrorLostSync, {}, t_s, decoded_text("E1 lost synchronization"));
       return;
     case Result::kSizeZero:
     case Result::kSizeTooLarge:
@@ -139,7 +154,8 @@ void LuclDeviceTwin::handle_parser_result(lucl::FrameParser::Result result, std:
       const lucl::Frame& f = parser_.frame();
       counters_.discarded_bytes += f.payload.size() + 4;
       reply_error(lucl::kErrorInvalidChecksum, t_s,
-                  fmt::format("bad checksum {:02X} on CMD {:02X} with {} payload bytes", byte, f.cmd, f.payload.size()));
+                  fmt::format("bad checksum {:02X} (expected {:02X}) on CMD {:02X} with {} payload bytes", byte,
+                              lucl::encode_frame(f.cmd, f.payload).back(), f.cmd, f.payload.size()));
       return;
     }
   }
@@ -150,6 +166,8 @@ void LuclDeviceTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSi
   const double t_end = t_s + dt_s;
   while (!pending_.empty() && pending_.front().t_send_s < t_end - 1e-12) {
     const Pending& p = pending_.front();
+    if (!p.decoded.empty() && decoded_sink() != nullptr)
+      decoded_sink()->decoded(std::max(p.t_send_s, t_s), false, p.decoded);
     out.write(p.bytes, std::max(p.t_send_s, t_s));
     counters_.bytes_out += p.bytes.size();
     pending_.pop_front();
@@ -165,22 +183,24 @@ void LuclDeviceTwin::on_port_reopened(double t_s) {
   parser_.reset();
 }
 
-void LuclDeviceTwin::reply(std::uint8_t cmd, std::span<const std::uint8_t> payload, double t_request_s) {
-  send_at(lucl::encode_frame(cmd, payload), t_request_s + link_.reply_latency_s);
+void LuclDeviceTwin::reply(std::uint8_t cmd, std::span<const std::uint8_t> payload, double t_request_s,
+                           std::string decoded) {
+  send_at(lucl::encode_frame(cmd, payload), t_request_s + link_.reply_latency_s, std::move(decoded));
 }
 
 void LuclDeviceTwin::reply_error(std::uint8_t code, double t_request_s, const std::string& why) {
   ++counters_.bad_requests;
   log_event(t_request_s, "bad_request", fmt::format("E{:X}: {}", code & 0x0F, why));
-  reply(code, {}, t_request_s);
+  decoded_request(t_request_s, "rejected: {}", why);
+  reply(code, {}, t_request_s, decoded_text("{:02X} {}", code, lucl::error_name(code)));
 }
 
-void LuclDeviceTwin::send_at(std::vector<std::uint8_t> frame, double t_send_s) {
+void LuclDeviceTwin::send_at(std::vector<std::uint8_t> frame, double t_send_s, std::string decoded) {
   if (frame.empty()) return;
   // Keep the queue in time order; equal times leave in the order they were queued.
   const auto at = std::upper_bound(pending_.begin(), pending_.end(), t_send_s,
                                    [](double t, const Pending& p) { return t < p.t_send_s; });
-  pending_.insert(at, Pending{t_send_s, std::move(frame)});
+  pending_.insert(at, Pending{t_send_s, std::move(frame), std::move(decoded)});
 }
 
 void LuclDeviceTwin::reset_link() {

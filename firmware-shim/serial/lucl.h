@@ -76,6 +76,8 @@ class FrameParser {
 };
 
 std::string to_hex(std::span<const std::uint8_t> bytes);
+// DUNE's LUCL error text for an error CMD (E0..EF).
+const char* error_name(std::uint8_t code);
 
 }  // namespace lauv::shim::lucl
 
@@ -104,12 +106,12 @@ class LuclDeviceTwin : public SerialTwin {
   // While booting the MCU does not listen.
   virtual bool listening(double /*t_s*/) const { return true; }
 
-  // A reply, sent after the device's latency.
-  void reply(std::uint8_t cmd, std::span<const std::uint8_t> payload, double t_request_s);
-  // An error report; counts a bad request.
+  // A reply, sent after the device's latency. decoded: its decoded line (decoded_text()).
+  void reply(std::uint8_t cmd, std::span<const std::uint8_t> payload, double t_request_s, std::string decoded = {});
+  // An error report; counts a bad request; the request's decoded line says why.
   void reply_error(std::uint8_t code, double t_request_s, const std::string& why);
   // A frame the device sends on its own at t_send_s.
-  void send_at(std::vector<std::uint8_t> frame, double t_send_s);
+  void send_at(std::vector<std::uint8_t> frame, double t_send_s, std::string decoded = {});
   // Power cycle: nothing half-received, nothing left to send.
   void reset_link();
 
@@ -119,6 +121,7 @@ class LuclDeviceTwin : public SerialTwin {
   struct Pending {
     double t_send_s;
     std::vector<std::uint8_t> bytes;
+    std::string decoded;
   };
   LinkParams link_;
   lucl::FrameParser parser_;

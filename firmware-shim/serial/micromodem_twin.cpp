@@ -40,6 +40,54 @@ std::string hex_upper(const std::vector<std::uint8_t>& bytes) {
   return s;
 }
 
+// The decoded line of a modem sentence: the sentence and what it tells DUNE.
+std::string modem_line_meaning(const std::string& body) {
+  const std::vector<std::string> f = nmea::split_fields(body);
+  const std::string& code = f[0];
+  constexpr double kDuneSoundSpeed_m_s = 1500.0;  // DUNE's default: range = tt * 1500
+  const auto range = [&](const std::string& tt) {
+    return tt.empty() ? std::string("-") : fmt::format("{:.1f}", std::strtod(tt.c_str(), nullptr) * kDuneSoundSpeed_m_s);
+  };
+  std::string meaning;
+  if (code == "SNTTA" && f.size() >= 5) {
+    meaning = fmt::format("ranges {}/{}/{}/{} m", range(f[1]), range(f[2]), range(f[3]), range(f[4]));
+  } else if (code == "CAMPR" && f.size() >= 4) {
+    meaning = fmt::format("modem {} range {} m", f[1], range(f[3]));
+  } else if (code == "CACFG") {
+    meaning = "config echo";
+  } else if (code == "SNPNT") {
+    meaning = "ping accepted";
+  } else if (code == "CAREV") {
+    meaning = "heartbeat";
+  } else if (code == "CAERR") {
+    meaning = "error report";
+  } else if (code == "CATXP") {
+    meaning = "transmission started";
+  } else if (code == "CATXF") {
+    meaning = "transmission finished";
+  } else if (code == "CAMUC" || code == "CAMPC" || code == "CATXD" || code == "CACYC") {
+    meaning = "command echo";
+  } else if (code == "CAMUA" || code == "CARXD") {
+    meaning = "heard acoustically";
+  }
+  return fmt::format("${} {}", body, meaning);
+}
+
+// What DUNE's command asks for.
+std::string modem_command_meaning(const std::vector<std::string>& f) {
+  const std::string& code = f[0];
+  if (code == "CCCFG" && f.size() >= 3) return fmt::format("config {}={}", f[1], f[2]);
+  if (code == "CCPNT" && f.size() >= 10)
+    return fmt::format("ping transponders at {}/{}/{}/{} Hz (query {} Hz), listen {} ms", f[5], f[6], f[7], f[8], f[1], f[4]);
+  if (code == "CCMPC" && f.size() >= 3) return fmt::format("ping modem {}", f[2]);
+  if (code == "CCMUC" && f.size() >= 4) return fmt::format("mini-packet {} to {}", f[3], f[2]);
+  if (code == "CCTXD") return "data frame";
+  if (code == "CCCYC") return "transmit cycle";
+  if (code == "CCCFQ") return "config query";
+  if (code == "CCCLK") return "set clock";
+  return "unknown command";
+}
+
 std::vector<std::uint8_t> from_hex(const std::string& hex) {
   std::vector<std::uint8_t> bytes;
   for (std::size_t i = 0; i + 1 < hex.size(); i += 2)
@@ -119,18 +167,21 @@ void MicroModemTwin::receive(const std::uint8_t* data, std::size_t n, double t_s
 void MicroModemTwin::handle_line(const nmea::Line& line, double t_s, DeviceWorld& world) {
   if (line.status == nmea::LineStatus::kBadChecksum) {
     ++counters_.bad_requests;
+    decoded_request(t_s, "rejected {}: bad checksum", line.text.substr(0, 80));
     log_event(t_s, "bad_checksum", line.text);
     reply_error(t_s, kErrorBadChecksum, "Bad checksum");
     return;
   }
   if (line.status == nmea::LineStatus::kMalformed) {
     ++counters_.bad_requests;
+    decoded_request(t_s, "rejected {}: malformed", line.text.substr(0, 80));
     log_event(t_s, "malformed_line", line.text.substr(0, 80));
     reply_error(t_s, kErrorMalformed, "Malformed sentence");
     return;
   }
   const auto& f = line.fields;
   const std::string& code = f[0];
+  if (decoding()) decoded_request(t_s, "{} {}", line.text, modem_command_meaning(f));
   if (code == "CCCFG") return handle_cfg(f, t_s);
   if (code == "CCCFQ") return handle_cfq(f, t_s);
   if (code == "CCCLK") return handle_clk(f, t_s);
@@ -366,6 +417,7 @@ void MicroModemTwin::emit_due(double t_s, double dt_s, ByteSink& out) {
   auto it = outbox_.begin();
   for (; it != outbox_.end() && it->t_s < t_end; ++it) {
     const std::vector<std::uint8_t> bytes = nmea::sentence_bytes(it->body);
+    if (decoding()) decoded_reply(std::max(t_s, it->t_s), "{}", modem_line_meaning(it->body));
     out.write(bytes, std::max(t_s, it->t_s));
     counters_.bytes_out += bytes.size();
   }

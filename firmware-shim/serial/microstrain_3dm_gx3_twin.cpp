@@ -83,6 +83,7 @@ void Microstrain3dmGx3Twin::parse_commands(double t_s, DeviceWorld& world) {
   while (pos < rx_.size()) {
     const CommandSpec* spec = command_spec(rx_[pos]);
     if (spec == nullptr) {  // unknown command byte: ignored
+      decoded_request(t_s, "ignored unknown command byte {:02X}", rx_[pos]);
       ++pos;
       ++counters_.discarded_bytes;
       continue;
@@ -94,6 +95,7 @@ void Microstrain3dmGx3Twin::parse_commands(double t_s, DeviceWorld& world) {
     if (!confirmed) {  // wrong confirmation bytes: no reply; look for a command in what follows
       ++counters_.bad_requests;
       log_event(t_s, "bad_command", fmt::format("0x{:02X} with wrong confirmation bytes: ignored", rx_[pos]));
+      decoded_request(t_s, "rejected {:02X}: wrong confirmation bytes, no reply", rx_[pos]);
       ++pos;
       ++counters_.discarded_bytes;
       continue;
@@ -114,24 +116,51 @@ void Microstrain3dmGx3Twin::handle_command(const std::uint8_t* command, double t
   ++counters_.requests;
   switch (command[0]) {
     case gx3::kFirmwareVersion:
-      reply(gx3_firmware_reply(static_cast<std::uint32_t>(params_.firmware_version)), t_s);
+      decoded_request(t_s, "E9 firmware version read");
+      reply(gx3_firmware_reply(static_cast<std::uint32_t>(params_.firmware_version)), t_s,
+            decoded_text("E9 reply firmware {}", static_cast<std::uint32_t>(params_.firmware_version)));
       return;
-    case gx3::kReadEeprom:
-      reply(gx3_eeprom_reply(gx3::kReadEeprom, eeprom_word(be16(command + 2))), t_s);
+    case gx3::kReadEeprom: {
+      const std::uint16_t address = be16(command + 2);
+      decoded_request(t_s, "E5 EEPROM read 0x{:04X}", address);
+      reply(gx3_eeprom_reply(gx3::kReadEeprom, eeprom_word(address)), t_s,
+            decoded_text("E5 reply 0x{:04X} = 0x{:04X}", address, eeprom_word(address)));
       return;
+    }
     case gx3::kWriteEeprom: {
       const auto address = static_cast<std::uint16_t>(be16(command + 4) & ~1u);
       const std::uint16_t word = be16(command + 6);
       eeprom_[address] = word;
       log_event(t_s, "eeprom_write", fmt::format("0x{:04X} = 0x{:04X}", address, word));
-      reply(gx3_eeprom_reply(gx3::kWriteEeprom, eeprom_word(address)), t_s);
+      decoded_request(t_s, "E4 EEPROM write 0x{:04X} = 0x{:04X}", address, word);
+      reply(gx3_eeprom_reply(gx3::kWriteEeprom, eeprom_word(address)), t_s,
+            decoded_text("E4 reply 0x{:04X} = 0x{:04X}", address, eeprom_word(address)));
       return;
     }
-    case gx3::kSoftReset: soft_reset(t_s); return;
+    case gx3::kSoftReset:
+      decoded_request(t_s, "FE soft reset: silent for {:.2f} s", params_.boot_time_s);
+      soft_reset(t_s);
+      return;
     case gx3::kAccelRateMagOrientation: {
       const sim::AhrsSample s = model_.sample(world.truth, last_sample_s_ < 0.0 ? 0.0 : std::max(0.0, t_s - last_sample_s_));
       last_sample_s_ = t_s;
-      reply(gx3_cc_reply(measurement(s, t_s)), t_s);
+      const Gx3Measurement m = measurement(s, t_s);
+      decoded_request(t_s, "CC poll");
+      std::string decoded;
+      if (decoding()) {
+        // DUNE's Euler angles from the matrix (R = I): roll atan2(M23, M33), pitch -asin(M13), yaw atan2(M12, M11).
+        const auto& o = m.orientation;
+        constexpr double kDeg = 180.0 / 3.14159265358979323846;
+        const double roll = std::atan2(o[5], o[8]) * kDeg, pitch = -std::asin(std::clamp(o[2], -1.0f, 1.0f)) * kDeg,
+                     yaw = std::atan2(o[1], o[0]) * kDeg;
+        decoded = decoded_text(
+            "CC accel=({:+.4f},{:+.4f},{:+.4f}) g rate=({:+.4f},{:+.4f},{:+.4f}) rad/s mag=({:+.3f},{:+.3f},{:+.3f}) G "
+            "euler=({:+.2f},{:+.2f},{:+.2f}) deg timer={}",
+            m.acceleration_g[0], m.acceleration_g[1], m.acceleration_g[2], m.angular_rate_rad_s[0], m.angular_rate_rad_s[1],
+            m.angular_rate_rad_s[2], m.magnetic_field_G[0], m.magnetic_field_G[1], m.magnetic_field_G[2], roll, pitch, yaw,
+            m.timer_ticks);
+      }
+      reply(gx3_cc_reply(m), t_s, std::move(decoded));
       return;
     }
     default: return;
@@ -143,9 +172,9 @@ void Microstrain3dmGx3Twin::soft_reset(double t_s) {
   log_event(t_s, "soft_reset", fmt::format("rebooting, silent for {:.2f} s; EEPROM kept", params_.boot_time_s));
 }
 
-void Microstrain3dmGx3Twin::reply(std::vector<std::uint8_t> bytes, double t_request_s) {
+void Microstrain3dmGx3Twin::reply(std::vector<std::uint8_t> bytes, double t_request_s, std::string decoded) {
   const double t_send_s = t_request_s + params_.reply_latency_s;
-  tx_.push(std::move(bytes), t_send_s);
+  tx_.push(std::move(bytes), t_send_s, std::move(decoded));
 }
 
 void Microstrain3dmGx3Twin::advance(double t_s, double dt_s, DeviceWorld&, ByteSink& out) {
@@ -153,10 +182,11 @@ void Microstrain3dmGx3Twin::advance(double t_s, double dt_s, DeviceWorld&, ByteS
     ++counters_.bad_requests;
     counters_.discarded_bytes += rx_.size();
     log_event(t_s, "bad_command", fmt::format("incomplete 0x{:02X} command ({} bytes) timed out", rx_[0], rx_.size()));
+    decoded_request(t_s, "rejected {:02X}: incomplete command ({} bytes) timed out", rx_[0], rx_.size());
     rx_.clear();
   }
   const double t_end_s = t_s + dt_s;
-  counters_.bytes_out += tx_.emit_due(t_end_s, out);
+  counters_.bytes_out += tx_.emit_due(t_end_s, out, decoded_sink());
 }
 
 void Microstrain3dmGx3Twin::on_port_reopened(double t_s) {

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "microstrain_3dm_gx3_frames.h"
@@ -54,7 +55,7 @@ class Microstrain3dmGx3Twin : public SerialTwin {
  private:
   void parse_commands(double t_s, DeviceWorld& world);
   void handle_command(const std::uint8_t* command, double t_s, DeviceWorld& world);
-  void reply(std::vector<std::uint8_t> bytes, double t_request_s);
+  void reply(std::vector<std::uint8_t> bytes, double t_request_s, std::string decoded = {});
   void soft_reset(double t_s);
 
   Microstrain3dmGx3Params params_;

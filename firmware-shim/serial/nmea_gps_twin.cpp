@@ -24,6 +24,24 @@ std::string geographic(double value_deg, int degree_digits, int minute_decimals,
                      value_deg < 0.0 && units != 0 ? negative : positive);
 }
 
+// The decoded line of one epoch sentence: the values DUNE takes from it.
+std::string gps_sentence_meaning(int output, const GpsEpochReport& e) {
+  const nmea::UtcStamp utc = nmea::utc_stamp(e.utc_s, 2);
+  switch (output) {
+    case 0:
+      return e.has_fix ? fmt::format("$GPVTG cog {:.2f} deg sog {:.3f} m/s", std::fmod(e.course_over_ground_rad * kDegPerRad + 360.0, 360.0),
+                                     e.speed_over_ground_m_s)
+                       : std::string("$GPVTG no fix (empty)");
+    case 1:
+      return fmt::format("$GPZDA {:04}-{:02}-{:02} {}", utc.year, utc.month, utc.day, utc.hhmmss);
+    default:
+      if (!e.has_fix) return "$PUBX,00 no fix (NF, 0 satellites)";
+      return fmt::format("$PUBX,00 fix G3 lat {:.7f} lon {:.7f} height {:.3f} m hAcc {:.1f} m vAcc {:.1f} m HDOP {:.2f} {} satellites",
+                         e.latitude_deg, e.longitude_deg, e.height_m, e.horizontal_accuracy_m, e.vertical_accuracy_m, e.hdop,
+                         std::max(1, e.satellites));
+  }
+}
+
 std::string course_deg(double course_rad) {
   double deg = std::fmod(course_rad * kDegPerRad, 360.0);
   if (deg < 0.0) deg += 360.0;
@@ -128,18 +146,26 @@ void NmeaGpsTwin::handle_line(const nmea::Line& line, double t_s) {
   if (line.status != nmea::LineStatus::kValid) {
     // A receiver drops bad input without a word.
     ++counters_.bad_requests;
+    decoded_request(t_s, "rejected {}: {}", line.text.substr(0, 80),
+                    line.status == nmea::LineStatus::kBadChecksum ? "bad checksum" : "malformed");
     log_event(t_s, line.status == nmea::LineStatus::kBadChecksum ? "bad_checksum" : "malformed_line",
               line.text.substr(0, 80));
     return;
   }
   const auto& f = line.fields;
-  if (f.size() < 2 || f[0] != "PUBX" || f[1] != "40") return;  // nothing else is for us
+  if (f.size() < 2 || f[0] != "PUBX" || f[1] != "40") {  // nothing else is for us
+    decoded_request(t_s, "ignored {}", line.text.substr(0, 80));
+    return;
+  }
   // PUBX,40,msgId,rDDC,rUSART1,rUSART2,rUSB,rSPI,reserved
   if (f.size() < 9) {
     ++counters_.bad_requests;
+    decoded_request(t_s, "rejected {}: too few fields", line.text.substr(0, 80));
     return;
   }
   ++counters_.requests;
+  decoded_request(t_s, "{} rate {}: DDC {} USART1 {} USART2 {} USB {} SPI {}{}", line.text, f[2], f[3], f[4], f[5], f[6], f[7],
+                  params_.honour_rate_commands ? "" : " (rates ignored)");
   if (!params_.honour_rate_commands) return;
   long rate = 0;
   const std::size_t column = 3 + static_cast<std::size_t>(std::clamp(std::lround(params_.rate_port), 0L, 4L));
@@ -195,13 +221,15 @@ void NmeaGpsTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink&
     const double t_send = t_epoch + params_.output_latency_s;
     const std::string bodies[kOutputs] = {gpvtg_body(last_epoch_), gpzda_body(last_epoch_), pubx00_body(last_epoch_)};
     for (int i = 0; i < kOutputs; ++i)
-      if (rate_[i] > 0 && epoch_count_ % rate_[i] == 0) outbox_.push_back({t_send, bodies[i]});
+      if (rate_[i] > 0 && epoch_count_ % rate_[i] == 0)
+        outbox_.push_back({t_send, bodies[i], decoding() ? gps_sentence_meaning(i, last_epoch_) : std::string()});
     ++epoch_count_;
     next_epoch_s_ = first_epoch_after(t_epoch + 0.5 * params_.epoch_period_s);
   }
   auto it = outbox_.begin();
   for (; it != outbox_.end() && it->t_s < t_end; ++it) {
     const std::vector<std::uint8_t> bytes = nmea::sentence_bytes(it->body);
+    if (!it->decoded.empty()) decoded_reply(std::max(t_s, it->t_s), "{}", it->decoded);
     out.write(bytes, std::max(t_s, it->t_s));
     counters_.bytes_out += bytes.size();
   }

@@ -96,6 +96,7 @@ class NmeaGpsTwin : public SerialTwin {
   struct OutLine {
     double t_s;
     std::string body;
+    std::string decoded;  // empty without a decoded sink
   };
   void handle_line(const nmea::Line& line, double t_s);
   GpsEpochReport solve_epoch(double t_epoch_s, const DeviceWorld& world);

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 namespace lauv::shim {
 
@@ -79,6 +80,7 @@ void Scrtv4Twin::on_frame(const lucl::Frame& f, double t_s, DeviceWorld& world) 
       const int rate = f.payload[0];
       if (!valid_rate(rate)) return reply_error(lucl::kErrorInvalidArguments, t_s, fmt::format("STATE rate {}", rate));
       ++counters_.requests;
+      decoded_request(t_s, "STATE rate {} Hz", rate);
       if (rate != static_cast<int>(state_rate_Hz_)) log_event(t_s, "state_rate", fmt::format("{} Hz", rate));
       set_stream_rate(rate, t_s + params_.reply_latency_s);
       return;
@@ -86,16 +88,23 @@ void Scrtv4Twin::on_frame(const lucl::Frame& f, double t_s, DeviceWorld& world) 
     case kCmdParamsCon:
       if (!expect(0, "PARAMS_CON")) return;
       ++counters_.requests;
-      return reply(kCmdParamsCon, params_con_payload(), t_s);
+      decoded_request(t_s, "PARAMS_CON request");
+      return reply(kCmdParamsCon, params_con_payload(), t_s,
+                   decoded_text("PARAMS_CON {:.0f} Hz {:.0f} ticks R={}", params_.pwm_frequency_Hz, params_.pwm_period_ticks,
+                                resolution()));
     case kCmdParamsEff:
       if (!expect(0, "PARAMS_EFF")) return;
       ++counters_.requests;
-      return reply(kCmdParamsEff, params_eff_payload(), t_s);
+      decoded_request(t_s, "PARAMS_EFF request");
+      return reply(kCmdParamsEff, params_eff_payload(), t_s,
+                   decoded_text("PARAMS_EFF E-={} E+={} deg", fmt::join(params_.excursion_min_deg, "/"),
+                                fmt::join(params_.excursion_max_deg, "/")));
     case kCmdCheckFuses: {
       if (!expect(0, "CHECK_FUSES")) return;
       ++counters_.requests;
       const std::uint8_t fuses[] = {static_cast<std::uint8_t>(params_.fuses_ok ? 0 : 1)};
-      return reply(kCmdCheckFuses, fuses, t_s);
+      decoded_request(t_s, "CHECK_FUSES request");
+      return reply(kCmdCheckFuses, fuses, t_s, decoded_text("CHECK_FUSES {}", params_.fuses_ok ? "ok" : "bad"));
     }
     case kCmdServoSet: {
       if (!expect(2, "SERVO_SET")) return;
@@ -104,6 +113,8 @@ void Scrtv4Twin::on_frame(const lucl::Frame& f, double t_s, DeviceWorld& world) 
       ++counters_.requests;
       demand_[servo] = std::min<int>(f.payload[1], resolution());  // no reply: DUNE ignores CMD 0x09
       command_servo(servo, world);
+      decoded_request(t_s, "SERVO_SET servo {} demand {} -> device {:+.1f} deg, fin {:+.1f} deg", servo, f.payload[1],
+                      target_device_deg(servo) + 0.0, direction(servo) * target_device_deg(servo) + 0.0);  // no "-0.0"
       return;
     }
     default:
@@ -171,7 +182,22 @@ void Scrtv4Twin::on_advance(double t_s, double dt_s, DeviceWorld& world) {
   while (next_state_s_ < t_end - 1e-12) {
     const double jitter =
         params_.state_timer_jitter_s > 0.0 ? (2.0 * random_.uniform() - 1.0) * params_.state_timer_jitter_s : 0.0;
-    send_at(lucl::encode_frame(kCmdState, state_payload(world)), std::max(t_s, next_state_s_ + jitter));
+    const std::vector<std::uint8_t> payload = state_payload(world);
+    std::string decoded;
+    if (decoding()) {
+      // What DUNE reads: P (whole degrees above the minimum stop) and the current.
+      std::string positions, fins, currents;
+      for (std::size_t i = 0; i < kServos; ++i) {
+        const int p = payload[12 * i + 4] | (payload[12 * i + 5] << 8);
+        const int mA = payload[12 * i + 10] | (payload[12 * i + 11] << 8);
+        const char* sep = i > 0 ? "/" : "";
+        positions += fmt::format("{}{}", sep, p);
+        fins += fmt::format("{}{:+.0f}", sep, direction(i) * (p - params_.excursion_min_deg[i]) + 0.0);  // no "-0"
+        currents += fmt::format("{}{}", sep, mA);
+      }
+      decoded = decoded_text("STATE P={} deg -> fin {} deg, {} mA", positions, fins, currents);
+    }
+    send_at(lucl::encode_frame(kCmdState, payload), std::max(t_s, next_state_s_ + jitter), std::move(decoded));
     next_state_s_ += period;  // on the nominal grid: the jitter never accumulates
   }
 }

@@ -7,7 +7,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "can_twin.h"  // EventSink
 #include "device_world.h"
@@ -20,6 +24,15 @@ class ByteSink {
   // The device starts sending these bytes at virtual time t_send_s (the link paces them).
   virtual void write(const std::uint8_t* data, std::size_t n, double t_send_s) = 0;
   void write(const std::vector<std::uint8_t>& bytes, double t_send_s) { write(bytes.data(), bytes.size(), t_send_s); }
+};
+
+// One human-readable line per complete frame or sentence: what the twin understood of the
+// driver's bytes (from_driver), why it rejected them, and what it answered (with physical
+// values). t_s: virtual time the request took effect / the reply starts sending.
+class DecodedSink {
+ public:
+  virtual ~DecodedSink() = default;
+  virtual void decoded(double t_s, bool from_driver, std::string_view text) = 0;
 };
 
 struct SerialCounters {
@@ -46,17 +59,37 @@ class SerialTwin {
   virtual void on_baud_changed(int /*baud*/, double /*t_s*/) {}
   // Power cycle.
   virtual void reset(double /*t_s*/) {}
+  // Where decoded lines go (nullptr: none, and decoding costs nothing).
+  void set_decoded_sink(DecodedSink* sink) { decoded_ = sink; }
 
  protected:
   SerialTwin(std::string name, EventSink* events) : name_(std::move(name)), events_(events) {}
   void log_event(double t_s, const std::string& kind, const std::string& detail) {
     if (events_ != nullptr) events_->event(t_s, name_, kind, detail);
   }
+  // Decoded lines. The format is only evaluated when a sink is set; wrap expensive
+  // arguments in `if (decoding())`.
+  bool decoding() const { return decoded_ != nullptr; }
+  DecodedSink* decoded_sink() const { return decoded_; }
+  template <class... Args>
+  void decoded_request(double t_s, fmt::format_string<Args...> format, Args&&... args) {
+    if (decoded_ != nullptr) decoded_->decoded(t_s, true, fmt::format(format, std::forward<Args>(args)...));
+  }
+  template <class... Args>
+  void decoded_reply(double t_s, fmt::format_string<Args...> format, Args&&... args) {
+    if (decoded_ != nullptr) decoded_->decoded(t_s, false, fmt::format(format, std::forward<Args>(args)...));
+  }
+  // The text of a reply line to send later with its bytes (empty without a sink).
+  template <class... Args>
+  std::string decoded_text(fmt::format_string<Args...> format, Args&&... args) const {
+    return decoded_ != nullptr ? fmt::format(format, std::forward<Args>(args)...) : std::string();
+  }
   SerialCounters counters_;
 
  private:
   std::string name_;
   EventSink* events_;
+  DecodedSink* decoded_ = nullptr;
 };
 
 }  // namespace lauv::shim

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -15,16 +16,19 @@ namespace lauv::shim {
 
 class TimedByteQueue {
  public:
-  void push(std::vector<std::uint8_t> bytes, double t_send_s) {
+  // decoded: the reply's decoded line, reported when the block goes out (empty: none).
+  void push(std::vector<std::uint8_t> bytes, double t_send_s, std::string decoded = {}) {
     const auto at = std::upper_bound(blocks_.begin(), blocks_.end(), t_send_s,
                                      [](double t, const Block& b) { return t < b.t_send_s; });
-    blocks_.insert(at, Block{t_send_s, std::move(bytes)});
+    blocks_.insert(at, Block{t_send_s, std::move(bytes), std::move(decoded)});
   }
 
   // Writes every block due before t_end_s; returns the number of bytes written.
-  std::size_t emit_due(double t_end_s, ByteSink& out) {
+  std::size_t emit_due(double t_end_s, ByteSink& out, DecodedSink* decoded = nullptr) {
     std::size_t due = 0, bytes = 0;
     while (due < blocks_.size() && blocks_[due].t_send_s < t_end_s) {
+      if (decoded != nullptr && !blocks_[due].decoded.empty())
+        decoded->decoded(blocks_[due].t_send_s, false, blocks_[due].decoded);
       out.write(blocks_[due].bytes, blocks_[due].t_send_s);
       bytes += blocks_[due].bytes.size();
       ++due;
@@ -40,6 +44,7 @@ class TimedByteQueue {
   struct Block {
     double t_send_s;
     std::vector<std::uint8_t> bytes;
+    std::string decoded;
   };
   std::vector<Block> blocks_;
 };

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -123,6 +125,38 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   const std::string broom_log = read_file(dir + "/run/serial-broom.log");
   EXPECT_NE(broom_log.find("D>dev    6 2a 03 02 c3 6a 82"), std::string::npos) << broom_log;
   EXPECT_NE(broom_log.find("dev>D"), std::string::npos);
+  // Decoded event lines next to each hex log: what the twin understood of every frame and
+  // what it answered, with both clocks ("t_sim t_wall D>dev|dev>D text").
+  const std::string broom_decoded = read_file(dir + "/run/serial-broom.decoded.log");
+  EXPECT_NE(broom_decoded.find(" D>dev stray byte 00 outside a frame\n"), std::string::npos) << broom_decoded;
+  EXPECT_NE(broom_decoded.find(" dev>D E1 lost synchronization\n"), std::string::npos);
+  EXPECT_NE(broom_decoded.find(" D>dev ACTUATE mode=rpm a=-150 -> +1250 rpm\n"), std::string::npos);
+  EXPECT_NE(broom_decoded.find(" dev>D ACTUATE reply "), std::string::npos);
+  const std::string keller_decoded = read_file(dir + "/run/serial-keller.decoded.log");
+  EXPECT_NE(keller_decoded.find(" D>dev F48 initialise (address 250)\n"), std::string::npos) << keller_decoded;
+  EXPECT_NE(keller_decoded.find(" dev>D F48 reply class 5 group 20 firmware 10/20 STAT 0\n"), std::string::npos);
+  const std::string ahrs_decoded = read_file(dir + "/run/serial-ahrs.decoded.log");
+  EXPECT_NE(ahrs_decoded.find(" D>dev CC poll\n"), std::string::npos) << ahrs_decoded;
+  EXPECT_NE(ahrs_decoded.find(" dev>D CC accel=("), std::string::npos);
+  const std::string gps_decoded = read_file(dir + "/run/serial-gps.decoded.log");
+  EXPECT_NE(gps_decoded.find(" dev>D $GPZDA 2026-12-13 "), std::string::npos) << gps_decoded;
+  EXPECT_NE(gps_decoded.find(" dev>D $PUBX,00 "), std::string::npos);
+  // Every line: t_sim (6 decimals), t_wall (Unix, 6 decimals), direction, text.
+  std::istringstream lines(broom_decoded);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line.rfind("# t_sim[s] t_unix dir text", 0), 0u) << line;
+  int decoded_lines = 0;
+  while (std::getline(lines, line)) {
+    double t_sim = -1, t_wall = -1;
+    char direction[8] = {};
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf %lf %7s", &t_sim, &t_wall, direction), 3) << line;
+    EXPECT_GE(t_sim, 0.0) << line;
+    EXPECT_GT(t_wall, 1.6e9) << line;
+    EXPECT_TRUE(std::string(direction) == "D>dev" || std::string(direction) == "dev>D") << line;
+    ++decoded_lines;
+  }
+  EXPECT_GE(decoded_lines, 6);
   const std::string events = read_file(dir + "/run/events.jsonl");
   EXPECT_NE(events.find("port_opened"), std::string::npos);
   EXPECT_NE(events.find("port_closed"), std::string::npos);

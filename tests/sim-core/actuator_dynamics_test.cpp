@@ -24,6 +24,31 @@ TEST(ActuatorDynamics, ServoSlewsAtItsRateAndStopsAtTheLimit) {
   EXPECT_NEAR(s.fin_angles_rad[1], -0.1, 1e-12);
 }
 
+TEST(ActuatorDynamics, FaultsJamSlowStopAndReverse) {
+  const auto& p = test::lauv_4fin().vehicle;
+  const ActuatorDynamics dyn(p);
+  ActuatorState s = dyn.initial_state();
+  ActuatorSetpoints sp;
+  sp.fin_angles_rad = {0.2, 0.2, 0.2, 0.2};
+  sp.propeller_rpm = 1000.0;
+  ActuatorFaults f;
+  f.fins.resize(4);
+  f.fins[0].stuck_rad = -0.05;
+  f.fins[1].slew_rate_rad_s = 0.5;
+  f.motor_reversed = true;
+  EXPECT_TRUE(f.any());
+  for (int i = 0; i < 10; ++i) dyn.advance(sp, 0.01, s, f);
+  EXPECT_DOUBLE_EQ(s.fin_angles_rad[0], -0.05);        // jammed where it is told nothing
+  EXPECT_NEAR(s.fin_angles_rad[1], 0.5 * 0.1, 1e-12);  // 0.5 rad/s for 0.1 s
+  EXPECT_NEAR(s.fin_angles_rad[2], 0.2, 1e-12);        // healthy servo at 300 deg/s
+  EXPECT_LT(s.propeller_rpm, 0.0);
+  f.motor_reversed = false;
+  f.motor_dead = true;
+  for (int i = 0; i < 2000; ++i) dyn.advance(sp, 0.01, s, f);
+  EXPECT_NEAR(s.propeller_rpm, 0.0, 1e-6);
+  EXPECT_FALSE(ActuatorFaults{}.any());
+}
+
 TEST(ActuatorDynamics, MotorIsAFirstOrderLag) {
   const auto& p = test::lauv_4fin().vehicle;
   const ActuatorDynamics dyn(p);

@@ -3,7 +3,10 @@
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
+#include <linux/sockios.h>
 #include <poll.h>
+#include <sys/ioctl.h>
+#include <sys/time.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -47,6 +50,8 @@ std::optional<can::CanFrame> TestCanSocket::receive(double timeout_s) {
   f.id = raw.can_id & (f.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
   f.len = raw.len;
   std::memcpy(f.data.data(), raw.data, 8);
+  timeval stamp{};
+  last_stamp_s_ = ::ioctl(fd_, SIOCGSTAMP, &stamp) == 0 ? static_cast<double>(stamp.tv_sec) + 1e-6 * static_cast<double>(stamp.tv_usec) : 0.0;
   return f;
 }
 

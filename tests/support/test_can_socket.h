@@ -20,9 +20,13 @@ class TestCanSocket {
   void drain();
   // Receives until a frame with this ID arrives (or the timeout).
   std::optional<can::CanFrame> receive_id(std::uint32_t id, double timeout_s);
+  // CLOCK_REALTIME at which the kernel received the last frame (0 when it gave none): a
+  // loaded test process reads late, the stamp is still right.
+  double last_stamp_s() const { return last_stamp_s_; }
 
  private:
   int fd_ = -1;
+  double last_stamp_s_ = 0.0;
 };
 
 }  // namespace lauv::test

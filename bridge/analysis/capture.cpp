@@ -1,0 +1,96 @@
+#include "analysis/capture.h"
+
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "candump_line.h"
+
+namespace lauv::bridge::analysis {
+namespace {
+
+std::uint16_t interface_index(Capture& capture, std::string_view name) {
+  // Captures have a handful of interfaces: a linear search beats hashing.
+  for (std::size_t i = 0; i < capture.interfaces.size(); ++i) {
+    if (capture.interfaces[i] == name) return static_cast<std::uint16_t>(i);
+  }
+  if (capture.interfaces.size() >= 0xFFFF) throw CaptureError(fmt::format("{}: more than 65535 interfaces", capture.source));
+  capture.interfaces.emplace_back(name);
+  return static_cast<std::uint16_t>(capture.interfaces.size() - 1);
+}
+
+}  // namespace
+
+bool parse_timestamp_ns(std::string_view text, std::int64_t& time_ns) {
+  const std::size_t dot = text.find('.');
+  const std::string_view whole = text.substr(0, dot);
+  const std::string_view fraction = dot == std::string_view::npos ? std::string_view{} : text.substr(dot + 1);
+  if (whole.empty() || whole.size() > 10 || fraction.size() > 9) return false;
+  std::int64_t seconds = 0;
+  auto [end, ec] = std::from_chars(whole.data(), whole.data() + whole.size(), seconds);
+  if (ec != std::errc() || end != whole.data() + whole.size()) return false;
+  std::int64_t nanos = 0;
+  if (!fraction.empty()) {
+    auto [fend, fec] = std::from_chars(fraction.data(), fraction.data() + fraction.size(), nanos);
+    if (fec != std::errc() || fend != fraction.data() + fraction.size()) return false;
+    for (std::size_t digits = fraction.size(); digits < 9; ++digits) nanos *= 10;
+  }
+  time_ns = seconds * 1'000'000'000 + nanos;
+  return true;
+}
+
+Capture parse_capture(std::string_view text, const std::string& source_name, const CaptureReadOptions& options) {
+  Capture capture;
+  capture.source = source_name;
+  capture.frames.reserve(text.size() / 32);  // candump -l lines are ~30-45 bytes
+  tools::LogLine parsed;
+  std::string error;
+  std::uint64_t line_number = 0;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const void* newline = std::memchr(text.data() + pos, '\n', text.size() - pos);
+    const std::size_t end = newline ? static_cast<std::size_t>(static_cast<const char*>(newline) - text.data()) : text.size();
+    const std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_number;
+    const tools::LineKind kind = tools::parse_candump_line(line, parsed, error);
+    if (kind == tools::LineKind::kBlank) continue;
+    std::int64_t time_ns = 0;
+    if (kind == tools::LineKind::kFrame && !parse_timestamp_ns(parsed.timestamp, time_ns)) {
+      error = "the timestamp is out of range (at most 10 digits of seconds and 9 of fraction)";
+    } else if (kind == tools::LineKind::kFrame) {
+      CaptureFrame frame;
+      frame.time_ns = time_ns;
+      frame.id = parsed.frame.id;
+      frame.extended = parsed.frame.extended;
+      frame.remote = parsed.frame.remote;
+      frame.data_length = parsed.frame.remote ? 0 : parsed.frame.len;
+      frame.interface_index = interface_index(capture, parsed.iface);
+      capture.frames.push_back(frame);
+      continue;
+    }
+    const std::string message = fmt::format("{}:{}: {}", source_name, line_number, error);
+    if (!options.skip_bad_lines) throw CaptureError(message + " (--skip-bad counts and skips such lines)");
+    ++capture.bad_lines;
+    if (capture.bad_line_examples.size() < options.bad_line_examples) capture.bad_line_examples.push_back(message);
+  }
+  capture.lines = line_number;
+  return capture;
+}
+
+Capture read_capture_file(const std::string& path, const CaptureReadOptions& options) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!file) throw CaptureError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  std::string text;
+  char buffer[1 << 16];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, file.get())) > 0) text.append(buffer, n);
+  if (std::ferror(file.get())) throw CaptureError(fmt::format("{}: read error", path));
+  return parse_capture(text, path, options);
+}
+
+}  // namespace lauv::bridge::analysis

@@ -1,0 +1,50 @@
+// A candump `-l` capture in memory: every frame's time (integer nanoseconds, exactly as
+// written: candump prints microseconds), interface, ID and length, in log order.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lauv::bridge::analysis {
+
+struct CaptureFrame {
+  std::int64_t time_ns = 0;  // since the epoch, as in the log
+  std::uint32_t id = 0;      // 11 or 29 bits
+  std::uint16_t interface_index = 0;  // into Capture::interfaces
+  std::uint8_t data_length = 0;       // bytes on the wire (0 for a remote frame)
+  bool extended = false;
+  bool remote = false;
+};
+
+struct Capture {
+  std::string source;                  // file name (for messages)
+  std::vector<std::string> interfaces;  // in order of first appearance
+  std::vector<CaptureFrame> frames;     // log order (not necessarily time order)
+  std::uint64_t lines = 0;              // every line read, blank ones included
+  std::uint64_t bad_lines = 0;          // malformed lines skipped (only with skip_bad_lines)
+  std::vector<std::string> bad_line_examples;  // "file:line: why", the first few
+};
+
+// A malformed line, or a file that cannot be read: the message names file:line.
+class CaptureError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct CaptureReadOptions {
+  bool skip_bad_lines = false;  // count and skip malformed lines instead of failing
+  std::size_t bad_line_examples = 5;
+};
+
+// Parses the text of a candump -l log. Blank lines and '#' comment lines are skipped.
+Capture parse_capture(std::string_view text, const std::string& source_name, const CaptureReadOptions& options = {});
+// Reads and parses a file; a missing or unreadable file is a CaptureError naming it.
+Capture read_capture_file(const std::string& path, const CaptureReadOptions& options = {});
+
+// "1702450000.123456" -> 1702450000123456000 ns. Up to 9 fraction digits (more: false).
+bool parse_timestamp_ns(std::string_view text, std::int64_t& time_ns);
+
+}  // namespace lauv::bridge::analysis

@@ -1,0 +1,163 @@
+#include "control_protocol.h"
+
+#include <algorithm>
+#include <exception>
+
+#include <fmt/format.h>
+
+namespace lauv::bridge {
+namespace {
+
+// Thrown from the parser callback: nesting too deep to echo back safely.
+struct NestingTooDeep {};
+
+struct ParsedRequest {
+  nlohmann::json id;  // null when absent
+  std::string command;
+  nlohmann::json arguments = nlohmann::json::object();
+};
+
+// Handler and exception texts may carry any bytes; a reply must stay valid UTF-8.
+std::string dump_line(const nlohmann::ordered_json& reply) {
+  return reply.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
+// "[json.exception.parse_error.101] parse error at line 1, column 2: syntax error while parsing
+// value - invalid literal; last read: '{x'; expected end of input" -> "syntax error while parsing
+// value - invalid literal; expected end of input": the byte position is reported on its own, and
+// the lexer's "last read" buffer is noise that may hold half a UTF-8 sequence.
+std::string parse_error_reason(const nlohmann::json::parse_error& e) {
+  std::string reason = e.what();
+  const auto column = reason.find("column ");
+  const auto colon = reason.find(": ", column == std::string::npos ? 0 : column);
+  if (colon != std::string::npos) reason.erase(0, colon + 2);
+  constexpr std::string_view kLastRead = "; last read: '";
+  if (const auto last_read = reason.find(kLastRead); last_read != std::string::npos) {
+    const auto expected = reason.find("'; expected ", last_read + kLastRead.size());
+    reason.erase(last_read, expected == std::string::npos ? std::string::npos : expected + 1 - last_read);
+  }
+  return reason;
+}
+
+nlohmann::json parse_json_line(std::string_view line) {
+  const nlohmann::json::parser_callback_t limit_depth = [](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+    if (depth > kMaxRequestNestingDepth) throw NestingTooDeep{};
+    return true;
+  };
+  return nlohmann::json::parse(line.begin(), line.end(), limit_depth);
+}
+
+// Throws ControlError with the message for the error reply; `id` is set as soon as known.
+ParsedRequest parse_request(std::string_view line, nlohmann::json& id) {
+  nlohmann::json request;
+  try {
+    request = parse_json_line(line);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ControlError(fmt::format("invalid JSON at byte {}: {}", e.byte, parse_error_reason(e)));
+  } catch (const NestingTooDeep&) {
+    throw ControlError(fmt::format("invalid request: JSON nested deeper than {} levels", kMaxRequestNestingDepth));
+  }
+  if (!request.is_object())
+    throw ControlError(fmt::format("invalid request: expected a JSON object like {{\"cmd\": \"status\"}}, got {}",
+                                   request.type_name()));
+  if (const auto it = request.find("id"); it != request.end()) id = *it;
+  for (const auto& [key, value] : request.items()) {
+    if (key != "cmd" && key != "args" && key != "id")
+      throw ControlError(fmt::format("invalid request: unknown key \"{}\" (a request has \"cmd\", \"args\" and \"id\")", key));
+  }
+  ParsedRequest parsed;
+  parsed.id = id;
+  const auto cmd = request.find("cmd");
+  if (cmd == request.end()) throw ControlError("invalid request: missing \"cmd\" (try {\"cmd\": \"help\"})");
+  if (!cmd->is_string())
+    throw ControlError(fmt::format("invalid request: \"cmd\" must be a string, got {}", cmd->type_name()));
+  parsed.command = cmd->get<std::string>();
+  if (const auto args = request.find("args"); args != request.end()) {
+    if (!args->is_object())
+      throw ControlError(fmt::format("invalid request: \"args\" must be an object, got {}", args->type_name()));
+    parsed.arguments = *args;
+  }
+  if (!is_control_command(parsed.command))
+    throw ControlError(fmt::format("unknown command \"{}\" (send {{\"cmd\": \"help\"}} for the list)", parsed.command));
+  return parsed;
+}
+
+nlohmann::ordered_json help_result() {
+  nlohmann::ordered_json commands = nlohmann::ordered_json::array();
+  for (const auto& c : control_commands())
+    commands.push_back({{"name", std::string(c.name)}, {"description", std::string(c.description)}});
+  return {{"commands", std::move(commands)}};
+}
+
+}  // namespace
+
+const std::vector<ControlCommandInfo>& control_commands() {
+  static const std::vector<ControlCommandInfo> commands{
+      {"help", "list the commands with a one-line description each"},
+      {"status", "the run: virtual time, real-time factor, vehicle state, counters"},
+      {"devices", "the device twins with their state and counters"},
+      {"links", "the CAN and serial links with their counters"},
+      {"faults", "the faults: scheduled, active and finished"},
+      {"add-fault", "inject faults now or later: args {\"fault\": {...}} or {\"faults\": [...]}"},
+      {"clear-fault", "end a fault: args {\"id\": ID} or {\"all\": true}"},
+      {"pause", "stop virtual time (the physics and the twins' schedules hold)"},
+      {"resume", "let virtual time run again after pause"},
+      {"set", "change a run-time setting: args {\"key\": KEY, \"value\": VALUE}"},
+      {"timing", "step timing: lateness, compute time and command latency statistics"},
+  };
+  return commands;
+}
+
+bool is_control_command(std::string_view name) {
+  const auto& commands = control_commands();
+  return std::any_of(commands.begin(), commands.end(), [&](const ControlCommandInfo& c) { return c.name == name; });
+}
+
+std::string ok_reply_line(const nlohmann::json& id, const nlohmann::ordered_json& result) {
+  nlohmann::ordered_json reply;
+  reply["ok"] = true;
+  reply["id"] = id;
+  reply["result"] = result.is_null() ? nlohmann::ordered_json::object() : result;
+  return dump_line(reply);
+}
+
+std::string error_reply_line(const nlohmann::json& id, std::string_view message) {
+  nlohmann::ordered_json reply;
+  reply["ok"] = false;
+  reply["id"] = id;
+  reply["error"] = std::string(message);
+  return dump_line(reply);
+}
+
+ControlReply answer_request_line(std::string_view line, ControlHandler& handler) {
+  nlohmann::json id;
+  ParsedRequest request;
+  try {
+    request = parse_request(line, id);
+  } catch (const ControlError& e) {
+    return {error_reply_line(id, e.what()), RequestOutcome::kBadRequest};
+  } catch (const std::exception& e) {  // allocation failure and the like
+    return {error_reply_line(id, fmt::format("internal error: {}", e.what())), RequestOutcome::kInternalError};
+  }
+  try {
+    if (request.command == "help") {
+      if (!request.arguments.empty())
+        return {error_reply_line(id, "\"help\" takes no arguments"), RequestOutcome::kBadRequest};
+      return {ok_reply_line(id, help_result()), RequestOutcome::kAnswered};
+    }
+    return {ok_reply_line(id, handler.handle(request.command, request.arguments)), RequestOutcome::kAnswered};
+  } catch (const ControlError& e) {
+    return {error_reply_line(id, e.what()), RequestOutcome::kBadRequest};
+  } catch (const std::exception& e) {
+    return {error_reply_line(id, fmt::format("internal error: {}", e.what())), RequestOutcome::kInternalError};
+  } catch (...) {
+    return {error_reply_line(id, "internal error: unknown exception"), RequestOutcome::kInternalError};
+  }
+}
+
+ControlReply overlong_line_reply() {
+  return {error_reply_line(nullptr, fmt::format("request line longer than {} bytes; it was discarded", kMaxRequestLineBytes)),
+          RequestOutcome::kBadRequest};
+}
+
+}  // namespace lauv::bridge

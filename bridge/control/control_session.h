@@ -1,0 +1,66 @@
+// One client of the control socket (Unix or TCP): reads request lines, answers each in
+// order, writes the replies asynchronously. A client that stops reading is dropped once
+// its unsent replies pass kMaxPendingReplyBytes, so it can never stall or bloat the daemon.
+#pragma once
+
+#include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
+#include <boost/asio.hpp>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "control_handler.h"
+#include "line_framer.h"
+
+namespace lauv::bridge {
+
+inline constexpr std::size_t kMaxPendingReplyBytes = 1024 * 1024;
+
+struct ControlCounters {
+  std::uint64_t connections = 0;                // accepted, over the server's life
+  std::uint64_t requests = 0;                   // request lines answered, good or bad
+  std::uint64_t bad_requests = 0;               // refused: malformed, unknown, too long, or by the handler
+  std::uint64_t internal_errors = 0;            // the handler failed (not a ControlError)
+  std::uint64_t slow_clients_disconnected = 0;  // dropped for not reading their replies
+};
+
+// What the sessions share with their server. Held by shared_ptr so that a session whose
+// last handler runs after the server is gone still finds its counters.
+struct ControlSessionContext {
+  explicit ControlSessionContext(ControlHandler& h) : handler(h) {}
+  ControlHandler& handler;
+  ControlCounters counters;
+};
+
+class ControlSession : public std::enable_shared_from_this<ControlSession> {
+ public:
+  using Socket = boost::asio::generic::stream_protocol::socket;
+
+  ControlSession(Socket socket, std::shared_ptr<ControlSessionContext> context);
+  void start();
+  // Closes the connection; handlers still queued end without touching the handler.
+  void stop();
+
+ private:
+  void read_more();
+  void on_read(const boost::system::error_code& error, std::size_t bytes);
+  void answer(std::string_view line);
+  void queue_reply(std::string line);
+  void write_next();
+
+  Socket socket_;
+  std::shared_ptr<ControlSessionContext> context_;
+  LineFramer framer_;
+  std::array<char, 4096> read_buffer_{};
+  std::deque<std::string> outbox_;  // front is being written when writing_
+  std::size_t outbox_bytes_ = 0;
+  bool writing_ = false;
+  bool peer_finished_sending_ = false;  // EOF: close once the replies are out
+  bool stopped_ = false;
+};
+
+}  // namespace lauv::bridge

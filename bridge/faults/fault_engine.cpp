@@ -1,0 +1,214 @@
+#include "fault_engine.h"
+
+#include <algorithm>
+#include <cctype>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace lauv::bridge {
+
+const char* to_string(FaultState s) {
+  switch (s) {
+    case FaultState::kArmed: return "armed";
+    case FaultState::kActive: return "active";
+    case FaultState::kFinished: return "finished";
+    case FaultState::kCleared: return "cleared";
+  }
+  return "?";
+}
+
+FaultEngine::FaultEngine(const can::Database& dbc, std::uint64_t seed, FaultRunInfo run, shim::EventSink& events,
+                         FaultMarkLog& marks)
+    : dbc_(dbc), seed_(seed), run_(std::move(run)), events_(events), marks_(marks) {}
+
+std::string FaultEngine::canonical_device(const std::string& name) const {
+  for (std::size_t i = 0; i < run_.can_nodes.size(); ++i)
+    if (run_.can_nodes[i] == name) return run_.can_devices[i];
+  return name;
+}
+
+int FaultEngine::add(const FaultSpec& spec, double t_s) {
+  const auto& t = spec.target;
+  auto known = [&](const std::string& d) {
+    return std::find(run_.can_devices.begin(), run_.can_devices.end(), d) != run_.can_devices.end() ||
+           std::find(run_.serial_devices.begin(), run_.serial_devices.end(), d) != run_.serial_devices.end();
+  };
+  if (!t.device.empty() && !known(canonical_device(t.device))) {
+    std::string list;
+    for (const auto& d : run_.can_devices) list += (list.empty() ? "" : ", ") + d;
+    for (const auto& d : run_.serial_devices) list += (list.empty() ? "" : ", ") + d;
+    throw std::invalid_argument(fmt::format("{}: fault '{}': this run has no device '{}' (it has: {})", spec.origin, spec.name,
+                                            t.device, list.empty() ? "none" : list));
+  }
+  if (!t.link.empty() && t.link != "can" && t.link != run_.can_interface &&
+      std::find(run_.serial_devices.begin(), run_.serial_devices.end(), t.link) == run_.serial_devices.end())
+    throw std::invalid_argument(fmt::format("{}: fault '{}': this run has no link '{}' (links: {}{} and the serial devices' names)",
+                                            spec.origin, spec.name, t.link, run_.can_interface.empty() ? "" : "can, ",
+                                            run_.can_interface));
+  const bool can_kind = spec.kind == FaultKind::kBusOff || spec.kind == FaultKind::kFlood || spec.kind == FaultKind::kSignal ||
+                        spec.kind == FaultKind::kCounter || (spec.kind == FaultKind::kInject && !spec.params.frame.empty());
+  if (can_kind && run_.can_interface.empty())
+    throw std::invalid_argument(fmt::format("{}: fault '{}': {} needs a CAN bus and this run has none", spec.origin, spec.name,
+                                            to_string(spec.kind)));
+  if (t.fin >= 0 && static_cast<std::size_t>(t.fin) >= run_.fin_count)
+    throw std::invalid_argument(fmt::format("{}: fault '{}': fin {} does not exist (the tail has {} fins, 0..{})", spec.origin,
+                                            spec.name, t.fin, run_.fin_count, run_.fin_count - 1));
+  Entry e;
+  e.id = next_id_++;
+  e.spec = spec;
+  e.spec.target.device = canonical_device(t.device);
+  e.random = sim::Random(sim::derive_seed(seed_, fmt::format("fault-{}-{}", e.id, spec.name)));
+  e.next_try_s = spec.trigger.after_event.empty() ? std::max(spec.trigger.at_s, t_s) : 0.0;
+  entries_.push_back(std::move(e));
+  events_.event(t_s, "faults", "fault_added", describe(entries_.back()));
+  return entries_.back().id;
+}
+
+const FaultEngine::Entry* FaultEngine::find(int id) const {
+  for (const auto& e : entries_)
+    if (e.id == id) return &e;
+  return nullptr;
+}
+
+std::string FaultEngine::describe(const Entry& e) const {
+  const auto& s = e.spec;
+  std::string target;
+  if (!s.target.link.empty()) target += " link=" + s.target.link;
+  if (!s.target.device.empty()) target += " device=" + s.target.device;
+  for (const auto& m : s.target.messages) target += " message=" + m;
+  if (s.target.messages.empty())
+    for (auto id : s.target.can_ids) target += fmt::format(" id=0x{:03X}", id);
+  if (s.target.fin >= 0) target += fmt::format(" fin={}", s.target.fin);
+  if (!s.target.field.empty()) target += " field=" + s.target.field;
+  return fmt::format("{}:{} kind={}{}", e.id, s.name, to_string(s.kind), target);
+}
+
+bool FaultEngine::clear(int id, double t_s) {
+  for (auto& e : entries_) {
+    if (e.id != id) continue;
+    if (e.state == FaultState::kActive) deactivate(e, t_s, "cleared");
+    if (e.state != FaultState::kCleared) events_.event(t_s, "faults", "fault_cleared", describe(e));
+    e.state = FaultState::kCleared;
+    return true;
+  }
+  return false;
+}
+
+int FaultEngine::clear_all(double t_s) {
+  int n = 0;
+  for (auto& e : entries_)
+    if (e.state == FaultState::kArmed || e.state == FaultState::kActive) n += clear(e.id, t_s) ? 1 : 0;
+  return n;
+}
+
+void FaultEngine::notify(const std::string& event, double t_s) {
+  if (events_seen_s_.count(event) == 0) events_seen_s_[event] = t_s;
+}
+
+void FaultEngine::update(double t_s, double wall_s, const sim::VehicleState& truth, sim::VehicleSimulation& simulation) {
+  t_now_s_ = t_s;
+  wall_now_s_ = wall_s;
+  for (auto& e : entries_) {
+    const auto& s = e.spec;
+    if (e.state == FaultState::kActive && s.duration_s && t_s >= e.on_s + *s.duration_s - 1e-9) {
+      deactivate(e, t_s, "duration");
+      finish_or_rearm(e, t_s);
+    }
+    if (e.state != FaultState::kArmed) continue;
+    bool fire = false;
+    if (s.trigger.when) {
+      const bool now = s.trigger.when->holds(truth);
+      fire = now && !e.condition_was;
+      e.condition_was = now;
+    } else if (!s.trigger.after_event.empty()) {
+      const auto seen = events_seen_s_.find(s.trigger.after_event);
+      if (seen != events_seen_s_.end()) {
+        if (e.activations == 0 && e.next_try_s == 0.0) e.next_try_s = seen->second + s.trigger.plus_s;
+        fire = t_s >= e.next_try_s - 1e-9;
+      }
+    } else {
+      fire = t_s >= e.next_try_s - 1e-9;
+    }
+    if (!fire) continue;
+    if (s.chance < 1.0 && e.random.uniform() >= s.chance) {
+      events_.event(t_s, "faults", "fault_skipped", describe(e) + fmt::format(" (chance {})", s.chance));
+      e.on_s = t_s;
+      ++e.activations;  // an attempt that did not happen still uses up one repeat
+      finish_or_rearm(e, t_s);
+      continue;
+    }
+    activate(e, t_s, truth, simulation);
+  }
+  apply_physics(t_s, simulation);
+}
+
+void FaultEngine::activate(Entry& e, double t_s, const sim::VehicleState& truth, sim::VehicleSimulation& simulation) {
+  e.state = FaultState::kActive;
+  e.on_s = t_s;
+  ++e.activations;
+  ++active_count_;
+  e.matched = 0;
+  e.counter_base.clear();
+  e.counter_frames.clear();
+  e.last_delayed_s.clear();
+  e.emitted_once = false;
+  e.emitted = 0;
+  const auto& s = e.spec;
+  if (s.kind == FaultKind::kFrozen) e.frozen = truth;
+  if (s.kind == FaultKind::kFinStuck) {
+    const auto& fins = simulation.actuators().fin_angles_rad;
+    const auto fin = static_cast<std::size_t>(s.target.fin);
+    e.stuck_rad = s.params.angle_deg ? *s.params.angle_deg * std::numbers::pi / 180.0 : (fin < fins.size() ? fins[fin] : 0.0);
+  }
+  if (s.kind == FaultKind::kCurrent) {
+    e.saved_current = simulation.current_ned();
+    simulation.set_current_ned(sim::Vector3(s.params.current_ned_m_s[0], s.params.current_ned_m_s[1], s.params.current_ned_m_s[2]));
+  }
+  if (s.kind == FaultKind::kReboot) reboots_.push_back(s.target.device);
+  events_.event(t_s, "faults", "fault_on", describe(e) + fmt::format(" activation={}", e.activations));
+  // One-shot kinds without a duration are done once they acted.
+  const bool one_shot = s.kind == FaultKind::kReboot || (s.kind == FaultKind::kInject && s.params.rate_hz <= 0.0);
+  if (one_shot && !s.duration_s) {
+    e.state = FaultState::kActive;  // inject once emits at the next injection pass, then finishes
+    if (s.kind == FaultKind::kReboot) {
+      deactivate(e, t_s, "done");
+      finish_or_rearm(e, t_s);
+    }
+  }
+}
+
+void FaultEngine::deactivate(Entry& e, double t_s, const char* why) {
+  if (e.state != FaultState::kActive) return;
+  e.state = FaultState::kFinished;
+  --active_count_;
+  if (e.spec.kind == FaultKind::kCurrent) restore_current_ = e.saved_current;  // applied at the next update
+  if (e.held) {
+    // A frame held for reordering goes out now rather than never.
+    released_.push_back(*e.held);
+    e.held.reset();
+  }
+  e.frozen.reset();
+  events_.event(t_s, "faults", "fault_off", describe(e) + fmt::format(" ({}, {} frames touched)", why, e.frames_touched));
+}
+
+void FaultEngine::finish_or_rearm(Entry& e, double t_s) {
+  const int count = e.spec.repeat_count;
+  if (count != 0 && e.activations >= count) {
+    e.state = FaultState::kFinished;
+    return;
+  }
+  e.state = FaultState::kArmed;
+  if (e.spec.trigger.when) return;  // waits for the condition's next rising edge
+  e.next_try_s = e.on_s + e.spec.repeat_every_s;
+  if (e.next_try_s <= t_s) e.next_try_s = t_s + 1e-9;
+}
+
+std::vector<std::string> FaultEngine::take_reboots() {
+  std::vector<std::string> out;
+  out.swap(reboots_);
+  return out;
+}
+
+}  // namespace lauv::bridge

@@ -1,0 +1,223 @@
+// The control socket's commands, as the runner carries them out (on its own thread, between
+// steps): status, devices, links, faults, add-fault, clear-fault, pause, resume, set, timing.
+#include <filesystem>
+#include <numbers>
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include "config/config_error.h"
+#include "faults/scenario_loader.h"
+#include "hil_runner.h"
+
+namespace lauv::bridge {
+
+namespace {
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+nlohmann::ordered_json histogram_json(const LatencyHistogram& h) {
+  return {{"count", h.count()},          {"mean_s", h.mean_s()},           {"p50_s", h.quantile_s(0.5)},
+          {"p99_s", h.quantile_s(0.99)}, {"p999_s", h.quantile_s(0.999)}, {"max_s", h.max_s()}};
+}
+}  // namespace
+
+nlohmann::ordered_json HilRunner::status_json() const {
+  const auto& s = simulation_.state();
+  std::uint64_t bad = bus_.unknown_from_obc;
+  for (const auto& t : twins_) bad += t->counters().bad_frames();
+  int active = 0;
+  for (const auto& f : faults_->faults()) active += f.state == FaultState::kActive ? 1 : 0;
+  const double wall = pacer_.wall_elapsed_s();
+  return {{"t_sim_s", s.time_s},
+          {"mode", options_.realtime ? "realtime" : "fast"},
+          {"paused", paused_},
+          {"real_time_factor", wall > 0 ? s.time_s / wall : 0.0},
+          {"seed", config_.simulation.seed},
+          {"run_folder", logs_->folder()},
+          {"depth_m", s.depth_m()},
+          {"speed_m_s", s.nu(0)},
+          {"heading_deg", s.euler.psi_rad * kDegPerRad},
+          {"pitch_deg", s.euler.theta_rad * kDegPerRad},
+          {"roll_deg", s.euler.phi_rad * kDegPerRad},
+          {"rx_frames", bus_.rx_frames},
+          {"tx_frames", bus_.tx_frames},
+          {"bad_frames", bad},
+          {"link", link_status()},
+          {"faults_active", active},
+          {"faults_total", faults_->faults().size()}};
+}
+
+nlohmann::ordered_json HilRunner::timing_json() const {
+  return {{"step_lateness", histogram_json(step_lateness_)},
+          {"step_compute", histogram_json(step_compute_)},
+          {"command_to_step", histogram_json(command_latency_)},
+          {"max_step_lateness_s", max_lateness_s_},
+          {"steps", steps_done_}};
+}
+
+nlohmann::ordered_json HilRunner::handle(const std::string& command, const nlohmann::json& args) {
+  const double t_now = simulation_.state().time_s;
+  if (command == "status") return status_json();
+  if (command == "timing") return timing_json();
+  if (command == "devices") {
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (const auto& t : twins_) {
+      const auto& c = t->counters();
+      list.push_back({{"name", t->name()},
+                      {"bus", "can"},
+                      {"node", t->node()},
+                      {"state", t->state() == shim::NodeState::kOperational ? "operational"
+                                : t->state() == shim::NodeState::kBooting   ? "booting"
+                                                                            : "error"},
+                      {"frames_in", c.frames_in},
+                      {"frames_out", c.frames_out},
+                      {"bad_frames", c.bad_frames()}});
+    }
+    for (const auto& p : serial_ports_) {
+      const auto& c = p->twin().counters();
+      list.push_back({{"name", p->twin().name()},
+                      {"bus", "serial"},
+                      {"link", p->link().describe()},
+                      {"requests", c.requests},
+                      {"bad_requests", c.bad_requests}});
+    }
+    return {{"devices", list}};
+  }
+  if (command == "links") {
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    if (link_) {
+      const auto& c = link_->counters();
+      list.push_back({{"name", "can"},
+                      {"interface", link_->interface()},
+                      {"up", link_->up()},
+                      {"rx_frames", bus_.rx_frames},
+                      {"tx_frames", bus_.tx_frames},
+                      {"tx_dropped", c.tx_dropped},
+                      {"link_losses", c.link_losses}});
+    }
+    for (const auto& p : serial_ports_) {
+      const auto& c = p->link().counters();
+      list.push_back({{"name", p->twin().name()},
+                      {"link", p->link().describe()},
+                      {"bytes_in", c.bytes_in},
+                      {"bytes_out", c.bytes_out},
+                      {"bytes_dropped", c.bytes_dropped}});
+    }
+    return {{"links", list}};
+  }
+  if (command == "faults") {
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (const auto& e : faults_->faults())
+      list.push_back({{"id", e.id},
+                      {"name", e.spec.name},
+                      {"kind", to_string(e.spec.kind)},
+                      {"state", to_string(e.state)},
+                      {"activations", e.activations},
+                      {"frames_touched", e.frames_touched},
+                      {"description", faults_->describe(e)},
+                      {"origin", e.spec.origin}});
+    return {{"t_sim_s", t_now}, {"faults", list}};
+  }
+  if (command == "add-fault") {
+    const bool one = args.contains("fault"), many = args.contains("faults");
+    if (one == many) throw ControlError("add-fault takes args {\"fault\": {...}} or {\"faults\": [...]}");
+    const nlohmann::json& body = one ? args["fault"] : args["faults"];
+    if (one ? !body.is_object() : !body.is_array()) throw ControlError(one ? "\"fault\" must be an object" : "\"faults\" must be a list");
+    std::vector<FaultSpec> specs;
+    try {
+      specs = parse_faults(YAML::Load(body.dump()), "control socket", dbc_);  // JSON is YAML: one parser
+    } catch (const ConfigError& e) {
+      throw ControlError(e.what());
+    }
+    nlohmann::ordered_json ids = nlohmann::ordered_json::array();
+    for (auto& spec : specs) {
+      // A fault added live starts from now: trigger times are from now.
+      if (spec.trigger.after_event.empty() && !spec.trigger.when) spec.trigger.at_s += t_now;
+      try {
+        ids.push_back(faults_->add(spec, t_now));
+      } catch (const std::invalid_argument& e) {
+        throw ControlError(e.what());
+      }
+    }
+    return {{"ids", ids}, {"t_sim_s", t_now}};
+  }
+  if (command == "clear-fault") {
+    if (args.contains("all") && args["all"] == true) return {{"cleared", faults_->clear_all(t_now)}};
+    if (!args.contains("id") || !args["id"].is_number_integer()) throw ControlError("clear-fault takes {\"id\": N} or {\"all\": true}");
+    const int id = args["id"].get<int>();
+    if (!faults_->clear(id, t_now)) throw ControlError(fmt::format("no fault with id {} (see `faults`)", id));
+    return {{"cleared", 1}};
+  }
+  if (command == "pause" || command == "resume") {
+    set_paused(command == "pause");
+    return {{"paused", paused_}, {"t_sim_s", t_now}};
+  }
+  if (command == "set") {
+    if (!args.contains("key") || !args["key"].is_string()) throw ControlError("set takes {\"key\": NAME, \"value\": VALUE}");
+    const std::string key = args["key"].get<std::string>();
+    const nlohmann::json value = args.contains("value") ? args["value"] : nlohmann::json();
+    if (key == "environment.current_ned_m_s") {
+      if (!value.is_array() || value.size() != 3 || !value[0].is_number() || !value[1].is_number() || !value[2].is_number())
+        throw ControlError("environment.current_ned_m_s takes [north, east, down] in m/s");
+      const sim::Vector3 c(value[0].get<double>(), value[1].get<double>(), value[2].get<double>());
+      if (c.norm() > 5.0) throw ControlError("a current above 5 m/s is not water the LAUV can be in");
+      simulation_.set_current_ned(c);
+      logs_->event(t_now, "bridge", "set", fmt::format("environment.current_ned_m_s [{}, {}, {}]", c.x(), c.y(), c.z()));
+      return {{"key", key}, {"value", value}};
+    }
+    if (key == "status_period_s") {
+      if (!value.is_number() || value.get<double>() < 0.05 || value.get<double>() > 3600.0)
+        throw ControlError("status_period_s takes a number in [0.05, 3600]");
+      options_.status_period_s = value.get<double>();
+      return {{"key", key}, {"value", value}};
+    }
+    throw ControlError(fmt::format("unknown key '{}' (settable: environment.current_ned_m_s, status_period_s)", key));
+  }
+  throw ControlError(fmt::format("unknown command '{}'", command));
+}
+
+void HilRunner::set_paused(bool paused) {
+  if (paused == paused_) return;
+  paused_ = paused;
+  logs_->event(simulation_.state().time_s, "bridge", paused ? "paused" : "resumed", "");
+  if (!options_.realtime) return;
+  if (paused) {
+    pacer_.pause();
+    timer_.cancel();
+  } else {
+    pacer_.resume();
+    schedule_wake();
+  }
+}
+
+void HilRunner::open_control() {
+  if (options_.control_socket == "none" && options_.control_tcp.empty()) return;
+  control_ = std::make_unique<ControlServer>(io_, *this);
+  if (options_.control_socket != "none") {
+    const std::string path = options_.control_socket.empty() ? logs_->folder() + "/control.sock" : options_.control_socket;
+    if (const auto error = control_->listen_unix(path)) {
+      // The run matters more than its remote control: say so and go on.
+      fmt::print(stderr, "lauv-hil: no control socket: {}\n", *error);
+      logs_->event(0.0, "bridge", "control_error", *error);
+    } else if (!options_.quiet) {
+      fmt::print(stderr, "lauv-hil: control socket {} (lauv-hil ctl --socket {} status)\n", path, path);
+    }
+  }
+  if (!options_.control_tcp.empty()) {
+    const auto colon = options_.control_tcp.rfind(':');
+    const std::string host = colon == std::string::npos ? "127.0.0.1" : options_.control_tcp.substr(0, colon);
+    const int port = std::atoi(options_.control_tcp.c_str() + (colon == std::string::npos ? 0 : colon + 1));
+    if (const auto error = control_->listen_tcp(host, port)) throw std::runtime_error("control TCP: " + *error);
+    if (!options_.quiet) fmt::print(stderr, "lauv-hil: control on tcp {}:{}\n", host, control_->tcp_port());
+  }
+  // runs/latest -> this run, so `lauv-hil ctl` finds the newest daemon without options.
+  if (options_.log_dir.empty()) {
+    const std::filesystem::path folder(logs_->folder());
+    const auto latest = folder.parent_path() / "latest";
+    std::error_code ec;
+    std::filesystem::remove(latest, ec);
+    std::filesystem::create_directory_symlink(folder.filename(), latest, ec);
+  }
+}
+
+}  // namespace lauv::bridge

@@ -1,0 +1,92 @@
+// The candump -l reader: timestamps to the nanosecond, IDs, lengths, interfaces, and
+// malformed lines named by file:line.
+#include "analysis/capture.h"
+
+#include <gtest/gtest.h>
+
+namespace lauv::bridge::analysis {
+namespace {
+
+TEST(CaptureTimestamp, ParsesToExactNanoseconds) {
+  std::int64_t t = 0;
+  ASSERT_TRUE(parse_timestamp_ns("1702450000.123456", t));
+  EXPECT_EQ(t, 1702450000123456000);
+  ASSERT_TRUE(parse_timestamp_ns("12.5", t));
+  EXPECT_EQ(t, 12500000000);
+  ASSERT_TRUE(parse_timestamp_ns("7", t));
+  EXPECT_EQ(t, 7000000000);
+  ASSERT_TRUE(parse_timestamp_ns("0.000000001", t));
+  EXPECT_EQ(t, 1);
+  EXPECT_FALSE(parse_timestamp_ns("0.0000000001", t));  // beyond nanoseconds
+  EXPECT_FALSE(parse_timestamp_ns("12345678901.0", t));  // beyond 10 digits of seconds
+}
+
+TEST(CaptureReader, ReadsStandardExtendedRemoteAndSkipsBlankAndComments) {
+  const std::string text =
+      "# a comment\n"
+      "(1702450000.000100) vcan0 020#0102030405060708\n"
+      "\n"
+      "(1702450000.000200) can1 12345678#AABB\n"
+      "   \n"
+      "(1702450000.000300) vcan0 7FF#R\r\n"
+      "(1702450000.000400) vcan0 010#  trailing comment\n";
+  const Capture c = parse_capture(text, "mem.log");
+  ASSERT_EQ(c.frames.size(), 4u);
+  EXPECT_EQ(c.lines, 7u);
+  EXPECT_EQ(c.bad_lines, 0u);
+  ASSERT_EQ(c.interfaces, (std::vector<std::string>{"vcan0", "can1"}));
+  EXPECT_EQ(c.frames[0].time_ns, 1702450000000100000);
+  EXPECT_EQ(c.frames[0].id, 0x020u);
+  EXPECT_FALSE(c.frames[0].extended);
+  EXPECT_EQ(c.frames[0].data_length, 8);
+  EXPECT_EQ(c.frames[0].interface_index, 0);
+  EXPECT_EQ(c.frames[1].id, 0x12345678u);
+  EXPECT_TRUE(c.frames[1].extended);
+  EXPECT_EQ(c.frames[1].data_length, 2);
+  EXPECT_EQ(c.frames[1].interface_index, 1);
+  EXPECT_TRUE(c.frames[2].remote);
+  EXPECT_EQ(c.frames[2].data_length, 0);
+  EXPECT_EQ(c.frames[3].data_length, 0);
+}
+
+TEST(CaptureReader, MalformedLineIsAnErrorNamingFileAndLine) {
+  const std::string text =
+      "(1.000000) vcan0 020#00\n"
+      "(2.000000) vcan0 020#00\n"
+      "(3.000000) vcan0 02G#00\n";
+  try {
+    parse_capture(text, "bad.log");
+    FAIL() << "no error";
+  } catch (const CaptureError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.log:3:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("hexadecimal"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CaptureReader, SkipBadCountsAndKeepsTheGoodLines) {
+  const std::string text =
+      "(1.000000) vcan0 020#00\n"
+      "garbage\n"
+      "(2.000000) vcan0 020#0\n"
+      "(3.000000) vcan0 020#00\n";
+  CaptureReadOptions options;
+  options.skip_bad_lines = true;
+  const Capture c = parse_capture(text, "bad.log", options);
+  EXPECT_EQ(c.frames.size(), 2u);
+  EXPECT_EQ(c.bad_lines, 2u);
+  ASSERT_EQ(c.bad_line_examples.size(), 2u);
+  EXPECT_EQ(c.bad_line_examples[0].rfind("bad.log:2:", 0), 0u) << c.bad_line_examples[0];
+  EXPECT_EQ(c.bad_line_examples[1].rfind("bad.log:3:", 0), 0u) << c.bad_line_examples[1];
+}
+
+TEST(CaptureReader, MissingFileNamesIt) {
+  try {
+    read_capture_file("/nonexistent/dir/can.log");
+    FAIL() << "no error";
+  } catch (const CaptureError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/can.log"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace lauv::bridge::analysis

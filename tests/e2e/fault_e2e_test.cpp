@@ -1,0 +1,286 @@
+// Fault injection seen from outside, on a real SocketCAN bus (vcan through tools/with-vcan):
+// `lauv-hil run --scenario ...` as a separate process; the test is the on-board computer
+// with a raw CAN socket and checks what each fault does to the frames on the wire, in the
+// windows the bridge's events log says each fault was active.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "child_process.h"
+#include "dbc.h"
+#include "e2e.h"
+#include "run_command.h"
+#include "test_can_socket.h"
+#include "test_paths.h"
+
+namespace lauv::test {
+namespace {
+
+const can::Database& dbc() {
+  static const can::Database db = can::Database::load_file(source_path("can-defs/lauv.dbc"));
+  return db;
+}
+
+double wall_now_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string fresh_dir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/lauv-e2e-faults-" + name;
+  run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  return dir;
+}
+
+void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+struct Seen {
+  double t_wall_s;
+  can::CanFrame frame;
+};
+
+// fault name -> [t_wall on, t_wall off] from the bridge's events log.
+std::map<std::string, std::pair<double, double>> fault_windows(const std::string& events_path) {
+  std::map<std::string, std::pair<double, double>> out;
+  std::ifstream in(events_path);
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    const std::string kind = j["event"];
+    if (kind != "fault_on" && kind != "fault_off") continue;
+    const std::string detail = j["detail"];
+    const auto colon = detail.find(':');
+    const std::string name = detail.substr(colon + 1, detail.find(' ') - colon - 1);
+    auto& w = out.try_emplace(name, 1e300, 1e300).first->second;
+    if (kind == "fault_on" && w.first > 1e299) w.first = j["t_wall"].get<double>();
+    if (kind == "fault_off") w.second = j["t_wall"].get<double>();
+  }
+  return out;
+}
+
+std::vector<Seen> of_id(const std::vector<Seen>& all, std::uint32_t id, double from_s, double to_s) {
+  std::vector<Seen> out;
+  for (const auto& s : all)
+    if (s.frame.id == id && s.t_wall_s >= from_s && s.t_wall_s <= to_s) out.push_back(s);
+  return out;
+}
+
+double decode(const can::CanFrame& f, const std::string& message, const std::string& signal) {
+  return can::decode(dbc().message(message).signal(signal), f.data.data());
+}
+
+constexpr const char* kWireScenario = R"(name: wire-faults
+description: one window per fault kind, for the end-to-end test
+faults:
+  - {name: euler-drop, kind: drop, target: {message: AHRS_Euler}, params: {probability: 0.5}, trigger: {at_s: 3}, duration_s: 4}
+  - {name: accel-reorder, kind: reorder, target: {message: AHRS_Accel}, trigger: {at_s: 3}, duration_s: 4}
+  - {name: depth-jitter, kind: delay, target: {message: DEPTH_Data}, params: {delay_s: 0.3, jitter_s: 0.25, keep_order: false}, trigger: {at_s: 3}, duration_s: 4}
+  - {name: mcu-dup, kind: duplicate, target: {message: MCU_ThrusterStatus}, trigger: {at_s: 8}, duration_s: 2}
+  - {name: scu-crc, kind: corrupt, target: {message: SCU_FinStatus}, params: {mode: crc}, trigger: {at_s: 8}, duration_s: 2}
+  - {name: rates-dlc, kind: corrupt, target: {message: AHRS_Rates}, params: {mode: dlc, dlc: 6}, trigger: {at_s: 8}, duration_s: 2}
+  - {name: hello, kind: inject, params: {frame: "123#DEADBEEF"}, trigger: {at_s: 11}}
+  - {name: babble, kind: flood, params: {frame: "7FE#01", rate_hz: 200}, trigger: {at_s: 11}, duration_s: 1}
+  - {name: gps-silent, kind: silence, target: {device: gps}, trigger: {at_s: 13}, duration_s: 2}
+  - {name: depth-dropout, kind: dropout, target: {device: depth_sensor}, trigger: {at_s: 13}, duration_s: 2}
+  - {name: rates-counter, kind: counter, target: {message: AHRS_Rates}, params: {mode: freeze}, trigger: {at_s: 13}, duration_s: 2}
+  - {name: yaw-bias, kind: bias, target: {device: ahrs, field: heading_deg}, params: {value: 30}, trigger: {at_s: 13}, duration_s: 2}
+  - {name: bus-off, kind: bus_off, trigger: {at_s: 16}, duration_s: 1.5}
+  - {name: scu-reboot, kind: reboot, target: {device: servo_controller}, trigger: {at_s: 19}}
+)";
+
+TEST(FaultEndToEnd, EveryBusFaultKindShowsOnTheWire) {
+  const std::string dir = fresh_dir("wire");
+  write_file(dir + "/wire.yaml", kWireScenario);
+  TestCanSocket bus("vcan0");
+  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0", "--log-dir",
+                       dir + "/run", "--quiet", "--duration", "21.5", "--scenario", dir + "/wire.yaml"},
+                      dir + "/bridge.out");
+  std::vector<Seen> seen;
+  const double give_up_s = wall_now_s() + 40.0;
+  while (bridge.running() && wall_now_s() < give_up_s) {
+    if (auto f = bus.receive(0.05)) seen.push_back({bus.last_stamp_s() > 0 ? bus.last_stamp_s() : wall_now_s(), *f});
+  }
+  ASSERT_EQ(bridge.wait(5.0), 0) << read_file(dir + "/bridge.out");
+  const auto w = fault_windows(dir + "/run/events.jsonl");
+  ASSERT_EQ(w.size(), 14u) << read_file(dir + "/run/events.jsonl");
+  auto inside = [&](const std::string& fault, std::uint32_t id) {
+    const auto& [on, off] = w.at(fault);
+    return of_id(seen, id, on + 0.05, off - 0.05);
+  };
+  auto span = [&](const std::string& fault) { return w.at(fault).second - w.at(fault).first - 0.1; };
+  const double before_s = w.at("euler-drop").first;  // healthy traffic before the first fault
+  auto healthy = [&](std::uint32_t id) { return of_id(seen, id, before_s - 1.5, before_s - 0.03); };
+
+  // drop 0.5: AHRS_Euler (50 Hz) arrives about half the time.
+  const double euler_ratio = static_cast<double>(inside("euler-drop", 0x020).size()) / (span("euler-drop") / 0.02);
+  EXPECT_NEAR(euler_ratio, 0.5, 0.15);
+  // reorder: the E2E counters of AHRS_Accel go backwards once per swapped pair.
+  const auto accel = inside("accel-reorder", 0x022);
+  int backwards = 0;
+  for (std::size_t i = 1; i < accel.size(); ++i)
+    backwards += ((decode(accel[i].frame, "AHRS_Accel", "Counter") - decode(accel[i - 1].frame, "AHRS_Accel", "Counter") + 16) >= 24 ||
+                  decode(accel[i].frame, "AHRS_Accel", "Counter") < decode(accel[i - 1].frame, "AHRS_Accel", "Counter"))
+                     ? 1
+                     : 0;
+  EXPECT_GT(backwards, static_cast<int>(accel.size()) / 4) << accel.size();
+  // delay 0.3 s + U(0, 0.25 s), order not kept: nothing for 0.3 s after the onset, then
+  // DEPTH_Data (10 Hz) out of order (its counters go backwards); before, always in order.
+  auto out_of_order = [](const std::vector<Seen>& frames) {
+    int n = 0;
+    for (std::size_t i = 1; i < frames.size(); ++i) {
+      const int step = (static_cast<int>(decode(frames[i].frame, "DEPTH_Data", "Counter")) -
+                        static_cast<int>(decode(frames[i - 1].frame, "DEPTH_Data", "Counter")) + 16) % 16;
+      n += step > 8 ? 1 : 0;
+    }
+    return n;
+  };
+  const auto depth_delayed = inside("depth-jitter", 0x050);
+  ASSERT_GT(depth_delayed.size(), 20u);
+  EXPECT_GE(depth_delayed.front().t_wall_s - w.at("depth-jitter").first, 0.25);
+  EXPECT_GE(out_of_order(depth_delayed), 3);
+  EXPECT_EQ(out_of_order(healthy(0x050)), 0);
+  // duplicate: every MCU status twice, byte for byte.
+  const auto mcu = inside("mcu-dup", 0x030);
+  EXPECT_NEAR(static_cast<double>(mcu.size()), 2.0 * span("mcu-dup") / 0.1, 3.0);
+  // corrupt crc: every SCU_FinStatus inside fails its CRC; before, none does.
+  const auto& fin_status = dbc().message("SCU_FinStatus");
+  int bad_inside = 0, bad_before = 0;
+  const auto fins = inside("scu-crc", 0x040);
+  for (const auto& s : fins) bad_inside += can::frame_crc(fin_status, s.frame) != s.frame.data[7] ? 1 : 0;
+  for (const auto& s : healthy(0x040)) bad_before += can::frame_crc(fin_status, s.frame) != s.frame.data[7] ? 1 : 0;
+  EXPECT_GT(fins.size(), 20u);
+  EXPECT_EQ(bad_inside, static_cast<int>(fins.size()));
+  EXPECT_EQ(bad_before, 0);
+  // corrupt dlc: AHRS_Rates comes with 6 bytes.
+  for (const auto& s : inside("rates-dlc", 0x021)) EXPECT_EQ(s.frame.len, 6);
+  // inject once, flood at 200 Hz for 1 s.
+  const auto hello = of_id(seen, 0x123, 0, 1e300);
+  ASSERT_EQ(hello.size(), 1u);
+  EXPECT_EQ(hello[0].frame.len, 4);
+  EXPECT_EQ(hello[0].frame.data[0], 0xDE);
+  EXPECT_EQ(hello[0].frame.data[3], 0xEF);
+  EXPECT_NEAR(static_cast<double>(of_id(seen, 0x7FE, 0, 1e300).size()), 200.0, 3.0);
+  // silence: nothing from the GPS node; dropout: no DEPTH_Data, but its heartbeat goes on.
+  for (std::uint32_t id : {0x070u, 0x071u, 0x706u}) EXPECT_TRUE(inside("gps-silent", id).empty()) << id;
+  EXPECT_TRUE(inside("depth-dropout", 0x050).empty());
+  EXPECT_GE(of_id(seen, 0x704, w.at("depth-dropout").first, w.at("depth-dropout").second).size(), 1u);
+  // counter freeze: one AHRS_Rates counter value all along (the receiver sees repeats).
+  const auto rates = inside("rates-counter", 0x021);
+  ASSERT_GT(rates.size(), 50u);
+  for (const auto& s : rates) EXPECT_EQ(decode(s.frame, "AHRS_Rates", "Counter"), decode(rates[0].frame, "AHRS_Rates", "Counter"));
+  // bias on the heading the AHRS samples: +30 deg in AHRS_Euler.Yaw, as the device reports it.
+  const auto yaw_in = inside("yaw-bias", 0x020);
+  const auto yaw_before = healthy(0x020);
+  ASSERT_FALSE(yaw_in.empty());
+  ASSERT_FALSE(yaw_before.empty());
+  EXPECT_NEAR((decode(yaw_in.back().frame, "AHRS_Euler", "Yaw") - decode(yaw_before.back().frame, "AHRS_Euler", "Yaw")) * 180.0 /
+                  std::numbers::pi,
+              30.0, 2.0);
+  // bus off: not one frame from the bridge.
+  EXPECT_EQ(of_id(seen, 0x020, w.at("bus-off").first + 0.03, w.at("bus-off").second - 0.03).size(), 0u);
+  int any_in_bus_off = 0;
+  for (const auto& s : seen) any_in_bus_off += s.t_wall_s > w.at("bus-off").first + 0.03 && s.t_wall_s < w.at("bus-off").second - 0.03;
+  EXPECT_EQ(any_in_bus_off, 0);
+  EXPECT_GT(of_id(seen, 0x020, w.at("bus-off").second + 0.1, w.at("bus-off").second + 1.0).size(), 30u);  // and back
+  // reboot: the servo controller's uptime starts again and its status pauses for the boot phase.
+  const double reboot_s = w.at("scu-reboot").first;
+  const auto hb_after = of_id(seen, 0x702, reboot_s, reboot_s + 2.5);
+  ASSERT_FALSE(hb_after.empty());
+  EXPECT_LE(decode(hb_after.front().frame, "SCU_Heartbeat", "Uptime"), 1.0);
+  EXPECT_TRUE(of_id(seen, 0x040, reboot_s + 0.05, reboot_s + 0.9).empty());
+
+  // faults.log marks what the faults did, in candump syntax first.
+  const std::string marks = read_file(dir + "/run/faults.log");
+  for (const char* action : {" tx dropped ", " tx delayed ", " tx duplicated ", " tx corrupted ", " tx injected ", " tx silenced ",
+                             " tx dropout ", " tx altered ", " tx bus_off ", " tx reordered "})
+    EXPECT_NE(marks.find(action), std::string::npos) << action;
+  EXPECT_NE(marks.find(") vcan0 123#DEADBEEF tx injected fault=7:hello"), std::string::npos);
+}
+
+can::CanFrame thruster_command(double rpm, std::uint8_t counter) {
+  const auto& m = dbc().message("OBC_ThrusterCmd");
+  can::CanFrame f = can::make_frame(m);
+  can::encode(m.signal("RpmSetpoint"), rpm, f.data.data());
+  can::encode(m.signal("Enable"), 1, f.data.data());
+  can::seal(m, f, counter);
+  return f;
+}
+
+// Commands at 20 Hz for 4 s through a bridge with the given extra arguments; its summary.
+nlohmann::json command_run(const std::string& name, const std::string& scenario_yaml) {
+  const std::string dir = fresh_dir(name);
+  std::vector<std::string> args{binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0",
+                                "--log-dir", dir + "/run", "--quiet"};
+  if (!scenario_yaml.empty()) {
+    write_file(dir + "/s.yaml", scenario_yaml);
+    args.insert(args.end(), {"--scenario", dir + "/s.yaml"});
+  }
+  TestCanSocket bus("vcan0");
+  ChildProcess bridge(args, dir + "/bridge.out");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  for (int i = 0; i < 80; ++i) {
+    bus.send(thruster_command(800, static_cast<std::uint8_t>(i % 16)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  return nlohmann::json::parse(read_file(dir + "/run/summary.json"));
+}
+
+TEST(FaultEndToEnd, CommandFaultsDropAndDelayWhatTheDevicesReceive) {
+  // Every 2nd command lost on its way to the motor controller: it counts the counter gaps.
+  const auto dropped = command_run("cmd-drop",
+                                   "faults:\n  - {kind: drop, target: {message: OBC_ThrusterCmd, direction: from_onboard}, "
+                                   "params: {every_nth: 2}}\n");
+  // (Commands that arrive while it still boots are delivered but ignored.)
+  const auto& mcu = dropped["devices"]["motor_controller"];
+  EXPECT_NEAR(mcu["frames_in"].get<double>() + mcu["ignored_while_booting"].get<double>(), 40.0, 1.0) << mcu.dump();
+  EXPECT_NEAR(mcu["lost_commands"].get<double>(), 40.0, 2.0) << mcu.dump();
+  // A 25 ms delay shows in the command-to-step latency the bridge measures (a command takes
+  // effect at the first step at or after its delayed arrival: +25..35 ms at a 10 ms step).
+  const auto healthy = command_run("cmd-healthy", "");
+  const auto delayed = command_run("cmd-delay",
+                                   "faults:\n  - {kind: delay, target: {device: motor_controller, direction: from_onboard}, "
+                                   "params: {delay_s: 0.025}}\n");
+  // Medians (the histogram's buckets are 26 % wide) and means (a slow start adds outliers).
+  const auto& h = healthy["timing"]["command_to_step"];
+  const auto& d = delayed["timing"]["command_to_step"];
+  EXPECT_LE(h["p50_s"].get<double>(), 0.02) << h.dump();
+  EXPECT_GE(d["p50_s"].get<double>(), 0.025) << d.dump();
+  EXPECT_LE(d["p50_s"].get<double>(), 0.06) << d.dump();
+  EXPECT_GE(d["mean_s"].get<double>() - h["mean_s"].get<double>(), 0.015) << h.dump() << d.dump();
+  EXPECT_EQ(delayed["devices"]["motor_controller"]["lost_commands"].get<int>(), 0);
+}
+
+TEST(FaultEndToEnd, SameScenarioAndSeedGiveByteIdenticalLogsInFastMode) {
+  const std::string scenario = source_path("config/scenarios/flaky-can-node.yaml");
+  auto run = [&](const std::string& name, const std::string& seed) {
+    const std::string dir = fresh_dir(name);
+    const auto r = run_command(fmt::format("{} run --config {} --can vcan0 --fast --duration 120 --quiet --seed {} --control none "
+                                           "--scenario {} --log-dir {}/run",
+                                           binary_path("lauv-hil"), source_path("config/lauv.yaml"), seed, scenario, dir));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return dir + "/run";
+  };
+  const std::string a = run("seed-a", "7"), b = run("seed-b", "7"), c = run("seed-c", "8");
+  for (const char* log : {"/can.log", "/truth.csv", "/events.jsonl", "/faults.log"}) {
+    const std::string text = read_file(a + log);
+    EXPECT_GT(text.size(), 1000u) << log;
+    EXPECT_EQ(text, read_file(b + log)) << log << " differs between two runs with seed 7";
+  }
+  EXPECT_NE(read_file(a + "/faults.log"), read_file(c + "/faults.log")) << "another seed, other random faults";
+}
+
+}  // namespace
+}  // namespace lauv::test
