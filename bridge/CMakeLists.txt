@@ -9,8 +9,10 @@ target_link_libraries(lauv_bridge_config PUBLIC lauv_sim_core lauv_firmware_shim
 
 add_library(lauv_bridge_runtime STATIC
   time/pacer.cpp
+  time/realtime_setup.cpp
   timing/latency_histogram.cpp
   timing/timing_report.cpp
+  timing/step_timing_recorder.cpp
   transport/socketcan_link.cpp
   transport/serial_link.cpp
   transport/byte_pacer.cpp

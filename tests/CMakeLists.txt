@@ -104,6 +104,11 @@ target_link_libraries(fault_tests PRIVATE lauv_bridge_runtime)
 # Fault injection end to end on vcan (inside User-Mode Linux where the kernel has no CAN).
 add_executable(e2e_fault_tests e2e/fault_e2e_test.cpp)
 target_link_libraries(e2e_fault_tests PRIVATE lauv_test_support)
-add_dependencies(e2e_fault_tests lauv-hil)
+add_dependencies(e2e_fault_tests lauv-hil lauv-onboard-demo)
 add_test(NAME e2e_faults COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_fault_tests>)
 set_tests_properties(e2e_faults PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml)
+
+# Fault injection on the serial links, end to end: lauv-hil's twins on ptys, this process the
+# drivers; link and device faults per window, the control socket live, fast-mode determinism.
+lauv_test(e2e_serial_fault_tests e2e/serial_fault_e2e_test.cpp)
+add_dependencies(e2e_serial_fault_tests lauv-hil)

@@ -23,6 +23,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
     std::vector<std::string> scenarios;
     std::string control_socket;
     std::string control_tcp;
+    bool rt = false;            // issue 6 (timing)
+    int rt_priority = 80;
+    std::optional<int> cpu;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("run", "Be the LAUV's hardware: physics + device twins on SocketCAN and serial lines");
@@ -41,6 +44,16 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--control", opt->control_socket,
                   "control socket path (default <run folder>/control.sock, owner-only; 'none': no socket)");
   cmd->add_option("--control-tcp", opt->control_tcp, "also listen for control on loopback TCP, HOST:PORT (port 0: any)");
+  // issue 6 (timing): the OS side of real time (bridge/time/realtime_setup.h).
+  auto* rt_flag = cmd->add_flag("--rt", opt->rt,
+                                "real-time scheduling for bench HIL: SCHED_FIFO (--rt-priority) and mlockall; "
+                                "a clear warning and the run goes on where the OS refuses");
+  cmd->add_option("--rt-priority", opt->rt_priority, "SCHED_FIFO priority with --rt (1..99)")
+      ->check(CLI::Range(1, 99))
+      ->needs(rt_flag)
+      ->capture_default_str();
+  cmd->add_option("--cpu", opt->cpu, "pin the bridge to this CPU (sched_setaffinity; e.g. one kept free with isolcpus=)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([opt, &exit_code] {
     std::vector<ConfigOverride> overrides;
     for (const auto& s : opt->overrides) overrides.push_back(parse_override(s));
@@ -55,6 +68,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
     run.scenario_files = opt->scenarios;
     run.control_socket = opt->control_socket;
     run.control_tcp = opt->control_tcp;
+    run.rt.fifo_and_lock = opt->rt;
+    run.rt.priority = opt->rt_priority;
+    run.rt.cpu = opt->cpu;
     HilRunner runner(std::move(config), run);
     exit_code = runner.run();
   });

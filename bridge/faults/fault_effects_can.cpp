@@ -133,6 +133,21 @@ void FaultEngine::can_out(const can::CanFrame& frame, double t_s, double wall_s,
       mark_can(e, current.frame, true, k == FaultKind::kSilence ? "silenced" : "dropout");
       return;
     }
+    if (k == FaultKind::kFrozen && e.spec.target.device == transmitter_device(frame.id) && !is_heartbeat(frame.id)) {
+      // A stuck CAN sensor repeats its last reading exactly (its own noise stops too); only
+      // its E2E counter goes on, and the frame is sealed again.
+      const auto [stuck, first] = e.frozen_frames.try_emplace(frame.id, current.frame);
+      if (!first) {
+        const can::MessageDef* m = dbc_.find_message(frame.id, frame.extended);
+        const can::SignalDef* counter = m ? m->find_signal("Counter") : nullptr;
+        const auto value = counter ? static_cast<std::uint8_t>(can::decode_raw(*counter, current.frame.data.data())) : std::uint8_t{0};
+        current.frame.data = stuck->second.data;
+        if (m != nullptr) can::seal(*m, current.frame, value);
+        ++e.frames_touched;
+        mark_can(e, current.frame, true, "frozen");
+      }
+      continue;
+    }
     if (!matches_can(e, current.frame, true) || k == FaultKind::kSilence || k == FaultKind::kDropout) continue;
     switch (k) {
       case FaultKind::kDrop:

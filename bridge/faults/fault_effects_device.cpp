@@ -46,6 +46,7 @@ const sim::VehicleState& FaultEngine::truth_for(const std::string& device, const
     const double elapsed_s = truth.time_s - e.on_s;
     switch (k) {
       case FaultKind::kFrozen:
+        // Serial devices sample a frozen world (CAN devices' frames are frozen as sent).
         if (e.frozen) {
           *view = *e.frozen;
           view->time_s = truth.time_s;

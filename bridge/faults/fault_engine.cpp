@@ -190,6 +190,7 @@ void FaultEngine::deactivate(Entry& e, double t_s, const char* why) {
     e.held.reset();
   }
   e.frozen.reset();
+  e.frozen_frames.clear();
   events_.event(t_s, "faults", "fault_off", describe(e) + fmt::format(" ({}, {} frames touched)", why, e.frames_touched));
 }
 

@@ -75,6 +75,7 @@ class FaultEngine {
     std::map<std::uint32_t, int> counter_base;       // counter faults: per ID
     std::map<std::uint32_t, std::uint64_t> counter_frames;
     std::optional<sim::VehicleState> frozen;
+    std::map<std::uint32_t, can::CanFrame> frozen_frames;  // CAN devices: the payload each message is stuck at
     std::uint64_t emitted = 0;  // injections since activation: the k-th is due at on_s + k / rate_hz
     bool emitted_once = false;
     std::optional<double> stuck_rad;

@@ -16,6 +16,7 @@
 #include "logging/run_folder.h"
 #include "motor_controller_twin.h"
 #include "runtime/serial_devices.h"
+#include "timing/timing_report.h"  // issue 6 (timing)
 #include "sensor_twins.h"
 #include "servo_controller_twin.h"
 
@@ -136,7 +137,7 @@ void HilRunner::on_frame(const ReceivedCanFrame& rx) {
 }
 
 void HilRunner::route_command(const can::CanFrame& frame, double t_now, double wall_rx_s, shim::DeviceWorld& w) {
-  if (options_.realtime) command_latency_.record(Pacer::realtime_now_s() - wall_rx_s);
+  if (options_.realtime) step_timing_.record_command(Pacer::realtime_now_s() - wall_rx_s);
   const auto route = routes_.find(frame.id);
   if (!frame.extended && route != routes_.end()) {
     for (auto* twin : route->second) twin->receive(frame, t_now, w);
@@ -228,7 +229,13 @@ void HilRunner::step() {
 void HilRunner::send_due(double t_limit_s) {
   if (!serial_ports_.empty()) {
     const double wall_s = wall_now_s();
-    for (auto& port : serial_ports_) port->send_due(t_limit_s, wall_s);
+    for (auto& port : serial_ports_) {
+      // issue 6 (timing): in real time t_limit_s is the wall's virtual time now; fast mode
+      // writes every byte at its nominal departure.
+      if (const double due_s = port->next_departure_s(); due_s <= t_limit_s)
+        step_timing_.record_serial_send(options_.realtime ? t_limit_s - due_s : 0.0);
+      port->send_due(t_limit_s, wall_s);
+    }
   }
   while (!egress_.empty() && egress_.top().t_s <= t_limit_s) {
     const TimedFrame f = egress_.top();
@@ -255,6 +262,8 @@ void HilRunner::send_due(double t_limit_s) {
 
 void HilRunner::transmit(const TimedFrame& f) {
   const double stamp_s = options_.realtime ? Pacer::realtime_now_s() : kFastModeEpoch_s + f.t_s;
+  // issue 6 (timing): actual send (wall, as virtual time) against the frame's nominal time.
+  step_timing_.record_frame_send(options_.realtime ? pacer_.wall_elapsed_s() - f.t_s : 0.0);
   if (link_->send(f.frame)) {
     ++bus_.tx_frames;
     logs_->can_frame(stamp_s, link_->interface(), f.frame, false);
@@ -281,17 +290,20 @@ void HilRunner::schedule_wake() {
 void HilRunner::wake() {
   const double dt = config_.simulation.step_s;
   // The accumulator: run every step whose deadline has passed (catch-up after a late wake).
-  while (!stopping_ && !paused_ && pacer_.lateness_s(static_cast<double>(steps_done_) * dt) >= 0.0) {
-    const double lateness_s = pacer_.lateness_s(static_cast<double>(steps_done_) * dt);
-    max_lateness_s_ = std::max(max_lateness_s_, lateness_s);
-    step_lateness_.record(lateness_s);
+  // issue 6 (timing): one clock read when a step starts (its lateness), one when it is done.
+  step_timing_.begin_wake();
+  while (!stopping_ && !paused_) {
+    const std::int64_t deadline_ns = pacer_.deadline_ns(static_cast<double>(steps_done_) * dt);
+    const std::int64_t start_ns = Pacer::monotonic_now_ns();
+    if (start_ns < deadline_ns) break;
+    max_lateness_s_ = std::max(max_lateness_s_, static_cast<double>(start_ns - deadline_ns) * 1e-9);
     // (No io_.poll() here: Asio forbids polling from inside run(). Frames arriving during a
     // catch-up are taken by their handler right after and apply at the next step.)
-    const std::int64_t compute_start_ns = Pacer::monotonic_now_ns();
     step();
-    step_compute_.record(static_cast<double>(Pacer::monotonic_now_ns() - compute_start_ns) * 1e-9);
+    step_timing_.record_step(deadline_ns, start_ns, Pacer::monotonic_now_ns());
     if (options_.duration_s > 0.0 && simulation_.state().time_s >= options_.duration_s - 1e-9) stop("duration reached");
   }
+  step_timing_.end_wake();
   send_due(pacer_.wall_elapsed_s());
   logs_->flush();
   fault_marks_->flush();
@@ -321,9 +333,10 @@ void HilRunner::print_status(bool final_line) {
   const double wall = pacer_.wall_elapsed_s();
   const std::string line = fmt::format(
       "t {:7.2f} s  rtf {:5.2f}  depth {:6.2f} m  speed {:4.2f} m/s  heading {:6.1f} deg  pitch {:6.1f} deg  "
-      "rx {} tx {}  bad {}  link {}",
+      "rx {} tx {}  bad {}  link {}  late p99 {:.2f} ms  overruns {}",
       s.time_s, wall > 0 ? s.time_s / wall : 0.0, s.depth_m(), s.nu(0), s.euler.psi_rad * kDegPerRad,
-      s.euler.theta_rad * kDegPerRad, bus_.rx_frames, bus_.tx_frames, bad, link_status());
+      s.euler.theta_rad * kDegPerRad, bus_.rx_frames, bus_.tx_frames, bad, link_status(),
+      step_timing_.step_lateness().quantile_s(0.99) * 1e3, step_timing_.overruns());  // issue 6 (timing)
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   if (tty && !final_line) {
     fmt::print(stderr, "\r{}\033[K", line);
@@ -339,14 +352,10 @@ void HilRunner::write_summary() {
   j["t_sim_s"] = s.time_s;
   j["steps"] = steps_done_;
   j["max_step_lateness_s"] = max_lateness_s_;
-  auto stats = [](const LatencyHistogram& h) {
-    return nlohmann::ordered_json{{"count", h.count()},          {"mean_s", h.mean_s()},
-                                  {"p50_s", h.quantile_s(0.5)},  {"p99_s", h.quantile_s(0.99)},
-                                  {"p999_s", h.quantile_s(0.999)}, {"max_s", h.max_s()}};
-  };
-  j["timing"] = {{"step_lateness", stats(step_lateness_)},
-                 {"step_compute", stats(step_compute_)},
-                 {"command_to_step", stats(command_latency_)}};
+  // issue 6 (timing): every metric's statistics (timing.json has the buckets too).
+  j["timing"] = nlohmann::ordered_json::object();
+  for (const auto& [name, h] : step_timing_.metrics()) j["timing"][name] = StepTimingRecorder::stats_json(*h);
+  j["timing_counters"] = step_timing_.counters_json();
   nlohmann::ordered_json faults = nlohmann::ordered_json::array();
   for (const auto& e : faults_->faults())
     faults.push_back({{"id", e.id}, {"name", e.spec.name}, {"kind", to_string(e.spec.kind)}, {"state", to_string(e.state)},
@@ -380,6 +389,21 @@ void HilRunner::write_summary() {
   }
   LogFile out(logs_->folder() + "/summary.json");
   out.append_now(j.dump(2) + "\n");
+}
+
+// issue 6 (timing): timing.json / timing.csv in the run folder (read by `lauv-hil jitter`).
+void HilRunner::write_timing() {
+  nlohmann::ordered_json counters = step_timing_.counters_json();
+  counters["mode"] = options_.realtime ? "realtime" : "fast";
+  counters["t_sim_s"] = simulation_.state().time_s;
+  counters["max_step_lateness_s"] = max_lateness_s_;
+  counters["realtime_applied"] = rt_outcome_.applied;
+  counters["realtime_warnings"] = rt_outcome_.warnings;
+  try {
+    write_timing_files(logs_->folder(), step_timing_.metrics(), counters);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "lauv-hil: no timing files: {}\n", e.what());
+  }
 }
 
 void HilRunner::stop(const std::string& why) {
@@ -422,6 +446,18 @@ int HilRunner::run() {
     fmt::print(stderr, "lauv-hil: seed {}{}\n", config_.simulation.seed,
                faults_->faults().empty() ? "" : fmt::format(", {} faults armed (faults.log marks every frame they touch)", faults_->faults().size()));
   faults_->notify("start", 0.0);
+  // issue 6 (timing): --rt (SCHED_FIFO, mlockall) and --cpu, each refusal a clear warning.
+  if (options_.rt.fifo_and_lock || options_.rt.cpu) {
+    rt_outcome_ = apply_realtime(options_.rt);
+    for (const auto& a : rt_outcome_.applied) {
+      fmt::print(stderr, "lauv-hil: real-time: {}\n", a);
+      logs_->event(0.0, "bridge", "realtime", a);
+    }
+    for (const auto& w : rt_outcome_.warnings) {
+      fmt::print(stderr, "lauv-hil: warning: {}\n", w);
+      logs_->event(0.0, "bridge", "realtime_warning", w);
+    }
+  }
   pacer_.start();
   // The twins' first frames (heartbeats at power-on) before the first step.
   shim::DeviceWorld w = world();
@@ -438,7 +474,9 @@ int HilRunner::run() {
         io_.restart();
         continue;
       }
+      const std::int64_t compute_start_ns = Pacer::monotonic_now_ns();  // issue 6 (timing)
       step();
+      step_timing_.record_unpaced_step(Pacer::monotonic_now_ns() - compute_start_ns);
       send_due(simulation_.state().time_s + config_.simulation.step_s);
       if (options_.duration_s > 0.0 && simulation_.state().time_s >= options_.duration_s - 1e-9) stop("duration reached");
       if (steps_done_ % 100 == 0) {
@@ -455,6 +493,7 @@ int HilRunner::run() {
   fault_marks_->flush();
   for (auto& port : serial_ports_) port->flush();
   write_summary();
+  write_timing();  // issue 6 (timing)
   print_status(true);
   if (link_) link_->close();
   if (control_) control_->close();

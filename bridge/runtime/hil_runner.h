@@ -21,7 +21,9 @@
 #include "logging/run_logs.h"
 #include "runtime/serial_port_runtime.h"
 #include "time/pacer.h"
+#include "time/realtime_setup.h"  // issue 6 (timing): --rt
 #include "timing/latency_histogram.h"
+#include "timing/step_timing_recorder.h"  // issue 6 (timing)
 #include "transport/socketcan_link.h"
 #include "vehicle_simulation.h"
 
@@ -36,6 +38,7 @@ struct RunOptions {
   std::vector<std::string> scenario_files;  // fault scenarios (config/scenarios/*.yaml)
   std::string control_socket;  // empty: <run folder>/control.sock; "none": no control socket
   std::string control_tcp;     // "127.0.0.1:PORT" to listen on loopback TCP too (empty: no)
+  RealtimeRequest rt;          // issue 6 (timing): --rt (SCHED_FIFO, mlockall), --rt-priority, --cpu
 };
 
 // Fast mode stamps its logs with this epoch + virtual time instead of the wall clock, so the
@@ -121,9 +124,11 @@ class HilRunner : public shim::FrameSink, public ControlHandler {
   Pacer pacer_;
   long long steps_done_ = 0;
   double max_lateness_s_ = 0.0;
-  LatencyHistogram step_lateness_;       // wake-up after each step's deadline
-  LatencyHistogram command_latency_;     // kernel receive timestamp -> the step that applies it
-  LatencyHistogram step_compute_;        // one step's CPU time
+  // issue 6 (timing): step lateness, compute time, catch-up, overruns, missed deadlines,
+  // frame send lateness, command-to-step latency; timing.json/csv at exit.
+  StepTimingRecorder step_timing_{config_.simulation.step_s};
+  RealtimeOutcome rt_outcome_;  // what --rt / --cpu applied, and what the OS refused
+  void write_timing();
   double next_status_wall_s_ = 0.0;
   BusCounters bus_;
   std::unique_ptr<ControlServer> control_;

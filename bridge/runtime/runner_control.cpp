@@ -14,11 +14,6 @@ namespace lauv::bridge {
 
 namespace {
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
-nlohmann::ordered_json histogram_json(const LatencyHistogram& h) {
-  return {{"count", h.count()},          {"mean_s", h.mean_s()},           {"p50_s", h.quantile_s(0.5)},
-          {"p99_s", h.quantile_s(0.99)}, {"p999_s", h.quantile_s(0.999)}, {"max_s", h.max_s()}};
-}
 }  // namespace
 
 nlohmann::ordered_json HilRunner::status_json() const {
@@ -48,11 +43,16 @@ nlohmann::ordered_json HilRunner::status_json() const {
 }
 
 nlohmann::ordered_json HilRunner::timing_json() const {
-  return {{"step_lateness", histogram_json(step_lateness_)},
-          {"step_compute", histogram_json(step_compute_)},
-          {"command_to_step", histogram_json(command_latency_)},
-          {"max_step_lateness_s", max_lateness_s_},
-          {"steps", steps_done_}};
+  // issue 6 (timing): every metric's statistics and the counters (overruns, missed
+  // deadlines, catch-up run lengths), as in timing.json without the buckets.
+  nlohmann::ordered_json j;
+  for (const auto& [name, h] : step_timing_.metrics()) j[name] = StepTimingRecorder::stats_json(*h);
+  j["max_step_lateness_s"] = max_lateness_s_;
+  j["steps"] = steps_done_;
+  j["counters"] = step_timing_.counters_json();
+  j["realtime_applied"] = rt_outcome_.applied;
+  j["realtime_warnings"] = rt_outcome_.warnings;
+  return j;
 }
 
 nlohmann::ordered_json HilRunner::handle(const std::string& command, const nlohmann::json& args) {

@@ -284,3 +284,116 @@ TEST(FaultEndToEnd, SameScenarioAndSeedGiveByteIdenticalLogsInFastMode) {
 
 }  // namespace
 }  // namespace lauv::test
+
+namespace lauv::test {
+namespace {
+
+// The demo mission with config/scenarios/fin-jam.yaml: the jam at 10 s drives the first leg's
+// depth error out of its tolerance; clearing the fault live through `lauv-hil ctl` gives the
+// controller its fin back and the second leg is in tolerance again. The bridge keeps real time.
+TEST(FaultEndToEnd, FinJamBreaksTheMissionAndClearingItRestoresControl) {
+  const std::string dir = fresh_dir("fin-jam");
+  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0", "--log-dir",
+                       dir + "/run", "--quiet", "--scenario", source_path("config/scenarios/fin-jam.yaml")},
+                      dir + "/bridge.out");
+  ChildProcess onboard({binary_path("lauv-onboard-demo"), "--can", "vcan0", "--dbc", source_path("can-defs/lauv.dbc"), "--quiet",
+                        "--leg-duration", "45", "--summary", dir + "/mission.json"},
+                       dir + "/onboard.out");
+  // Leg 1 runs from the end of the boot (~2 s) to ~47 s: clear the jam a little before its end.
+  const std::string socket = dir + "/run/control.sock";
+  std::this_thread::sleep_for(std::chrono::seconds(40));
+  const auto faults = run_command(fmt::format("{} ctl --socket {} --json faults", binary_path("lauv-hil"), socket));
+  ASSERT_EQ(faults.exit_code, 0) << faults.err;
+  EXPECT_NE(faults.out.find("\"state\":\"active\""), std::string::npos) << faults.out;
+  const auto cleared = run_command(fmt::format("{} ctl --socket {} clear-fault 1", binary_path("lauv-hil"), socket));
+  ASSERT_EQ(cleared.exit_code, 0) << cleared.err;
+  EXPECT_EQ(onboard.wait(200.0), 0) << read_file(dir + "/onboard.out");
+  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+
+  const auto mission = nlohmann::json::parse(read_file(dir + "/mission.json"));
+  ASSERT_EQ(mission["legs"].size(), 2u) << mission.dump();
+  EXPECT_GT(mission["legs"][0]["depth_error_max_m"].get<double>(), 0.3) << mission["legs"][0].dump();
+  EXPECT_LE(mission["legs"][1]["depth_error_max_m"].get<double>(), 0.3) << mission["legs"][1].dump();
+  EXPECT_LE(mission["legs"][1]["heading_error_max_deg"].get<double>(), 5.0) << mission["legs"][1].dump();
+  const auto summary = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
+  // Real time kept: every step on time within a few ms (p99), none more than a tenth of a second late.
+  EXPECT_LE(summary["timing"]["step_lateness"]["p99_s"].get<double>(), 0.026) << summary["timing"].dump();
+  EXPECT_LT(summary["max_step_lateness_s"].get<double>(), 0.1);
+  EXPECT_EQ(summary["faults"][0]["state"], "cleared");
+  const std::string events = read_file(dir + "/run/events.jsonl");
+  EXPECT_NE(events.find("\"event\":\"fault_on\",\"detail\":\"1:port-fin-jam kind=fin_stuck fin=1"), std::string::npos) << events;
+  EXPECT_NE(events.find("\"event\":\"fault_cleared\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace lauv::test
+
+namespace lauv::test {
+namespace {
+
+// Device and physics faults as the devices report them: the motor reversed and dead under a
+// steady command, the GPS without a fix, a drifting depth, a frozen AHRS, a leak that sinks
+// the vehicle.
+TEST(FaultEndToEnd, DeviceAndPhysicsFaultsShowInWhatTheDevicesReport) {
+  const std::string dir = fresh_dir("physics");
+  write_file(dir + "/p.yaml", R"(faults:
+  - {name: gps-no-fix, kind: gps_no_fix, target: {device: gps}, trigger: {at_s: 7}, duration_s: 2.5}
+  - {name: depth-drift, kind: drift, target: {device: depth_sensor, field: depth_m}, params: {rate: 1.0}, trigger: {at_s: 2}, duration_s: 4}
+  - {name: motor-reversed, kind: thruster_reversed, trigger: {at_s: 4}, duration_s: 3}
+  - {name: motor-dead, kind: thruster_dead, trigger: {at_s: 9}, duration_s: 3}
+  - {name: ahrs-frozen, kind: frozen, target: {device: ahrs}, trigger: {at_s: 9}, duration_s: 2}
+  - {name: leak, kind: leak, params: {rate_N_s: 100, max_N: 200, position_m: [0, 0, 0]}, trigger: {at_s: 12}}
+)");
+  TestCanSocket bus("vcan0");
+  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0", "--log-dir",
+                       dir + "/run", "--quiet", "--duration", "16", "--scenario", dir + "/p.yaml"},
+                      dir + "/bridge.out");
+  std::vector<Seen> seen;
+  std::uint8_t counter = 0;
+  double next_command_s = 0.0;
+  const double give_up_s = wall_now_s() + 40.0;
+  while (bridge.running() && wall_now_s() < give_up_s) {
+    if (wall_now_s() >= next_command_s) {
+      bus.send(thruster_command(1000, counter++));
+      next_command_s = wall_now_s() + 0.1;
+    }
+    if (auto f = bus.receive(0.02)) seen.push_back({bus.last_stamp_s() > 0 ? bus.last_stamp_s() : wall_now_s(), *f});
+  }
+  ASSERT_EQ(bridge.wait(5.0), 0) << read_file(dir + "/bridge.out");
+  const auto w = fault_windows(dir + "/run/events.jsonl");
+  auto last_in = [&](const std::string& fault, std::uint32_t id) {
+    const auto frames = of_id(seen, id, w.at(fault).first + 0.05, w.at(fault).second - 0.05);
+    EXPECT_FALSE(frames.empty()) << fault;
+    return frames.empty() ? can::CanFrame{} : frames.back().frame;
+  };
+  auto last_before = [&](const std::string& fault, std::uint32_t id) {
+    const auto frames = of_id(seen, id, 0, w.at(fault).first - 0.05);
+    EXPECT_FALSE(frames.empty()) << fault;
+    return frames.empty() ? can::CanFrame{} : frames.back().frame;
+  };
+  // Reversed: the motor turns the other way at the commanded speed (its status says so).
+  EXPECT_GT(decode(last_before("motor-reversed", 0x030), "MCU_ThrusterStatus", "ActualRpm"), 800.0);
+  EXPECT_LT(decode(last_in("motor-reversed", 0x030), "MCU_ThrusterStatus", "ActualRpm"), -800.0);
+  // Dead: it spins down (0.3 s lag) and stays still though commanded.
+  EXPECT_LT(std::abs(decode(last_in("motor-dead", 0x030), "MCU_ThrusterStatus", "ActualRpm")), 50.0);
+  // No fix: FixType 0 and no satellites while the fault lasts, a fix before.
+  EXPECT_GT(decode(last_before("gps-no-fix", 0x070), "GPS_FixLatitude", "FixType"), 0.0);
+  EXPECT_EQ(decode(last_in("gps-no-fix", 0x070), "GPS_FixLatitude", "FixType"), 0.0);
+  EXPECT_EQ(decode(last_in("gps-no-fix", 0x070), "GPS_FixLatitude", "Satellites"), 0.0);
+  // Drift 1 m/s for 4 s: the reported depth runs away from the truth (the vehicle floats).
+  EXPECT_GT(decode(last_in("depth-drift", 0x050), "DEPTH_Data", "Depth") - decode(last_before("depth-drift", 0x050), "DEPTH_Data", "Depth"),
+            3.0);
+  // Frozen: the AHRS repeats one attitude (every signal but the counter and CRC) while it lasts.
+  const auto frozen = of_id(seen, 0x020, w.at("ahrs-frozen").first + 0.05, w.at("ahrs-frozen").second - 0.05);
+  ASSERT_GT(frozen.size(), 50u);
+  for (const auto& s : frozen)
+    for (const char* signal : {"Roll", "Pitch", "Yaw"})
+      EXPECT_EQ(decode(s.frame, "AHRS_Euler", signal), decode(frozen.front().frame, "AHRS_Euler", signal)) << signal;
+  // Leak: 200 N of water sinks the vehicle the depth sensor reports.
+  const auto depth_end = of_id(seen, 0x050, w.at("leak").first + 3.5, 1e300);
+  ASSERT_FALSE(depth_end.empty());
+  EXPECT_GT(decode(depth_end.back().frame, "DEPTH_Data", "Depth") - decode(last_before("leak", 0x050), "DEPTH_Data", "Depth"), 0.3);
+}
+
+}  // namespace
+}  // namespace lauv::test
