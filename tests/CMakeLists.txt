@@ -14,6 +14,14 @@ function(lauv_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+# A long real-time test on the host: holds the same lock as the UML real-time tests so the
+# two cores are never shared by two of them.
+function(lauv_realtime_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE lauv_test_support)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+endfunction()
+
 lauv_test(sim_core_tests
   sim-core/kinematics_test.cpp
   sim-core/hydrodynamics_test.cpp
@@ -70,7 +78,7 @@ add_dependencies(e2e_serial_tests lauv-hil)
 
 # The serial closed loop in real time (~75 s): lauv-hil's serial twins on ptys flown by
 # lauv-onboard-serial; judged on truth.csv.
-lauv_test(e2e_serial_closed_loop_tests e2e/serial_closed_loop_test.cpp)
+lauv_realtime_test(e2e_serial_closed_loop_tests e2e/serial_closed_loop_test.cpp)
 add_dependencies(e2e_serial_closed_loop_tests lauv-hil lauv-onboard-serial)
 
 # lauv-hil jitter: capture reader, statistics, bus load, pairs, timing files and the CLI.
