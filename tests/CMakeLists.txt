@@ -120,3 +120,6 @@ set_tests_properties(e2e_faults PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_um
 # drivers; link and device faults per window, the control socket live, fast-mode determinism.
 lauv_test(e2e_serial_fault_tests e2e/serial_fault_e2e_test.cpp)
 add_dependencies(e2e_serial_fault_tests lauv-hil)
+
+# The bridge measures itself (issue 6): tests/timing/.
+add_subdirectory(timing)

@@ -8,6 +8,10 @@ if(LAUV_BUILD_BENCHMARKS)
   add_executable(lauv-bench-jitter bench/jitter_bench.cpp)
   target_compile_definitions(lauv-bench-jitter PRIVATE LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(lauv-bench-jitter PRIVATE lauv_bridge_analysis benchmark::benchmark)
+  # issue 6: the cost of the bridge measuring itself (with and without, per step).
+  add_executable(lauv-bench-step-timing bench/step_timing_bench.cpp)
+  target_compile_definitions(lauv-bench-step-timing PRIVATE LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(lauv-bench-step-timing PRIVATE lauv_bridge_runtime benchmark::benchmark)
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/candump-decode/CMakeLists.txt)
