@@ -35,6 +35,11 @@ bool FaultEngine::matches_can(const Entry& e, const can::CanFrame& frame, bool t
   if (dir == FaultDirection::kToOnboard && !to_onboard) return false;
   if (dir == FaultDirection::kFromOnboard && to_onboard) return false;
   if (!t.can_ids.empty() && std::find(t.can_ids.begin(), t.can_ids.end(), frame.id) == t.can_ids.end()) return false;
+  if (!t.where_signal.empty()) {
+    const can::MessageDef* m = dbc_.find_message(frame.id, frame.extended);
+    const can::SignalDef* sig = m ? m->find_signal(t.where_signal) : nullptr;
+    if (sig == nullptr || std::abs(can::decode(*sig, frame.data.data()) - t.where_value) > 0.5 * std::abs(sig->factor)) return false;
+  }
   if (!t.device.empty()) {
     // A device's frames are the ones it sends (to the on-board side) or receives (from it).
     if (to_onboard ? transmitter_device(frame.id) != t.device : !receiver_is(frame.id, t.device)) return false;
@@ -294,8 +299,10 @@ void FaultEngine::can_injections(double t0_s, double t1_s, std::vector<FaultedFr
       }
       continue;
     }
-    // From the count, not a running sum: no drift, exactly rate_hz frames per second.
-    for (double t = e.on_s + static_cast<double>(e.emitted) / p.rate_hz; t < t1_s - 1e-9;
+    // From the count, not a running sum: no drift, exactly rate_hz frames per second, none at
+    // or after the end of the fault's window.
+    const double end_s = e.spec.duration_s ? std::min(t1_s, e.on_s + *e.spec.duration_s) : t1_s;
+    for (double t = e.on_s + static_cast<double>(e.emitted) / p.rate_hz; t < end_s - 1e-9;
          t = e.on_s + static_cast<double>(++e.emitted) / p.rate_hz) {
       out.push_back({f, std::max(t, t0_s), e.id, "injected"});
       ++e.frames_touched;

@@ -172,7 +172,8 @@ void FaultEngine::serial_injections(const std::string& device, double t0_s, doub
       }
       continue;
     }
-    for (double t = e.on_s + static_cast<double>(e.emitted) / p.rate_hz; t < t1_s - 1e-9;
+    const double end_s = e.spec.duration_s ? std::min(t1_s, e.on_s + *e.spec.duration_s) : t1_s;  // none at the window's end
+    for (double t = e.on_s + static_cast<double>(e.emitted) / p.rate_hz; t < end_s - 1e-9;
          t = e.on_s + static_cast<double>(++e.emitted) / p.rate_hz)
       make(std::max(t, t0_s));
   }

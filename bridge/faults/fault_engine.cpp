@@ -24,6 +24,7 @@ FaultEngine::FaultEngine(const can::Database& dbc, std::uint64_t seed, FaultRunI
     : dbc_(dbc), seed_(seed), run_(std::move(run)), events_(events), marks_(marks) {}
 
 std::string FaultEngine::canonical_device(const std::string& name) const {
+  if (name == "umodem") return "micromodem";  // the serial wiring's key for the Micro-Modem twin
   for (std::size_t i = 0; i < run_.can_nodes.size(); ++i)
     if (run_.can_nodes[i] == name) return run_.can_devices[i];
   return name;

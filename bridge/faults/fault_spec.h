@@ -62,6 +62,9 @@ struct FaultTarget {
   FaultDirection direction = FaultDirection::kToOnboard;
   int fin = -1;        // physics faults on one fin
   std::string field;   // device faults: depth_m, roll_deg, pitch_deg, heading_deg, p/q/r_deg_s, u_m_s, x_m, y_m
+  // CAN frames whose signal has this value only (`where: {BeaconId: 2}`: one LBL beacon lost).
+  std::string where_signal;
+  double where_value = 0.0;
 };
 
 struct FaultParams {

@@ -165,7 +165,7 @@ std::vector<std::uint8_t> hex_bytes(const Ctx& c, const YAML::Node& n, const std
 }
 
 void parse_target(const Ctx& c, const YAML::Node& n, const can::Database& dbc, FaultSpec& f) {
-  check_keys(c, n, "target", {"link", "device", "id", "message", "direction", "fin", "field"});
+  check_keys(c, n, "target", {"link", "device", "id", "message", "direction", "fin", "field", "where"});
   FaultTarget& t = f.target;
   if (n["link"]) t.link = text(c, n["link"], "target.link");
   if (n["device"]) t.device = text(c, n["device"], "target.device");
@@ -198,6 +198,18 @@ void parse_target(const Ctx& c, const YAML::Node& n, const can::Database& dbc, F
     t.direction = d == "to_onboard" ? FaultDirection::kToOnboard : d == "from_onboard" ? FaultDirection::kFromOnboard : FaultDirection::kBoth;
   }
   if (n["fin"]) t.fin = integer(c, n["fin"], "target.fin", 0, 7);
+  if (n["where"]) {
+    const YAML::Node& where = n["where"];
+    if (!where.IsMap() || where.size() != 1) c.fail(where, "target.where", "expected one signal and its value, e.g. {BeaconId: 2}");
+    t.where_signal = where.begin()->first.as<std::string>();
+    t.where_value = number(c, where.begin()->second, "target.where." + t.where_signal);
+    if (t.can_ids.empty()) c.fail(where, "target.where", "where needs target.message (or id)");
+    for (std::uint32_t id : t.can_ids) {
+      const can::MessageDef* m = dbc.find_message(id);
+      if (m == nullptr || m->find_signal(t.where_signal) == nullptr)
+        c.fail(where, "target.where", fmt::format("message 0x{:03X} has no signal '{}'", id, t.where_signal));
+    }
+  }
   if (n["field"]) {
     t.field = choice(c, n["field"], "target.field", Condition::variables());
     if (t.field == "t_s" || t.field == "speed_m_s") c.fail(n["field"], "target.field", "t_s and speed_m_s cannot be faulted");

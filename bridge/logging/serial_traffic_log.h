@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -34,10 +35,12 @@ class SerialDecodedLog : public shim::DecodedSink {
  public:
   explicit SerialDecodedLog(const std::string& path);
   void decoded(double t_sim_s, bool from_driver, std::string_view text) override;
+  void set_wall_clock(std::function<double()> wall_clock) { wall_clock_ = std::move(wall_clock); }
   void flush() { file_.flush(); }
 
  private:
   LogFile file_;
+  std::function<double()> wall_clock_;  // empty: CLOCK_REALTIME
 };
 
 std::string serial_decoded_line(double t_sim_s, double t_wall_s, bool from_driver, std::string_view text);

@@ -69,7 +69,10 @@ void HilRunner::build_faults() {
       }
     }
   }
-  for (auto& port : serial_ports_) port->set_faults(faults_.get());
+  for (auto& port : serial_ports_) {
+    port->set_faults(faults_.get());
+    port->set_wall_clock([this] { return wall_now_s(); });
+  }
 }
 
 double HilRunner::wall_now_s() const {

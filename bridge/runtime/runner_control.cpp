@@ -143,7 +143,16 @@ nlohmann::ordered_json HilRunner::handle(const std::string& command, const nlohm
   }
   if (command == "clear-fault") {
     if (args.contains("all") && args["all"] == true) return {{"cleared", faults_->clear_all(t_now)}};
-    if (!args.contains("id") || !args["id"].is_number_integer()) throw ControlError("clear-fault takes {\"id\": N} or {\"all\": true}");
+    if (args.contains("id") && args["id"].is_string()) {
+      // By name: every fault of that name.
+      int n = 0;
+      for (const auto& e : faults_->faults())
+        if (e.spec.name == args["id"].get<std::string>()) n += faults_->clear(e.id, t_now) ? 1 : 0;
+      if (n == 0) throw ControlError(fmt::format("no fault named '{}' (see `faults`)", args["id"].get<std::string>()));
+      return {{"cleared", n}};
+    }
+    if (!args.contains("id") || !args["id"].is_number_integer())
+      throw ControlError("clear-fault takes {\"id\": N}, {\"id\": \"NAME\"} or {\"all\": true}");
     const int id = args["id"].get<int>();
     if (!faults_->clear(id, t_now)) throw ControlError(fmt::format("no fault with id {} (see `faults`)", id));
     return {{"cleared", 1}};

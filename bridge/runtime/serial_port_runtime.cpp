@@ -16,13 +16,18 @@ SerialPortRuntime::SerialPortRuntime(std::unique_ptr<shim::SerialTwin> twin, std
   }
 }
 
+void SerialPortRuntime::set_wall_clock(std::function<double()> wall_clock) {
+  wall_clock_ = wall_clock;
+  if (decoded_log_) decoded_log_->set_wall_clock(std::move(wall_clock));
+}
+
 std::optional<std::string> SerialPortRuntime::open() { return link_->open(); }
 
 void SerialPortRuntime::start(double* sim_time_s) {
   sim_time_s_ = sim_time_s;
   link_->start(
       [this](const std::uint8_t* data, std::size_t n) {
-        log_.record(*sim_time_s_, Pacer::realtime_now_s(), true, data, n);
+        log_.record(*sim_time_s_, wall_clock_ ? wall_clock_() : Pacer::realtime_now_s(), true, data, n);
         ingress_.insert(ingress_.end(), data, data + n);
       },
       [this](SerialLinkEvent e, const std::string& detail) {

@@ -2,6 +2,7 @@
 // traffic log. The runner feeds it every step and asks it when its next byte is due.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ class SerialPortRuntime : public shim::ByteSink {
   }
 
   void write(const std::uint8_t* data, std::size_t n, double t_send_s) override;  // ByteSink
+  void write_line_echo(const std::uint8_t* data, std::size_t n, double t_send_s) override { pacer_.push(data, n, t_send_s); }
+  // Wall-clock stamps for the logs (fast mode: the fixed epoch + virtual time, reproducible).
+  void set_wall_clock(std::function<double()> wall_clock);
   // Faults on this link (drop, delay, corrupt, inject, garbage ...); null: none.
   void set_faults(FaultEngine* faults) { faults_ = faults; }
 
@@ -50,6 +54,7 @@ class SerialPortRuntime : public shim::ByteSink {
   shim::EventSink& events_;
   std::vector<std::uint8_t> ingress_;
   FaultEngine* faults_ = nullptr;
+  std::function<double()> wall_clock_;
   std::vector<ByteChunk> fault_scratch_;
   std::vector<ByteChunk> delayed_ingress_;  // driver bytes a delay fault holds back
   std::vector<std::uint8_t> egress_scratch_;

@@ -109,7 +109,7 @@ void KellerTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, De
   if (n == 0) return;
   counters_.bytes_in += n;
   // The echo is the transceiver's, not the firmware's: it comes back whatever the device does.
-  if (params_.local_echo) schedule(std::vector<std::uint8_t>(data, data + n), t_s);
+  if (params_.local_echo) tx_.push(std::vector<std::uint8_t>(data, data + n), t_s, {}, true);
   if (booting(t_s) || !line_baud_ok_) {
     counters_.discarded_bytes += n;
     return;

@@ -24,6 +24,9 @@ class ByteSink {
   // The device starts sending these bytes at virtual time t_send_s (the link paces them).
   virtual void write(const std::uint8_t* data, std::size_t n, double t_send_s) = 0;
   void write(const std::vector<std::uint8_t>& bytes, double t_send_s) { write(bytes.data(), bytes.size(), t_send_s); }
+  // Bytes the line returns by itself (a transceiver's local echo): on the same wire, but not
+  // the device's, so device faults leave them alone.
+  virtual void write_line_echo(const std::uint8_t* data, std::size_t n, double t_send_s) { write(data, n, t_send_s); }
 };
 
 // One human-readable line per complete frame or sentence: what the twin understood of the

@@ -17,10 +17,11 @@ namespace lauv::shim {
 class TimedByteQueue {
  public:
   // decoded: the reply's decoded line, reported when the block goes out (empty: none).
-  void push(std::vector<std::uint8_t> bytes, double t_send_s, std::string decoded = {}) {
+  // line_echo: bytes the line itself returns (an RS-485 transceiver's echo), not the device's.
+  void push(std::vector<std::uint8_t> bytes, double t_send_s, std::string decoded = {}, bool line_echo = false) {
     const auto at = std::upper_bound(blocks_.begin(), blocks_.end(), t_send_s,
                                      [](double t, const Block& b) { return t < b.t_send_s; });
-    blocks_.insert(at, Block{t_send_s, std::move(bytes), std::move(decoded)});
+    blocks_.insert(at, Block{t_send_s, std::move(bytes), std::move(decoded), line_echo});
   }
 
   // Writes every block due before t_end_s; returns the number of bytes written.
@@ -29,7 +30,11 @@ class TimedByteQueue {
     while (due < blocks_.size() && blocks_[due].t_send_s < t_end_s) {
       if (decoded != nullptr && !blocks_[due].decoded.empty())
         decoded->decoded(blocks_[due].t_send_s, false, blocks_[due].decoded);
-      out.write(blocks_[due].bytes, blocks_[due].t_send_s);
+      if (blocks_[due].line_echo) {
+        out.write_line_echo(blocks_[due].bytes.data(), blocks_[due].bytes.size(), blocks_[due].t_send_s);
+      } else {
+        out.write(blocks_[due].bytes, blocks_[due].t_send_s);
+      }
       bytes += blocks_[due].bytes.size();
       ++due;
     }
@@ -45,6 +50,7 @@ class TimedByteQueue {
     double t_send_s;
     std::vector<std::uint8_t> bytes;
     std::string decoded;
+    bool line_echo = false;
   };
   std::vector<Block> blocks_;
 };

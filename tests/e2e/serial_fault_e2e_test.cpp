@@ -26,6 +26,7 @@
 #include <numeric>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -67,8 +68,8 @@ void write_file(const std::string& path, const std::string& text) { std::ofstrea
 
 // `lauv-hil run` with devices_on: serial and only the given devices enabled.
 std::vector<std::string> run_argv(const std::string& dir, const std::vector<std::string>& devices,
-                                  const std::vector<std::string>& sets) {
-  std::vector<std::string> argv = {binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--log-dir",
+                                  const std::vector<std::string>& sets, const std::string& config = source_path("config/lauv.yaml")) {
+  std::vector<std::string> argv = {binary_path("lauv-hil"), "run", "--config", config, "--log-dir",
                                    dir + "/run", "--quiet", "--set", "devices_on=serial", "--set", "serial.tty_dir=" + dir + "/tty"};
   for (const char* d : kDevices)
     if (std::find(devices.begin(), devices.end(), d) == devices.end()) {
@@ -84,10 +85,23 @@ std::vector<std::string> run_argv(const std::string& dir, const std::vector<std:
 
 class BridgeRun {
  public:
+  // initial_depth_m: the shipped config with the vehicle starting at that depth (--set takes
+  // no vectors, so the test writes a copy of config/lauv.yaml).
   BridgeRun(const std::string& name, const std::vector<std::string>& devices, const std::string& scenario_yaml,
-            const std::vector<std::string>& sets = {})
+            const std::vector<std::string>& sets = {}, std::optional<double> initial_depth_m = std::nullopt)
       : dir_(fresh_dir(name)) {
-    std::vector<std::string> argv = run_argv(dir_, devices, sets);
+    std::string config = source_path("config/lauv.yaml");
+    if (initial_depth_m) {
+      std::string text = read_file(config);
+      const std::string afloat = "position_ned_m: [0.0, 0.0, 0.0716]";
+      const auto at = text.find(afloat);
+      if (at == std::string::npos) throw std::runtime_error("config/lauv.yaml: no '" + afloat + "' to replace");
+      text.replace(at, afloat.size(), fmt::format("position_ned_m: [0.0, 0.0, {}]", *initial_depth_m));
+      config = dir_ + "/lauv.yaml";
+      write_file(config, text);
+    }
+    std::vector<std::string> argv = run_argv(dir_, devices, sets, config);
+    if (initial_depth_m) argv.insert(argv.end(), {"--set", "can.dbc=" + source_path("can-defs/lauv.dbc")});
     argv.push_back("--realtime");
     if (!scenario_yaml.empty()) {
       write_file(dir_ + "/scenario.yaml", scenario_yaml);
@@ -289,6 +303,11 @@ struct PollView {
     for (const auto* r : items) n += r->bytes.size();
     return n;
   }
+  std::string all() const {
+    std::string a;
+    for (const auto* r : items) a += r->bytes;
+    return a;
+  }
   std::string junk() const {
     std::string j;
     for (const auto* r : items)
@@ -332,7 +351,7 @@ constexpr double kKellerPeriod_s = 0.15;
 TEST(SerialFaultEndToEnd, KellerLinkAndDeviceFaultsAsTheDriverSeesThem) {
   // Submerged at 5 m and slightly buoyant: the vehicle rises ~4 cm/s, so a frozen reading
   // parts from the truth.
-  BridgeRun run("keller", {"keller"}, kKellerScenario, {"simulation.initial.position_ned_m=[0, 0, 5]"});
+  BridgeRun run("keller", {"keller"}, kKellerScenario, {}, 5.0);
   const int fd = open_like_a_driver(run.tty("keller"), B9600);
   ASSERT_GE(fd, 0) << run.output();
   std::this_thread::sleep_for(std::chrono::milliseconds(250));  // boot (0.1 s)
@@ -435,7 +454,7 @@ TEST(SerialFaultEndToEnd, KellerLinkAndDeviceFaultsAsTheDriverSeesThem) {
       const bool ok = in[k]->of(KellerItem::kF73).size() == 1;
       (ok ? answered : unanswered) += 1;
       if (k > 0 && ok != (in[k - 1]->of(KellerItem::kF73).size() == 1)) ++alternations;
-      EXPECT_TRUE(in[k]->junk().empty()) << hex(in[k]->junk());
+      EXPECT_TRUE(in[k]->junk().empty()) << hex(in[k]->all());
     }
     EXPECT_EQ(alternations, static_cast<int>(in.size()) - 1) << answered << " answered, " << unanswered << " not";
     EXPECT_LE(std::abs(answered - unanswered), 1) << answered << " answered, " << unanswered << " not";
@@ -482,22 +501,20 @@ TEST(SerialFaultEndToEnd, KellerLinkAndDeviceFaultsAsTheDriverSeesThem) {
                 healthy_latency_s[healthy_latency_s.size() / 2] * 1e3);
   }
 
-  // corrupt truncate keep_bytes 4: each reply is its first 4 bytes (FA 49 + half the float):
-  // no CRC-valid frame, nothing else.
+  // corrupt truncate keep_bytes 4: each reply is its first 4 bytes (FA 49 + half the float),
+  // which no CRC check passes; nothing else arrives but the echo.
   {
     const auto in = inside("k-truncate");
     ASSERT_GE(in.size(), 10u);
+    int wrong = 0;
+    std::string examples;
     for (const PollView* p : in) {
-      EXPECT_TRUE(p->of(KellerItem::kF73).empty());
-      EXPECT_EQ(p->bytes(), 5u + 4u) << hex(p->junk());
       const std::string junk = p->junk();
-      EXPECT_EQ(junk.size(), 4u) << hex(junk);
-      if (junk.size() >= 2) {
-        EXPECT_EQ(u8(junk, 0), 0xFA);
-        EXPECT_EQ(u8(junk, 1), 73);
-      }
-      EXPECT_FALSE(keller_crc_ok(junk));
+      const bool ok = p->of(KellerItem::kF73).empty() && p->bytes() == 5u + 4u && junk.size() == 4u && u8(junk, 0) == 0xFA &&
+                      u8(junk, 1) == 73 && !keller_crc_ok(junk);
+      if (!ok && ++wrong <= 3) examples += " [" + hex(p->all()) + "]";
     }
+    EXPECT_EQ(wrong, 0) << "of " << in.size() << " polls not answered by echo + the reply's first 4 bytes:" << examples;
     for (const auto& m : marks_of(marks, "keller", 3, "k-truncate")) EXPECT_EQ(m.bytes, 4u);
   }
 
@@ -508,8 +525,9 @@ TEST(SerialFaultEndToEnd, KellerLinkAndDeviceFaultsAsTheDriverSeesThem) {
     const auto in = inside("k-garbage");
     ASSERT_GE(in.size(), 10u);
     int with_junk = 0, unsolicited = 0;
+    int broken = 0;
     for (const PollView* p : in) {
-      EXPECT_EQ(p->of(KellerItem::kF73).size(), 1u) << "garbage does not break the replies";
+      broken += p->of(KellerItem::kF73).size() == 1 ? 0 : 1;
       with_junk += p->junk().empty() ? 0 : 1;
       for (const auto* r : p->items)
         if (r->type == KellerItem::kJunk && r->t_first_s - p->sent->t_wall_s > 0.04) ++unsolicited;
@@ -521,7 +539,8 @@ TEST(SerialFaultEndToEnd, KellerLinkAndDeviceFaultsAsTheDriverSeesThem) {
     const auto bursts = marks_of(marks, "keller", 4, "k-garbage");
     std::size_t marked_bytes = 0;
     for (const auto& m : bursts) marked_bytes += m.bytes;
-    EXPECT_EQ(bursts.size(), 40u);
+    EXPECT_EQ(broken, 0) << "garbage does not break the replies (" << in.size() << " polls)";
+    EXPECT_EQ(bursts.size(), 40u) << "20 Hz during [on, on + 2 s)";
     EXPECT_EQ(touched["k-garbage"], 40u);
     EXPECT_EQ(junk_bytes, marked_bytes) << "every garbage byte reaches the driver, nothing else is junk";
     EXPECT_GE(with_junk, static_cast<int>(in.size()) / 2);
@@ -530,16 +549,19 @@ TEST(SerialFaultEndToEnd, KellerLinkAndDeviceFaultsAsTheDriverSeesThem) {
                 bursts.size(), marked_bytes, junk_bytes, with_junk, in.size());
   }
 
-  // baud_mismatch: every byte garbled, none lost: each poll still brings 5 + 9 bytes, and the
-  // reply never passes the CRC.
+  // baud_mismatch: every byte of the reply garbled, none lost: each poll still brings 5 + 9
+  // bytes, and no reply passes the CRC.
   {
     const auto in = inside("k-baud");
     ASSERT_GE(in.size(), 10u);
+    int wrong = 0;
+    std::string examples;
     for (const PollView* p : in) {
-      EXPECT_TRUE(p->of(KellerItem::kF73).empty()) << "a garbled reply passed the CRC";
-      EXPECT_EQ(p->bytes(), 14u);
-      EXPECT_FALSE(keller_crc_ok(p->junk()));
+      const std::string b = p->all();
+      const bool ok = p->of(KellerItem::kF73).empty() && b.size() == 14u && !keller_crc_ok(b.substr(5));
+      if (!ok && ++wrong <= 3) examples += " [" + hex(b) + "]";
     }
+    EXPECT_EQ(wrong, 0) << "of " << in.size() << " polls not answered by 14 bytes without a valid frame:" << examples;
     const auto garbled = marks_of(marks, "keller", 5, "k-baud");
     EXPECT_EQ(garbled.size(), touched["k-baud"]);
     for (const auto& m : garbled) EXPECT_EQ(m.action, "garbled");
@@ -549,10 +571,9 @@ TEST(SerialFaultEndToEnd, KellerLinkAndDeviceFaultsAsTheDriverSeesThem) {
   {
     const auto in = inside("k-silence");
     ASSERT_GE(in.size(), 10u);
-    for (const PollView* p : in) {
-      EXPECT_TRUE(p->of(KellerItem::kF73).empty());
-      EXPECT_TRUE(p->junk().empty()) << hex(p->junk());
-    }
+    int wrong = 0;
+    for (const PollView* p : in) wrong += p->of(KellerItem::kF73).empty() && p->junk().empty() ? 0 : 1;
+    EXPECT_EQ(wrong, 0) << "of " << in.size() << " polls got something from a silent device";
   }
 
   // The device faults, on the pressure the Keller reports (P1 unzeroed: absolute, DUNE's
@@ -828,7 +849,7 @@ TEST(SerialFaultEndToEnd, LiveControlAddsListsAndClearsASerialFaultPausesAndReje
   BridgeRun run("live", {"broom", "gps"}, "");
   const std::string socket = run.run_path("control.sock");
   const int broom = open_like_a_driver(run.tty("broom"), B115200);
-  const int gps = open_like_a_driver(run.tty("gps"), B19200);
+  const int gps = open_like_a_driver(run.tty("gps"), B57600);
   ASSERT_GE(broom, 0) << run.output();
   ASSERT_GE(gps, 0) << run.output();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the BROOM boots (0.2 s)
@@ -1022,8 +1043,8 @@ faults:
   - {name: gps-garbage, kind: garbage, target: {device: gps}, params: {rate_hz: 3}, trigger: {at_s: 5}, duration_s: 10}
   - {name: gps-noise, kind: noise, target: {device: gps, field: x_m}, params: {sigma: 5}, trigger: {at_s: 3}, duration_s: 20}
   - {name: gps-jitter, kind: delay, target: {device: gps}, params: {delay_s: 0.01, jitter_s: 0.3}, trigger: {at_s: 22}, duration_s: 6}
-  - {name: modem-garbage, kind: garbage, target: {device: umodem}, params: {rate_hz: 2}, trigger: {at_s: 1}, duration_s: 25}
-  - {name: modem-drop, kind: drop, target: {device: umodem}, params: {probability: 0.5}, trigger: {at_s: 1}, duration_s: 4, repeat: {count: 0, every_s: 6}, chance: 0.6}
+  - {name: modem-garbage, kind: garbage, target: {device: micromodem}, params: {rate_hz: 2}, trigger: {at_s: 1}, duration_s: 25}
+  - {name: modem-drop, kind: drop, target: {device: micromodem}, params: {probability: 0.5}, trigger: {at_s: 5}, duration_s: 2, repeat: {count: 0, every_s: 5}, chance: 0.6}
 )";
 
 TEST(SerialFaultEndToEnd, SameSeedGivesByteIdenticalSerialFaultLogsInFastMode) {

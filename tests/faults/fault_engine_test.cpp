@@ -7,6 +7,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "config/config_error.h"
 #include "e2e.h"
 #include "fault_test_support.h"
 
@@ -154,6 +155,25 @@ TEST(FaultEngine, DuplicateReorderCorruptAndCounter) {
     stale += depth_rx.check(depth, o[0].frame) == can::E2eVerdict::kStale ? 1 : 0;
   }
   EXPECT_EQ(stale, 6);  // sealed again: the CRC is right, the counter is what is wrong
+}
+
+TEST(FaultEngine, WhereASignalHasAValueOneLblBeaconIsLost) {
+  FaultBench b("beacon");
+  b.add("{kind: drop, target: {message: LBL_Range, where: {BeaconId: 2}}}");
+  b.update(0.0);
+  const auto& m = fault_dbc().message("LBL_Range");
+  int kept[4] = {0, 0, 0, 0};
+  for (int beacon = 0; beacon < 4; ++beacon) {
+    can::CanFrame f = can::make_frame(m);
+    can::encode(m.signal("BeaconId"), beacon, f.data.data());
+    can::seal(m, f, 0);
+    kept[beacon] = static_cast<int>(out_of(b, f, 0.0).size());
+  }
+  EXPECT_EQ(kept[0], 1);
+  EXPECT_EQ(kept[1], 1);
+  EXPECT_EQ(kept[2], 0);
+  EXPECT_EQ(kept[3], 1);
+  EXPECT_THROW(b.add("{kind: drop, target: {message: LBL_Range, where: {Beacon: 2}}}"), bridge::ConfigError);
 }
 
 TEST(FaultEngine, SilenceDropoutAndBusOff) {
