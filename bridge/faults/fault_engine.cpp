@@ -53,6 +53,14 @@ int FaultEngine::add(const FaultSpec& spec, double t_s) {
   if (can_kind && run_.can_interface.empty())
     throw std::invalid_argument(fmt::format("{}: fault '{}': {} needs a CAN bus and this run has none", spec.origin, spec.name,
                                             to_string(spec.kind)));
+  if (spec.kind == FaultKind::kErrorReply &&
+      std::find(run_.error_reply_devices.begin(), run_.error_reply_devices.end(), canonical_device(t.device)) ==
+          run_.error_reply_devices.end()) {
+    std::string list;
+    for (const auto& d : run_.error_reply_devices) list += (list.empty() ? "" : ", ") + d;
+    throw std::invalid_argument(fmt::format("{}: fault '{}': '{}' has no error replies in its protocol (devices with them: {})",
+                                            spec.origin, spec.name, t.device, list.empty() ? "none in this run" : list));
+  }
   if (t.fin >= 0 && static_cast<std::size_t>(t.fin) >= run_.fin_count)
     throw std::invalid_argument(fmt::format("{}: fault '{}': fin {} does not exist (the tail has {} fins, 0..{})", spec.origin,
                                             spec.name, t.fin, run_.fin_count, run_.fin_count - 1));
@@ -168,6 +176,7 @@ void FaultEngine::activate(Entry& e, double t_s, const sim::VehicleState& truth,
     simulation.set_current_ned(sim::Vector3(s.params.current_ned_m_s[0], s.params.current_ned_m_s[1], s.params.current_ned_m_s[2]));
   }
   if (s.kind == FaultKind::kReboot) reboots_.push_back(s.target.device);
+  if (s.kind == FaultKind::kErrorReply) error_reply_changes_.emplace_back(s.target.device, s.params.code.value_or(-1));
   events_.event(t_s, "faults", "fault_on", describe(e) + fmt::format(" activation={}", e.activations));
   // One-shot kinds without a duration are done once they acted.
   const bool one_shot = s.kind == FaultKind::kReboot || (s.kind == FaultKind::kInject && s.params.rate_hz <= 0.0);
@@ -184,7 +193,8 @@ void FaultEngine::deactivate(Entry& e, double t_s, const char* why) {
   if (e.state != FaultState::kActive) return;
   e.state = FaultState::kFinished;
   --active_count_;
-  if (e.spec.kind == FaultKind::kCurrent) restore_current_ = e.saved_current;  // applied at the next update
+  if (e.spec.kind == FaultKind::kCurrent) restore_current_ = e.saved_current;
+  if (e.spec.kind == FaultKind::kErrorReply) error_reply_changes_.emplace_back(e.spec.target.device, std::nullopt);  // applied at the next update
   if (e.held) {
     // A frame held for reordering goes out now rather than never.
     released_.push_back(*e.held);
@@ -205,6 +215,12 @@ void FaultEngine::finish_or_rearm(Entry& e, double t_s) {
   if (e.spec.trigger.when) return;  // waits for the condition's next rising edge
   e.next_try_s = e.on_s + e.spec.repeat_every_s;
   if (e.next_try_s <= t_s) e.next_try_s = t_s + 1e-9;
+}
+
+std::vector<std::pair<std::string, std::optional<int>>> FaultEngine::take_error_reply_changes() {
+  std::vector<std::pair<std::string, std::optional<int>>> out;
+  out.swap(error_reply_changes_);
+  return out;
 }
 
 std::vector<std::string> FaultEngine::take_reboots() {

@@ -27,6 +27,7 @@ struct FaultRunInfo {
   std::vector<std::string> can_devices;   // twin names
   std::vector<std::string> can_nodes;     // their DBC nodes, same order
   std::vector<std::string> serial_devices;
+  std::vector<std::string> error_reply_devices;  // the serial devices whose protocol has error replies
   std::size_t fin_count = 4;
 };
 
@@ -89,6 +90,8 @@ class FaultEngine {
   // applied to the simulation, reboots are queued.
   void update(double t_s, double wall_s, const sim::VehicleState& truth, sim::VehicleSimulation& simulation);
   std::vector<std::string> take_reboots();  // device names, once each
+  // Error-reply modes to switch (device, code; empty code: back to normal), once each.
+  std::vector<std::pair<std::string, std::optional<int>>> take_error_reply_changes();
 
   // What a device twin samples this step (the truth itself when nothing is wrong with it).
   const sim::VehicleState& truth_for(const std::string& device, const sim::VehicleState& truth);
@@ -134,6 +137,7 @@ class FaultEngine {
   std::vector<Entry> entries_;
   std::map<std::string, double> events_seen_s_;
   std::vector<std::string> reboots_;
+  std::vector<std::pair<std::string, std::optional<int>>> error_reply_changes_;
   std::map<std::string, sim::VehicleState> device_views_;
   std::optional<sim::Vector3> restore_current_;
   std::vector<FaultedFrame> released_;  // held frames freed when their fault ended

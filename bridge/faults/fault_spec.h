@@ -34,6 +34,7 @@ enum class FaultKind {
   kSpikes,   // field += +-magnitude on a fraction of the steps
   kDropout,  // data messages / replies stop (heartbeats go on)
   kReboot,   // power cycle: the device boots again
+  kErrorReply,  // every request answered with the protocol's error reply (Keller exception, LUCL error frame)
   kGpsNoFix, // the antenna is under water as far as the receiver knows
   // In the physics.
   kFinStuck,          // fin jammed at angle_deg (or where it is)
@@ -97,6 +98,7 @@ struct FaultParams {
   std::vector<double> position_m{0.0, 0.0, 0.0};
   std::vector<double> current_ned_m_s{0.0, 0.0, 0.0};
   int baud = 0;                    // baud mismatch: the speed the far end believes in
+  std::optional<int> code;         // error_reply: the protocol's code (default: the device's choice)
 };
 
 struct FaultTrigger {

@@ -44,6 +44,8 @@ const std::vector<KindInfo>& kinds() {
       {FaultKind::kSpikes, "spikes", {"magnitude", "probability"}, "outliers of +-magnitude on a fraction of the samples"},
       {FaultKind::kDropout, "dropout", {}, "a device's data messages or replies stop; heartbeats go on"},
       {FaultKind::kReboot, "reboot", {}, "power cycle: the device boots again"},
+      {FaultKind::kErrorReply, "error_reply", {"code"},
+       "every request answered with the protocol's error reply (Keller exception 2, LUCL error frame E2 by default)"},
       {FaultKind::kGpsNoFix, "gps_no_fix", {}, "the GPS receiver loses its fix"},
       {FaultKind::kFinStuck, "fin_stuck", {"angle_deg"}, "a fin jammed at angle_deg (default: where it is)"},
       {FaultKind::kFinSlow, "fin_slow", {"slew_deg_s"}, "a fin's servo slew rate limited"},
@@ -255,6 +257,7 @@ void parse_params(const Ctx& c, const YAML::Node& n, const KindInfo& kind, Fault
   if (has("max_N")) p.max_N = number(c, n["max_N"], "params.max_N", 0.0);
   if (has("position_m")) p.position_m = vector3(c, n["position_m"], "params.position_m");
   if (has("current_ned_m_s")) p.current_ned_m_s = vector3(c, n["current_ned_m_s"], "params.current_ned_m_s");
+  if (has("code")) p.code = integer(c, n["code"], "params.code", 1, 255);
   if (has("baud")) p.baud = integer(c, n["baud"], "params.baud", 50, 4000000);
 
   // What each kind cannot do without.
@@ -313,7 +316,7 @@ void check_target(const Ctx& c, const YAML::Node& n, FaultSpec& f) {
   if (is_link_fault(f.kind) && !any_link_target && f.kind != FaultKind::kBusOff && f.kind != FaultKind::kInject &&
       f.kind != FaultKind::kFlood)
     c.fail(n, "target", fmt::format("{} needs a target: link, device, id or message", to_string(f.kind)));
-  if ((f.kind == FaultKind::kSilence || f.kind == FaultKind::kDropout || f.kind == FaultKind::kReboot ||
+  if ((f.kind == FaultKind::kSilence || f.kind == FaultKind::kDropout || f.kind == FaultKind::kReboot || f.kind == FaultKind::kErrorReply ||
        is_device_fault(f.kind)) && t.device.empty())
     c.fail(n, "target.device", fmt::format("{} needs target.device", to_string(f.kind)));
   const bool needs_field = f.kind == FaultKind::kBias || f.kind == FaultKind::kDrift || f.kind == FaultKind::kNoise ||

@@ -53,7 +53,11 @@ void HilRunner::build_faults() {
     info.can_devices.push_back(t->name());
     info.can_nodes.push_back(t->node());
   }
-  for (const auto& p : serial_ports_) info.serial_devices.push_back(p->twin().name());
+  for (const auto& p : serial_ports_) {
+    info.serial_devices.push_back(p->twin().name());
+    // Asking is harmless: normal replies are restored at once.
+    if (p->twin().set_error_reply(std::nullopt)) info.error_reply_devices.push_back(p->twin().name());
+  }
   info.fin_count = config_.simulation.vehicle.tail.fins.size();
   fault_marks_ = std::make_unique<FaultMarkLog>(logs_->folder() + "/faults.log");
   faults_ = std::make_unique<FaultEngine>(dbc_, sim::derive_seed(config_.simulation.seed, "faults"), std::move(info), *logs_,
@@ -168,6 +172,10 @@ void HilRunner::step() {
     for (auto& port : serial_ports_)
       if (port->twin().name() == device) port->twin().reset(t_now);
   }
+  for (const auto& [device, code] : faults_->take_error_reply_changes())
+    for (auto& port : serial_ports_)
+      if (port->twin().name() == device && !port->twin().set_error_reply(code))
+        logs_->event(t_now, device, "fault_error", fmt::format("error code {} is not one this protocol has", code.value_or(0)));
   // 1. Commands received since the last step (or held by a delay fault until now) take effect.
   shim::DeviceWorld w = world();
   while (!delayed_ingress_.empty() && delayed_ingress_.top().t_s <= t_now + 1e-9) {

@@ -215,6 +215,8 @@ void KellerTwin::handle_request(const std::uint8_t* frame, std::size_t n, double
   const std::uint8_t* data = frame + 2;
   const std::size_t data_n = n - kMinFrameBytes;
   const auto expects = [&](std::size_t want) { return data_n == want; };
+  if (forced_exception_)
+    return reject(address, function, static_cast<KellerException>(*forced_exception_), t_s, "fault injection: exception reply");
   if (static_cast<KellerFunction>(function) != KellerFunction::kInitialise && !initialised_)
     return reject(address, function, KellerException::kNotInitialised, t_s, "not initialised (no F48 since power-on)");
   switch (static_cast<KellerFunction>(function)) {
@@ -338,6 +340,13 @@ const sim::DepthSample& KellerTwin::sample_at(double t_s, const sim::VehicleStat
     sample_time_s_ = t_s;
   }
   return sample_;
+}
+
+bool KellerTwin::set_error_reply(std::optional<int> code) {
+  if (code && *code == -1) code = 2;  // "invalid parameter": DUNE drops the sample
+  if (code && (*code < 1 || *code > 127)) return false;  // bit 7 would read as another function
+  forced_exception_ = code ? std::optional<std::uint8_t>(static_cast<std::uint8_t>(*code)) : std::nullopt;
+  return true;
 }
 
 }  // namespace lauv::shim

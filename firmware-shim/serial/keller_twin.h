@@ -79,6 +79,7 @@ class KellerTwin : public SerialTwin {
   void on_port_reopened(double t_s) override;
   void on_baud_changed(int baud, double t_s) override;
   void reset(double t_s) override;
+  bool set_error_reply(std::optional<int> code) override;  // an exception reply with this code (1..255)
 
   bool initialised() const { return initialised_; }
   double p1_zero_Pa() const { return p1_zero_Pa_; }
@@ -97,6 +98,7 @@ class KellerTwin : public SerialTwin {
                          DeviceWorld& world);
   void reply(std::vector<std::uint8_t> bytes, double t_request_s, std::string decoded = {});
   void reject(std::uint8_t address, std::uint8_t function, KellerException code, double t_s, const char* why);
+  std::optional<std::uint8_t> forced_exception_;  // fault injection: every request answered with it
   void schedule(std::vector<std::uint8_t> bytes, double t_send_s);
   const sim::DepthSample& sample_at(double t_s, const sim::VehicleState& truth);
   std::uint8_t own_address() const { return static_cast<std::uint8_t>(params_.bus_address); }

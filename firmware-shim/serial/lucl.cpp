@@ -136,7 +136,11 @@ void LuclDeviceTwin::handle_parser_result(lucl::FrameParser::Result result, std:
     case Result::kPending:
       return;
     case Result::kFrame:
-      on_frame(parser_.frame(), t_s, world);
+      if (forced_error_) {
+        reply_error(*forced_error_, t_s, "fault injection: error reply");
+      } else {
+        on_frame(parser_.frame(), t_s, world);
+      }
       return;
     case Result::kStrayByte:
       // The firmware reports every byte outside a frame (DUNE's BROOM baud probe relies on it).
@@ -206,6 +210,13 @@ void LuclDeviceTwin::send_at(std::vector<std::uint8_t> frame, double t_send_s, s
 void LuclDeviceTwin::reset_link() {
   parser_.reset();
   pending_.clear();
+}
+
+bool LuclDeviceTwin::set_error_reply(std::optional<int> code) {
+  if (code && *code == -1) code = 0xE2;  // "parser error"
+  if (code && (*code < 0xE0 || *code > 0xEF)) return false;
+  forced_error_ = code ? std::optional<std::uint8_t>(static_cast<std::uint8_t>(*code)) : std::nullopt;
+  return true;
 }
 
 }  // namespace lauv::shim

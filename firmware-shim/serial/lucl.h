@@ -90,6 +90,7 @@ class LuclDeviceTwin : public SerialTwin {
   void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) final;
   void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) final;
   void on_port_reopened(double t_s) override;
+  bool set_error_reply(std::optional<int> code) override;  // an error frame CMD 0xE0-0xEF (default E2)
 
  protected:
   struct LinkParams {
@@ -127,6 +128,7 @@ class LuclDeviceTwin : public SerialTwin {
   lucl::FrameParser parser_;
   double last_byte_s_ = -1e9;
   std::deque<Pending> pending_;  // ordered by t_send_s
+  std::optional<std::uint8_t> forced_error_;  // fault injection: every frame answered with this error
 };
 
 }  // namespace lauv::shim

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -62,6 +63,10 @@ class SerialTwin {
   virtual void on_baud_changed(int /*baud*/, double /*t_s*/) {}
   // Power cycle.
   virtual void reset(double /*t_s*/) {}
+  // Fault injection: answer every request with the protocol's error reply (code: the
+  // protocol's error/exception code, -1 the device's usual one; empty: answer normally again).
+  // False: the device's protocol has no error replies (or not that code).
+  virtual bool set_error_reply(std::optional<int> /*code*/) { return false; }
   // Where decoded lines go (nullptr: none, and decoding costs nothing).
   void set_decoded_sink(DecodedSink* sink) { decoded_ = sink; }
 

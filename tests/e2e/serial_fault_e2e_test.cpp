@@ -1093,3 +1093,49 @@ TEST(SerialFaultEndToEnd, SameSeedGivesByteIdenticalSerialFaultLogsInFastMode) {
 
 }  // namespace
 }  // namespace lauv::test
+
+namespace lauv::test {
+namespace {
+
+// error_reply through the control socket, as the Keller driver sees it: every F73 answered
+// with the exception (keller.md's vector `FA C9 02 60 86`), the local echo untouched; after
+// clear-fault the readings come back. The GX3's protocol has no error replies: refused.
+TEST(SerialFaultEndToEnd, ErrorReplyFaultGivesTheProtocolsExceptionUntilCleared) {
+  BridgeRun run("error-reply", {"keller", "ahrs"}, "");
+  const std::string socket = run.run_path("control.sock");
+  const int keller = open_like_a_driver(run.tty("keller"), B9600);
+  ASSERT_GE(keller, 0) << run.output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the cell powers up
+  const std::vector<std::uint8_t> f48{0xFA, 0x30, 0x04, 0x43}, p1{0xFA, 0x49, 0x01, 0xA1, 0xA7};
+  auto exchange = [&](const std::vector<std::uint8_t>& request, std::size_t reply_bytes) {
+    write_all(keller, request);
+    return read_exactly(keller, request.size() + reply_bytes, 1.0);
+  };
+  ASSERT_EQ(exchange(f48, 10).size(), 14u);
+  const std::string normal = exchange(p1, 9);
+  ASSERT_EQ(normal.size(), 14u);
+  EXPECT_EQ(static_cast<std::uint8_t>(normal[6]), 0x49);
+
+  const CtlResult added = ctl(socket, R"(--json add-fault --json '{"kind": "error_reply", "target": {"device": "keller"}}')");
+  ASSERT_EQ(added.exit_code, 0) << added.err << added.out;
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // takes effect at the next step
+  const std::string refused = exchange(p1, 5);
+  const std::string expected = std::string("\xFA\x49\x01\xA1\xA7", 5) + std::string("\xFA\xC9\x02\x60\x86", 5);
+  EXPECT_EQ(refused, expected);
+
+  const CtlResult cleared = ctl(socket, "--json clear-fault 1");
+  ASSERT_EQ(cleared.exit_code, 0) << cleared.err;
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const std::string back = exchange(p1, 9);
+  ASSERT_EQ(back.size(), 14u);
+  EXPECT_EQ(static_cast<std::uint8_t>(back[6]), 0x49);
+
+  const CtlResult gx3 = ctl(socket, R"(add-fault --json '{"kind": "error_reply", "target": {"device": "ahrs"}}')");
+  EXPECT_EQ(gx3.exit_code, 1);
+  EXPECT_NE(gx3.err.find("has no error replies"), std::string::npos) << gx3.err;
+  ::close(keller);
+  EXPECT_EQ(run.stop(), 0) << run.output();
+}
+
+}  // namespace
+}  // namespace lauv::test

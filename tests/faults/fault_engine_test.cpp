@@ -346,3 +346,35 @@ TEST(FaultEngine, SameSeedSameEffects) {
 
 }  // namespace
 }  // namespace lauv::test
+
+namespace lauv::test {
+namespace {
+
+TEST(FaultEngine, ErrorRepliesOnlyWhereTheProtocolHasThem) {
+  FaultBench b("error-reply");
+  // The bench's run has no device with error replies listed: refused, naming why.
+  try {
+    b.add("{kind: error_reply, target: {device: keller}}");
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("has no error replies"), std::string::npos) << e.what();
+  }
+  bridge::FaultRunInfo info = FaultBench::run_info();
+  info.error_reply_devices = {"keller"};
+  bridge::FaultEngine engine(fault_dbc(), 1, info, b.events, b.marks);
+  engine.add(bridge::parse_fault(YAML::Load("{kind: error_reply, target: {device: keller}, params: {code: 32}, duration_s: 1}"),
+                                 "test", fault_dbc()),
+             0.0);
+  engine.update(0.0, 0.0, b.simulation.state(), b.simulation);
+  auto on = engine.take_error_reply_changes();
+  ASSERT_EQ(on.size(), 1u);
+  EXPECT_EQ(on[0].first, "keller");
+  EXPECT_EQ(on[0].second, 32);
+  engine.update(1.0, 1.0, b.simulation.state(), b.simulation);
+  auto off = engine.take_error_reply_changes();
+  ASSERT_EQ(off.size(), 1u);
+  EXPECT_FALSE(off[0].second.has_value());
+}
+
+}  // namespace
+}  // namespace lauv::test

@@ -377,3 +377,21 @@ TEST(KellerTwin, NeverAMalformedReplyWhateverComesIn) {
 
 }  // namespace
 }  // namespace lauv::test
+
+namespace lauv::test {
+namespace {
+
+TEST(KellerTwin, ErrorReplyFaultAnswersEveryRequestWithTheException) {
+  KellerBench k;
+  EXPECT_EQ(k.send(kF48, 1.0), cat(kF48, hex("FA 30 05 14 0A 14 0A 00 19 8A")));
+  ASSERT_TRUE(k.twin.set_error_reply(-1));  // the usual one: code 2, DUNE drops the sample
+  EXPECT_EQ(k.send(kF73P1, 1.1), cat(kF73P1, hex("FA C9 02 60 86")));  // keller.md's vector
+  ASSERT_TRUE(k.twin.set_error_reply(32));
+  EXPECT_EQ(k.send(kF73P1, 1.2), cat(kF73P1, hex("FA C9 20 79 06")));
+  EXPECT_FALSE(k.twin.set_error_reply(200));
+  ASSERT_TRUE(k.twin.set_error_reply(std::nullopt));
+  EXPECT_EQ(k.send(kF73Tob1, 1.3), cat(kF73Tob1, hex("FA 49 41 78 00 00 00 F9 6B")));
+}
+
+}  // namespace
+}  // namespace lauv::test

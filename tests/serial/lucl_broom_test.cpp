@@ -420,3 +420,20 @@ TEST(BroomCapture, SectionC_SteadyThrustAt1000Rpm) {
 
 }  // namespace
 }  // namespace lauv::test::lucl_test
+
+namespace lauv::test::lucl_test {
+namespace {
+
+TEST(BroomTwin, ErrorReplyFaultAnswersEveryFrameWithAnErrorFrame) {
+  Broom b;
+  ASSERT_TRUE(b.twin.set_error_reply(-1));                                  // E2 "parser error"
+  EXPECT_EQ(b.reply_to(hex("2A 01 00 AB")), hex("2A 01 E2 C9"));          // VERSION refused
+  ASSERT_TRUE(b.twin.set_error_reply(0xE7));                                // "invalid command arguments"
+  EXPECT_EQ(b.reply_to(hex("2A 01 00 AB")), hex("2A 01 E7 CC"));
+  EXPECT_FALSE(b.twin.set_error_reply(0x10));                               // not an error code
+  ASSERT_TRUE(b.twin.set_error_reply(std::nullopt));
+  EXPECT_EQ(b.reply_to(hex("2A 01 00 AB")), hex("2A 04 00 01 02 00 AD"));  // broom.md vector 3 again
+}
+
+}  // namespace
+}  // namespace lauv::test::lucl_test
