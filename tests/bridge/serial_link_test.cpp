@@ -33,6 +33,28 @@ TEST(BytePacer, BytesLeaveAtTheBaudRate) {
   EXPECT_NEAR(pacer.next_departure_s(), 1.0 + 79 * 10.0 / 115200, 1e-12);
 }
 
+TEST(BytePacer, ABlockDueEarlierGoesBeforeOneStillWaitingButNeverInsideOne) {
+  BytePacer pacer(9600);  // 1.0417 ms per byte
+  const double byte_s = 10.0 / 9600;
+  const std::vector<std::uint8_t> late_reply{1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  const std::vector<std::uint8_t> echo{0xE1, 0xE2};
+  pacer.push(late_reply.data(), late_reply.size(), 0.200);  // a reply a fault delayed
+  pacer.push(echo.data(), echo.size(), 0.150);              // the next poll's echo, earlier
+  std::vector<std::uint8_t> out;
+  EXPECT_NEAR(pacer.next_departure_s(), 0.150, 1e-12);
+  pacer.pop_due(0.150 + 1.5 * byte_s, out);
+  EXPECT_EQ(out, echo);
+  out.clear();
+  pacer.pop_due(0.200, out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0], 1);
+  // The reply is on the wire now: an earlier block waits for its end.
+  pacer.push(echo.data(), echo.size(), 0.190);
+  pacer.pop_due(0.200 + 9.5 * byte_s, out);
+  EXPECT_EQ(out, late_reply);
+  EXPECT_NEAR(pacer.next_departure_s(), 0.200 + 10 * byte_s, 1e-12);
+}
+
 struct Events {
   std::vector<std::pair<SerialLinkEvent, std::string>> list;
   bool has(SerialLinkEvent e) const {
