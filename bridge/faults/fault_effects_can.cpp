@@ -280,13 +280,7 @@ void FaultEngine::can_injections(double t0_s, double t1_s, std::vector<FaultedFr
     const FaultKind k = e.spec.kind;
     if ((k != FaultKind::kInject && k != FaultKind::kFlood) || e.spec.params.frame.empty()) continue;
     const auto& p = e.spec.params;
-    can::CanFrame f;
-    const auto hash = p.frame.find('#');
-    f.id = static_cast<std::uint32_t>(std::stoul(p.frame.substr(0, hash), nullptr, 16));
-    f.extended = hash > 3;
-    const std::string data = p.frame.substr(hash + 1);
-    f.len = static_cast<std::uint8_t>(data.size() / 2);
-    for (std::size_t i = 0; i < f.len; ++i) f.data[i] = static_cast<std::uint8_t>(std::stoul(data.substr(2 * i, 2), nullptr, 16));
+    const can::CanFrame& f = p.can_frame;
     if (k == FaultKind::kInject && p.rate_hz <= 0.0) {
       if (!e.emitted_once) {
         out.push_back({f, t0_s, e.id, "injected"});

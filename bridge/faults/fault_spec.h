@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "can_frame.h"
 #include "condition.h"
 
 namespace lauv::bridge {
@@ -79,7 +80,8 @@ struct FaultParams {
   int bits = 1;
   int dlc = -1;                    // corrupt dlc: the wrong length (default: one less)
   int keep_bytes = -1;             // corrupt truncate: bytes kept (default: half)
-  std::string frame;               // inject/flood: candump syntax ID#DATA
+  std::string frame;               // inject/flood: candump syntax ID#DATA, as written
+  can::CanFrame can_frame;         // ... and parsed (at load)
   std::vector<std::uint8_t> bytes; // inject on a serial link
   double rate_hz = 0.0;            // inject (0: once), flood, garbage
   std::string signal;              // kSignal

@@ -240,6 +240,13 @@ void parse_params(const Ctx& c, const YAML::Node& n, const KindInfo& kind, Fault
     bool ok = hash != std::string::npos && hash > 0 && hash <= 8 && (p.frame.size() - hash - 1) % 2 == 0 && p.frame.size() - hash - 1 <= 16;
     for (size_t i = 0; ok && i < p.frame.size(); ++i) ok = i == hash || std::isxdigit(static_cast<unsigned char>(p.frame[i]));
     if (!ok) c.fail(n["frame"], "params.frame", fmt::format("'{}' is not a CAN frame in candump syntax (e.g. 010#0102030405060708)", p.frame));
+    p.can_frame.id = static_cast<std::uint32_t>(std::stoul(p.frame.substr(0, hash), nullptr, 16));
+    p.can_frame.extended = hash > 3;
+    if (p.can_frame.id > (p.can_frame.extended ? 0x1FFFFFFFu : 0x7FFu))
+      c.fail(n["frame"], "params.frame", fmt::format("'{}': the ID does not fit in {} bits", p.frame, p.can_frame.extended ? 29 : 11));
+    p.can_frame.len = static_cast<std::uint8_t>((p.frame.size() - hash - 1) / 2);
+    for (std::size_t i = 0; i < p.can_frame.len; ++i)
+      p.can_frame.data[i] = static_cast<std::uint8_t>(std::stoul(p.frame.substr(hash + 1 + 2 * i, 2), nullptr, 16));
   }
   if (has("bytes")) p.bytes = hex_bytes(c, n["bytes"], "params.bytes");
   if (has("rate_hz")) p.rate_hz = number(c, n["rate_hz"], "params.rate_hz", 0.0, 100000.0);

@@ -29,12 +29,10 @@ void FaultMarkLog::can(double wall_s, double t_sim_s, const std::string& iface, 
 
 void FaultMarkLog::serial(double wall_s, double t_sim_s, const std::string& device, const std::uint8_t* data, std::size_t n,
                           bool to_onboard, std::string_view action, int fault_id, const std::string& fault_name) {
-  const auto seconds = static_cast<long long>(wall_s);
-  const auto micros = static_cast<long long>((wall_s - static_cast<double>(seconds)) * 1e6);
   std::string hex;
   hex.reserve(2 * n);
   for (std::size_t i = 0; i < n; ++i) hex += fmt::format("{:02X}", data[i]);
-  file_.append(fmt::format("({}.{:06d}) serial:{} #{} {} {} fault={}:{} t_sim={:.3f}\n", seconds, micros, device, hex,
+  file_.append(fmt::format("{} serial:{} #{} {} {} fault={}:{} t_sim={:.3f}\n", candump_time(wall_s), device, hex,
                            to_onboard ? "tx" : "rx", action, fault_id, fault_name, t_sim_s));
   ++lines_;
 }

@@ -8,7 +8,7 @@
 
 namespace lauv::bridge {
 
-std::string candump_line(double wall_time_s, const std::string& iface, const can::CanFrame& frame) {
+std::string candump_time(double wall_time_s) {
   const auto seconds = static_cast<long long>(std::floor(wall_time_s));
   auto micros = static_cast<long long>(std::llround((wall_time_s - static_cast<double>(seconds)) * 1e6));
   long long whole = seconds;
@@ -16,7 +16,11 @@ std::string candump_line(double wall_time_s, const std::string& iface, const can
     micros -= 1000000;
     ++whole;
   }
-  std::string line = fmt::format("({}.{:06d}) {} ", whole, micros, iface);
+  return fmt::format("({}.{:06d})", whole, micros);
+}
+
+std::string candump_line(double wall_time_s, const std::string& iface, const can::CanFrame& frame) {
+  std::string line = candump_time(wall_time_s) + " " + iface + " ";
   line += frame.extended ? fmt::format("{:08X}#", frame.id) : fmt::format("{:03X}#", frame.id);
   if (frame.remote) {
     line += 'R';

@@ -34,5 +34,7 @@ class RunLogs : public shim::EventSink {
 
 // candump -l line: "(1702450000.123456) vcan0 123#DEADBEEF\n"
 std::string candump_line(double wall_time_s, const std::string& iface, const can::CanFrame& frame);
+// Its timestamp: "(1702450000.123456)".
+std::string candump_time(double wall_time_s);
 
 }  // namespace lauv::bridge

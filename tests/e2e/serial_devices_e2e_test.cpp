@@ -27,6 +27,7 @@
 #include <fmt/format.h>
 
 #include "child_process.h"
+#include "driver_protocols.h"
 #include "config/bridge_config.h"
 #include "pty_driver.h"
 #include "run_command.h"
@@ -190,15 +191,6 @@ Envelope envelope(const TruthLog& truth, double t0_wall_s, double t1_wall_s, Get
 constexpr double kSampleWindowBefore_s = 0.03;
 
 // ---------------------------------------------------------------- LUCL (BROOM, SCRTv4)
-
-std::vector<std::uint8_t> lucl_frame(std::uint8_t cmd, std::vector<std::uint8_t> payload = {}) {
-  std::vector<std::uint8_t> f = {0x2A, static_cast<std::uint8_t>(payload.size() + 1), cmd};
-  for (const auto b : payload) f.push_back(b);  // (insert() trips a g++ 12 -Warray-bounds false positive)
-  std::uint8_t x = 0;
-  for (const auto b : f) x = static_cast<std::uint8_t>(x ^ b);
-  f.push_back(static_cast<std::uint8_t>(x | 0x80));
-  return f;
-}
 
 std::string as_string(const std::vector<std::uint8_t>& b) { return std::string(b.begin(), b.end()); }
 
@@ -531,31 +523,6 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
 
 // ---------------------------------------------------------------- Keller
 
-// CRC-16/MODBUS (0xA001 reflected, init 0xFFFF), sent high byte first on the Keller bus.
-std::uint16_t keller_crc(const std::string& bytes) {
-  std::uint16_t crc = 0xFFFF;
-  for (const char c : bytes) {
-    crc = static_cast<std::uint16_t>(crc ^ static_cast<std::uint8_t>(c));
-    for (int k = 0; k < 8; ++k) crc = static_cast<std::uint16_t>((crc & 1) ? (crc >> 1) ^ 0xA001 : crc >> 1);
-  }
-  return crc;
-}
-
-bool keller_crc_ok(const std::string& frame) {
-  if (frame.size() < 4) return false;
-  const std::uint16_t crc = keller_crc(frame.substr(0, frame.size() - 2));
-  return static_cast<std::uint8_t>(frame[frame.size() - 2]) == (crc >> 8) &&
-         static_cast<std::uint8_t>(frame[frame.size() - 1]) == (crc & 0xFF);
-}
-
-float be_float(const std::string& p, std::size_t i) {
-  std::uint32_t bits = 0;
-  for (std::size_t k = 0; k < 4; ++k) bits = (bits << 8) | static_cast<std::uint8_t>(p[i + k]);
-  float f = 0;
-  std::memcpy(&f, &bits, sizeof f);
-  return f;
-}
-
 TEST(SerialDevicesEndToEnd, KellerStartupZeroingThenP1AndTob1At10HzMatchTruthDepth) {
   BridgeRun run("keller");
   // keller.md: echo at once, the reply within 50 ms, 9600 baud.
@@ -651,16 +618,6 @@ TEST(SerialDevicesEndToEnd, KellerStartupZeroingThenP1AndTob1At10HzMatchTruthDep
 }
 
 // ---------------------------------------------------------------- 3DM-GX3
-
-std::uint16_t gx3_sum(const std::string& b, std::size_t n) {
-  std::uint16_t s = 0;
-  for (std::size_t i = 0; i < n; ++i) s = static_cast<std::uint16_t>(s + static_cast<std::uint8_t>(b[i]));
-  return s;
-}
-bool gx3_checksum_ok(const std::string& frame) {
-  const std::size_t n = frame.size();
-  return n >= 3 && static_cast<std::uint16_t>(be16(frame, n - 2)) == gx3_sum(frame, n - 2);
-}
 
 TEST(SerialDevicesEndToEnd, Gx3StartupThenCcPollsAt50HzMatchTruthAttitudeAndRates) {
   // A heading that makes yaw non-trivial (the device reports it magnetic).

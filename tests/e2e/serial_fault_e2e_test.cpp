@@ -35,6 +35,7 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.h"
+#include "driver_protocols.h"
 #include "config/bridge_config.h"
 #include "pty_driver.h"
 #include "run_command.h"
@@ -200,31 +201,8 @@ struct StampedStream {
 
 std::uint8_t u8(const std::string& s, std::size_t i) { return static_cast<std::uint8_t>(s[i]); }
 
-float be_float(const std::string& p, std::size_t i) {
-  std::uint32_t bits = 0;
-  for (std::size_t k = 0; k < 4; ++k) bits = (bits << 8) | u8(p, i + k);
-  float f = 0;
-  std::memcpy(&f, &bits, sizeof f);
-  return f;
-}
-
 // ---------------------------------------------------------------- Keller
 
-// CRC-16/MODBUS (0xA001 reflected, init 0xFFFF), high byte first on the Keller bus (keller.md).
-std::uint16_t keller_crc(const std::string& bytes) {
-  std::uint16_t crc = 0xFFFF;
-  for (const char c : bytes) {
-    crc = static_cast<std::uint16_t>(crc ^ static_cast<std::uint8_t>(c));
-    for (int k = 0; k < 8; ++k) crc = static_cast<std::uint16_t>((crc & 1) ? (crc >> 1) ^ 0xA001 : crc >> 1);
-  }
-  return crc;
-}
-
-bool keller_crc_ok(const std::string& frame) {
-  if (frame.size() < 4) return false;
-  const std::uint16_t crc = keller_crc(frame.substr(0, frame.size() - 2));
-  return u8(frame, frame.size() - 2) == (crc >> 8) && u8(frame, frame.size() - 1) == (crc & 0xFF);
-}
 
 const std::string kF48 = "\xFA\x30\x04\x43";
 const std::string kP1 = "\xFA\x49\x01\xA1\xA7";
@@ -689,14 +667,6 @@ TEST(SerialFaultEndToEnd, KellerLinkAndDeviceFaultsAsTheDriverSeesThem) {
 
 // ---------------------------------------------------------------- 3DM-GX3
 
-std::uint16_t be16(const std::string& p, std::size_t i) { return static_cast<std::uint16_t>((u8(p, i) << 8) | u8(p, i + 1)); }
-
-bool gx3_checksum_ok(const std::string& frame) {
-  std::uint16_t s = 0;
-  for (std::size_t i = 0; i + 2 < frame.size(); ++i) s = static_cast<std::uint16_t>(s + u8(frame, i));
-  return frame.size() >= 3 && be16(frame, frame.size() - 2) == s;
-}
-
 constexpr const char* kGx3Scenario = R"(name: ahrs-device-faults
 faults:
   - {name: a-bias, kind: bias, target: {device: ahrs, field: heading_deg}, params: {value: 20}, trigger: {at_s: 1.5}, duration_s: 2}
@@ -817,14 +787,6 @@ TEST(SerialFaultEndToEnd, Gx3HeadingBiasRollSpikesAndPitchNoiseInTheOrientationM
 
 // ---------------------------------------------------------------- live control
 
-std::vector<std::uint8_t> lucl_frame(std::uint8_t cmd, const std::vector<std::uint8_t>& payload) {
-  std::vector<std::uint8_t> f = {0x2A, static_cast<std::uint8_t>(payload.size() + 1), cmd};
-  for (const auto b : payload) f.push_back(b);
-  std::uint8_t x = 0;
-  for (const auto b : f) x = static_cast<std::uint8_t>(x ^ b);
-  f.push_back(static_cast<std::uint8_t>(x | 0x80));
-  return f;
-}
 
 struct CtlResult {
   int exit_code = -1;

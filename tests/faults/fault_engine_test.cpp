@@ -86,7 +86,6 @@ TEST(FaultEngine, DropProbabilityAndEveryNth) {
   EXPECT_NEAR(kept / 10000.0, 0.7, 0.015);  // 3.3 sigma of a binomial(10000, 0.3)
   EXPECT_EQ(depth_kept, 75);
   EXPECT_EQ(others, 100);
-  std::ifstream marks(b.folder / "faults.log");
   b.marks.flush();
   std::stringstream text;
   text << std::ifstream(b.folder / "faults.log").rdbuf();
