@@ -34,7 +34,7 @@ target_compile_definitions(lauv_bridge_config PRIVATE LAUV_MAGNETIC_MODEL_DIR="$
 target_compile_definitions(lauv_bridge_config PRIVATE LAUV_DEFAULT_DBC_PATH="${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc")
 
 add_library(lauv_bridge_runtime STATIC
-  time/pacer.cpp
+  time/clock.cpp
   time/realtime_setup.cpp
   timing/latency_histogram.cpp
   timing/timing_report.cpp
@@ -54,6 +54,8 @@ add_library(lauv_bridge_runtime STATIC
   faults/fault_effects_serial.cpp
   faults/fault_effects_device.cpp
   runtime/hil_runner.cpp
+  runtime/can_bus_runtime.cpp
+  runtime/run_report.cpp
   runtime/runner_control.cpp
   runtime/serial_port_runtime.cpp
   runtime/event_rate_limiter.cpp

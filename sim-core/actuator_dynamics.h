@@ -16,6 +16,13 @@ struct ActuatorSetpoints {
   std::optional<double> thrust_N;
 };
 
+// A set-point that takes effect part-way through a step: a command that arrived at virtual
+// time t_s (the actuators integrate the old set-point up to t_s and this one after it).
+struct TimedSetpoints {
+  double t_s = 0.0;
+  ActuatorSetpoints setpoints;
+};
+
 // Hardware failures of the actuators (fault injection): what the servo or motor really does
 // whatever it is told. Defaults: healthy.
 struct FinFault {

@@ -1,5 +1,6 @@
 #include "vehicle_simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -86,8 +87,22 @@ void VehicleSimulation::read_state_from_body() {
   state_.velocity_over_ground_ned_m_s = state_.body_to_earth * state_.nu.head<3>() + current_ned_m_s_;
 }
 
-const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& setpoints) {
-  actuator_dynamics_.advance(setpoints, step_s_, actuators_, actuator_faults_);
+const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& setpoints) { return step(setpoints, {}); }
+
+const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes) {
+  const double t0 = state_.time_s, t_end = static_cast<double>(step_count_ + 1) * step_s_;
+  const ActuatorSetpoints* in_force = &at_start;
+  double t_from = t0;
+  for (const auto& change : changes) {
+    if (!(change.t_s < t_end)) throw std::invalid_argument(fmt::format("a set-point change at {} s is not in the step [{}, {}) s", change.t_s, t0, t_end));
+    const double t_change = std::max(change.t_s, t_from);
+    if (t_change > t_from) actuator_dynamics_.advance(*in_force, t_change - t_from, actuators_, actuator_faults_);
+    in_force = &change.setpoints;
+    t_from = t_change;
+  }
+  // (The whole step when nothing changed inside it: exactly the step, not t_end - t0.)
+  actuator_dynamics_.advance(*in_force, t_from == t0 ? step_s_ : t_end - t_from, actuators_, actuator_faults_);
+  const ActuatorSetpoints& setpoints = *in_force;
 
   ModelInputs in;
   in.nu = state_.nu;

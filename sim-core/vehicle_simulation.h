@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 
 #include "actuator_dynamics.h"
 #include "divergence.h"
@@ -23,6 +24,11 @@ class VehicleSimulation {
   // Throws DivergedError (step number and state in the message) instead of giving ODE a
   // non-finite or runaway step; the state is then the last good one.
   const VehicleState& step(const ActuatorSetpoints& setpoints);
+  // The same step with set-points that change inside it: `at_start` holds from the step's
+  // start, each change from its time on (times in [start, start + step), ascending; earlier
+  // ones act from the start, later ones are the caller's error: std::invalid_argument). The
+  // actuator dynamics integrate piecewise, so a command acts from the instant it arrived.
+  const VehicleState& step(const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes);
 
   // Constant water current in NED (the model's velocities are relative to it).
   void set_current_ned(const Vector3& current_m_s);

@@ -142,3 +142,8 @@ target_link_libraries(e2e_can_flood_tests PRIVATE lauv_test_support)
 add_dependencies(e2e_can_flood_tests lauv-hil)
 add_test(NAME e2e_can_flood COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_can_flood_tests>)
 set_tests_properties(e2e_can_flood PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+
+# Input on arrival (issue 10): a poll's reply at arrival + latency, a command acting from
+# its arrival time; the daemon in real time on ptys, this process as the driver.
+lauv_test(e2e_arrival_timing_tests e2e/arrival_timing_e2e_test.cpp)
+add_dependencies(e2e_arrival_timing_tests lauv-hil)

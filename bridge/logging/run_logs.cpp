@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "log_text.h"
-#include "time/pacer.h"
+#include "time/clock.h"
 
 namespace lauv::bridge {
 
@@ -62,7 +62,7 @@ void RunLogs::truth(double sim_time_s, double wall_time_s, const sim::VehicleSta
 
 void RunLogs::event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) {
   // The detail often quotes what a driver sent: any byte may be in it.
-  const double t_wall = wall_clock_ ? wall_clock_(t_s) : Pacer::realtime_now_s();
+  const double t_wall = wall_clock_ ? wall_clock_(t_s) : Clock::realtime_now_s();
   nlohmann::ordered_json j{{"t_sim", t_s}, {"t_wall", t_wall}, {"device", log_text(device)}, {"event", log_text(kind)}};
   if (!detail.empty()) j["detail"] = log_text(detail);
   events_.append_now(json_text(j) + "\n");

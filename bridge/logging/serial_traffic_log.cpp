@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include "log_text.h"
-#include "time/pacer.h"
+#include "time/clock.h"
 
 namespace lauv::bridge {
 
@@ -39,7 +39,7 @@ SerialDecodedLog::SerialDecodedLog(const std::string& path) : file_(path) {
 }
 
 void SerialDecodedLog::decoded(double t_sim_s, bool from_driver, std::string_view text) {
-  const std::string line = serial_decoded_line(t_sim_s, wall_clock_ ? wall_clock_() : Pacer::realtime_now_s(), from_driver, text);
+  const std::string line = serial_decoded_line(t_sim_s, wall_clock_ ? wall_clock_() : Clock::realtime_now_s(), from_driver, text);
   if (from_driver) {
     file_.append_now(line);
   } else {

@@ -85,16 +85,16 @@ std::unique_ptr<shim::SerialTwin> make_serial_twin(const std::string& name, cons
 }
 
 std::vector<std::unique_ptr<SerialPortRuntime>> make_serial_ports(const BridgeConfig& config, boost::asio::io_context& io,
-                                                                  const std::string& run_folder, shim::EventSink& events) {
+                                                                  const std::string& run_folder, RuntimeContext& context) {
   std::vector<std::unique_ptr<SerialPortRuntime>> ports;
   for (const auto& m : twin_makers()) {
     const SerialDeviceWiring& wiring = m.wiring(config);
     if (!wiring.enabled) continue;
-    auto twin = m.make(config, events);
+    auto twin = m.make(config, context.events);
     const int baud = wiring.baud > 0 ? static_cast<int>(wiring.baud) : twin->default_baud();
     auto link = make_link(config.serial, wiring, io, baud);
     ports.push_back(std::make_unique<SerialPortRuntime>(std::move(twin), std::move(link), baud,
-                                                        fmt::format("{}/serial-{}.log", run_folder, m.name), events,
+                                                        fmt::format("{}/serial-{}.log", run_folder, m.name), context,
                                                         fmt::format("{}/serial-{}.decoded.log", run_folder, m.name)));
   }
   if (ports.empty() && config.devices_on == "serial")

@@ -16,6 +16,6 @@ const std::vector<std::string>& serial_twin_names();
 std::unique_ptr<shim::SerialTwin> make_serial_twin(const std::string& name, const BridgeConfig& config, shim::EventSink& events);
 
 std::vector<std::unique_ptr<SerialPortRuntime>> make_serial_ports(const BridgeConfig& config, boost::asio::io_context& io,
-                                                                  const std::string& run_folder, shim::EventSink& events);
+                                                                  const std::string& run_folder, RuntimeContext& context);
 
 }  // namespace lauv::bridge

@@ -5,47 +5,51 @@
 
 #include <fmt/format.h>
 
-#include "time/pacer.h"
+#include "time/clock.h"
+#include "timing/step_timing_recorder.h"
 
 namespace lauv::bridge {
 
 SerialPortRuntime::SerialPortRuntime(std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
-                                     const std::string& traffic_log_path, shim::EventSink& events,
+                                     const std::string& traffic_log_path, RuntimeContext& context,
                                      const std::string& decoded_log_path)
     : twin_(std::move(twin)), link_(std::move(link)), configured_baud_(baud > 0 ? baud : twin_->default_baud()),
-      pacer_(configured_baud_),
-      log_(traffic_log_path), events_(events) {
+      pacer_(configured_baud_), log_(traffic_log_path), context_(context) {
   // Decoded event lines (issue 4): the twin reports what it understood and answered.
   if (!decoded_log_path.empty()) {
     decoded_log_ = std::make_unique<SerialDecodedLog>(decoded_log_path);
+    decoded_log_->set_wall_clock([this] { return context_.clock.wall_now_s(); });
     twin_->set_decoded_sink(decoded_log_.get());
   }
 }
 
-void SerialPortRuntime::set_wall_clock(std::function<double()> wall_clock) {
-  wall_clock_ = wall_clock;
-  if (decoded_log_) decoded_log_->set_wall_clock(std::move(wall_clock));
-}
-
 std::optional<std::string> SerialPortRuntime::open() { return link_->open(); }
 
-void SerialPortRuntime::start(double* sim_time_s) {
-  sim_time_s_ = sim_time_s;
-  link_->start([this](const std::uint8_t* data, std::size_t n) { on_received(data, n); },
-               [this](SerialLinkEvent e, const std::string& detail) {
-                 events_.event(*sim_time_s_, twin_->name(), to_string(e), detail);
-                 if (e == SerialLinkEvent::kPeerOpened) reopened_ = true;
-                 if (e == SerialLinkEvent::kBaudChanged) changed_baud_ = std::atoi(detail.c_str());
-                 if (e == SerialLinkEvent::kFlushed) pacer_.clear();  // what the driver flushed never arrives
-               });
+void SerialPortRuntime::start(bool quiet) {
+  link_->start(
+      [this](const std::uint8_t* data, std::size_t n) {
+        // Input on arrival: buffered as the driver sent it, taken by the device now (within
+        // the line's rate), its reply queued at now + the device's latency.
+        const double t_s = context_.clock.now_s();  // one arrival time for the log and the device
+        on_received(data, n, t_s);
+        take_received(t_s);
+        context_.world.deadlines_changed();
+      },
+      [this](SerialLinkEvent e, const std::string& detail) {
+        context_.events.event(context_.clock.now_s(), twin_->name(), to_string(e), detail);
+        if (e == SerialLinkEvent::kPeerOpened) reopened_ = true;
+        if (e == SerialLinkEvent::kBaudChanged) changed_baud_ = std::atoi(detail.c_str());
+        if (e == SerialLinkEvent::kFlushed) pacer_.clear();  // what the driver flushed never arrives
+      });
+  if (!quiet) fmt::print(stderr, "lauv-hil: {} on {}\n", twin_->name(), link_->describe());
 }
 
-void SerialPortRuntime::on_received(const std::uint8_t* data, std::size_t n) {
+void SerialPortRuntime::on_received(const std::uint8_t* data, std::size_t n, double t_s) {
   const std::size_t room = kReceiveBufferBytes - receive_pending();
   const std::size_t kept = std::min(n, room);
   if (kept > 0) {
     // The traffic log holds what the device got; the overrun is counted (and an event marks its start).
-    log_.record(sim_time_s_ ? *sim_time_s_ : 0.0, wall_clock_ ? wall_clock_() : Pacer::realtime_now_s(), true, data, kept);
+    log_.record(t_s, context_.clock.wall_now_s(), true, data, kept);
     if (ingress_read_ > 0 && ingress_read_ == ingress_.size()) {
       ingress_.clear();
       ingress_read_ = 0;
@@ -57,9 +61,9 @@ void SerialPortRuntime::on_received(const std::uint8_t* data, std::size_t n) {
   if (kept < n) {
     counters_.rx_overrun_bytes += n - kept;
     if (!in_overrun_)
-      events_.event(sim_time_s_ ? *sim_time_s_ : 0.0, twin_->name(), "rx_overrun",
-                    fmt::format("the device's {}-byte receive buffer is full: received bytes are lost (counted)",
-                                kReceiveBufferBytes));
+      context_.events.event(t_s, twin_->name(), "rx_overrun",
+                            fmt::format("the device's {}-byte receive buffer is full: received bytes are lost (counted)",
+                                        kReceiveBufferBytes));
     in_overrun_ = true;
   }
 }
@@ -72,7 +76,7 @@ SerialPortCounters SerialPortRuntime::counters() const {
   return c;
 }
 
-void SerialPortRuntime::before_step(double t_s, shim::DeviceWorld& world) {
+void SerialPortRuntime::begin_step(double t_s) {
   link_->poll();
   if (reopened_) {
     reopened_ = false;
@@ -85,54 +89,63 @@ void SerialPortRuntime::before_step(double t_s, shim::DeviceWorld& world) {
     twin_->on_baud_changed(changed_baud_, t_s);
     changed_baud_ = 0;
   }
-  if (faults_ != nullptr) {
-    // Driver bytes a delay held back, and what faults put on the line towards the device.
-    for (std::size_t i = 0; i < delayed_ingress_.size();) {
-      if (delayed_ingress_[i].t_s <= t_s + 1e-9) {
-        const auto& c = delayed_ingress_[i];
-        if (!c.bytes.empty()) twin_->receive(c.bytes.data(), c.bytes.size(), t_s, world);
-        delayed_ingress_.erase(delayed_ingress_.begin() + static_cast<std::ptrdiff_t>(i));
-      } else {
-        ++i;
-      }
-    }
-  }
-  // The device takes what the line carried since the last step (plus a FIFO's worth); a
-  // burst beyond that waits in the receive buffer for the next steps.
-  const double elapsed_s = last_rx_step_s_ < 0.0 ? 0.0 : std::clamp(t_s - last_rx_step_s_, 0.0, 1.0);
-  last_rx_step_s_ = t_s;
+}
+
+void SerialPortRuntime::take_received(double t_s) {
+  if (receive_pending() == 0) return;
+  // The device takes what the line carries: a token bucket filled at the line's byte rate,
+  // holding at most a 16550A's FIFO plus a step's worth (10 ms); a burst beyond that waits in
+  // the receive buffer (next_deadline_s() says when the line has carried more).
   const double byte_s = pacer_.byte_time_s();
-  const std::size_t budget =
-      kReceiveFifoBytes + (byte_s > 0.0 ? static_cast<std::size_t>(std::ceil(elapsed_s / byte_s)) : kReceiveBufferBytes);
-  const std::size_t n = std::min(budget, receive_pending());
-  if (n > 0) {
-    const std::uint8_t* data = ingress_.data() + ingress_read_;
-    if (faults_ != nullptr) {
-      fault_scratch_.clear();
-      faults_->serial_in(twin_->name(), data, n, t_s, fault_scratch_);
-      for (auto& c : fault_scratch_) {
-        if (c.t_s <= t_s + 1e-9) {
-          if (!c.bytes.empty()) twin_->receive(c.bytes.data(), c.bytes.size(), t_s, world);
-        } else {
-          delayed_ingress_.push_back(std::move(c));
-        }
+  const double cap = static_cast<double>(kReceiveFifoBytes) + (byte_s > 0.0 ? 0.01 / byte_s : kReceiveBufferBytes);
+  if (last_rx_take_s_ < 0.0) {
+    rx_tokens_ = cap;
+  } else if (byte_s > 0.0) {
+    rx_tokens_ = std::min(cap, rx_tokens_ + std::max(0.0, t_s - last_rx_take_s_) / byte_s);
+  } else {
+    rx_tokens_ = cap;
+  }
+  last_rx_take_s_ = t_s;
+  const std::size_t n = std::min(static_cast<std::size_t>(rx_tokens_ + 1e-9), receive_pending());
+  if (n == 0) return;
+  rx_tokens_ -= static_cast<double>(n);
+  // A command cannot act before the physics it is applied to (a late wake).
+  shim::DeviceWorld world = context_.world.world_for(twin_->name());
+  const double t_effect_s = std::max(t_s, world.truth.time_s);
+  const std::uint8_t* data = ingress_.data() + ingress_read_;
+  if (context_.faults != nullptr) {
+    fault_scratch_.clear();
+    context_.faults->serial_in(twin_->name(), data, n, t_effect_s, fault_scratch_);
+    for (auto& c : fault_scratch_) {
+      if (c.t_s <= t_effect_s + 1e-9) {
+        if (!c.bytes.empty()) twin_->receive(c.bytes.data(), c.bytes.size(), t_effect_s, world);
+      } else {
+        delayed_ingress_.push_back(std::move(c));
       }
-    } else {
-      twin_->receive(data, n, t_s, world);
     }
-    ingress_read_ += n;
-    if (receive_pending() > 0) ++counters_.rx_deferred_steps;
-    if (ingress_read_ == ingress_.size()) {
-      ingress_.clear();
-      ingress_read_ = 0;
-    } else if (ingress_read_ >= kReceiveBufferBytes) {
-      ingress_.erase(ingress_.begin(), ingress_.begin() + static_cast<std::ptrdiff_t>(ingress_read_));
-      ingress_read_ = 0;
-    }
+  } else {
+    twin_->receive(data, n, t_effect_s, world);
+  }
+  // Its reply leaves at its own latency (if that is before the end of the last advance;
+  // later ones go with the next advance, as the device's other output).
+  twin_->emit_replies(t_effect_s, horizon_s_, *this);
+  context_.world.input_taken(t_effect_s);
+  if (!first_request_seen_ && twin_->counters().requests > 0 && context_.faults != nullptr) {
+    first_request_seen_ = true;
+    context_.faults->notify("first_serial_request", t_effect_s);
+  }
+  ingress_read_ += n;
+  if (receive_pending() > 0) ++counters_.rx_deferred_steps;
+  if (ingress_read_ == ingress_.size()) {
+    ingress_.clear();
+    ingress_read_ = 0;
+  } else if (ingress_read_ >= kReceiveBufferBytes) {
+    ingress_.erase(ingress_.begin(), ingress_.begin() + static_cast<std::ptrdiff_t>(ingress_read_));
+    ingress_read_ = 0;
   }
 }
 
-void SerialPortRuntime::after_step(double t_s, double dt_s, shim::DeviceWorld& world) {
+void SerialPortRuntime::after_step(double t_s, double dt_s) {
   horizon_s_ = t_s + dt_s;
   // Chunks a delay fault held whose time comes before the next step join the line's queue.
   while (!delayed_egress_.empty() && delayed_egress_.begin()->first < horizon_s_) {
@@ -141,13 +154,60 @@ void SerialPortRuntime::after_step(double t_s, double dt_s, shim::DeviceWorld& w
     pacer_.push(first->second.data(), first->second.size(), first->first);
     delayed_egress_.erase(first);
   }
+  shim::DeviceWorld world = context_.world.world_for(twin_->name());
   twin_->advance(t_s, dt_s, world, *this);
-  if (faults_ != nullptr) {
+  if (FaultEngine* faults = context_.faults) {
     fault_scratch_.clear();
-    faults_->serial_injections(twin_->name(), t_s, t_s + dt_s, true, fault_scratch_);
+    faults->serial_injections(twin_->name(), t_s, t_s + dt_s, true, fault_scratch_);
     for (const auto& c : fault_scratch_) pacer_.push(c.bytes.data(), c.bytes.size(), c.t_s);
-    faults_->serial_injections(twin_->name(), t_s, t_s + dt_s, false, delayed_ingress_);
+    faults->serial_injections(twin_->name(), t_s, t_s + dt_s, false, delayed_ingress_);
   }
+}
+
+// Bytes the line-rate budget left: taken when the line has carried a FIFO's worth more.
+double SerialPortRuntime::next_rx_take_s() const {
+  const double want = std::min<double>(static_cast<double>(receive_pending()), kReceiveFifoBytes);
+  return last_rx_take_s_ + std::max(0.0, want - rx_tokens_) * pacer_.byte_time_s();
+}
+
+double SerialPortRuntime::next_deadline_s() const {
+  double t = pacer_.next_departure_s();
+  for (const auto& c : delayed_ingress_) t = std::min(t, c.t_s);
+  if (receive_pending() > 0) t = std::min(t, next_rx_take_s());
+  return t;
+}
+
+bool SerialPortRuntime::run_due(double t_s) {
+  bool did = false;
+  if (!delayed_ingress_.empty()) {
+    // Driver bytes a delay held back, and what faults put on the line towards the device.
+    shim::DeviceWorld world = context_.world.world_for(twin_->name());
+    for (std::size_t i = 0; i < delayed_ingress_.size();) {
+      if (delayed_ingress_[i].t_s <= t_s + 1e-9) {
+        const ByteChunk c = std::move(delayed_ingress_[i]);
+        delayed_ingress_.erase(delayed_ingress_.begin() + static_cast<std::ptrdiff_t>(i));
+        const double t_effect_s = std::max(c.t_s, world.truth.time_s);
+        if (!c.bytes.empty()) twin_->receive(c.bytes.data(), c.bytes.size(), t_effect_s, world);
+        twin_->emit_replies(t_effect_s, horizon_s_, *this);
+        context_.world.input_taken(t_effect_s);
+        did = true;
+      } else {
+        ++i;
+      }
+    }
+  }
+  if (receive_pending() > 0 && t_s >= next_rx_take_s() - 1e-9) {
+    take_received(t_s);
+    did = true;
+  }
+  if (const double due_s = pacer_.next_departure_s(); due_s <= t_s) {
+    // issue 6 (timing): in real time t_s is the wall's virtual time now; fast mode writes
+    // every byte at its nominal departure.
+    context_.timing.record_serial_send(context_.clock.realtime() ? context_.clock.now_s() - due_s : 0.0);
+    send_due(t_s);
+    did = true;
+  }
+  return did;
 }
 
 void SerialPortRuntime::hold_for_driver(ByteChunk chunk) {
@@ -160,14 +220,15 @@ void SerialPortRuntime::hold_for_driver(ByteChunk chunk) {
 }
 
 void SerialPortRuntime::write(const std::uint8_t* data, std::size_t n, double t_send_s) {
-  if (faults_ == nullptr || !faults_->any_active()) {
+  FaultEngine* faults = context_.faults;
+  if (faults == nullptr || !faults->any_active()) {
     pacer_.push(data, n, t_send_s);
     return;
   }
   // The twin's own writes pass the faults on their way to the line; what a delay holds past
   // this step waits outside the transmit queue (a delay is the fault's, not the UART's).
   std::vector<ByteChunk> chunks;
-  faults_->serial_out(twin_->name(), data, n, t_send_s, chunks);
+  faults->serial_out(twin_->name(), data, n, t_send_s, chunks);
   for (auto& c : chunks) {
     if (c.bytes.empty()) continue;
     if (c.t_s < horizon_s_) {
@@ -178,11 +239,84 @@ void SerialPortRuntime::write(const std::uint8_t* data, std::size_t n, double t_
   }
 }
 
-void SerialPortRuntime::send_due(double t_s, double t_wall_s) {
+void SerialPortRuntime::send_due(double t_s) {
+  // The traffic log's virtual time of what the device sends is when its first byte was due
+  // (the device's own timing: arrival + latency for a reply); the wall stamp is the write's.
+  const double nominal_s = pacer_.next_departure_s();
   egress_scratch_.clear();
   if (pacer_.pop_due(t_s, egress_scratch_) == 0) return;
   link_->write(egress_scratch_.data(), egress_scratch_.size());
-  log_.record(t_s, t_wall_s, false, egress_scratch_.data(), egress_scratch_.size());
+  log_.record(std::min(nominal_s, t_s), context_.clock.wall_now_s(), false, egress_scratch_.data(), egress_scratch_.size());
+}
+
+void SerialPortRuntime::describe_devices(FaultRunInfo& info) {
+  info.serial_devices.push_back(twin_->name());
+  // Asking is harmless: normal replies are restored at once.
+  if (twin_->set_error_reply(std::nullopt)) info.error_reply_devices.push_back(twin_->name());
+  info.serial_baud[twin_->name()] = configured_baud_;
+}
+
+bool SerialPortRuntime::reset_device(const std::string& device, double t_s) {
+  if (device != twin_->name()) return false;
+  twin_->reset(t_s);
+  return true;
+}
+
+std::optional<bool> SerialPortRuntime::set_error_reply(const std::string& device, std::optional<int> code) {
+  if (device != twin_->name()) return std::nullopt;
+  return twin_->set_error_reply(code);
+}
+
+void SerialPortRuntime::add_totals(StatusTotals& totals) const {
+  const SerialPortCounters pc = counters();
+  totals.serial_bytes_in += link_->counters().bytes_in;
+  totals.serial_bytes_out += link_->counters().bytes_out;
+  totals.serial_rx_lost_bytes += pc.rx_overrun_bytes;
+  totals.serial_tx_lost_bytes += pc.tx_overflow_bytes + pc.delayed_dropped_bytes + link_->counters().bytes_dropped;
+}
+
+void SerialPortRuntime::devices_json(nlohmann::ordered_json& list) const {
+  const auto& c = twin_->counters();
+  list.push_back({{"name", twin_->name()},
+                  {"bus", "serial"},
+                  {"link", link_->describe()},
+                  {"requests", c.requests},
+                  {"bad_requests", c.bad_requests}});
+}
+
+void SerialPortRuntime::links_json(nlohmann::ordered_json& list) const {
+  const auto& c = link_->counters();
+  const SerialPortCounters pc = counters();
+  list.push_back({{"name", twin_->name()},
+                  {"link", link_->describe()},
+                  {"bytes_in", c.bytes_in},
+                  {"bytes_out", c.bytes_out},
+                  {"bytes_dropped", c.bytes_dropped},
+                  {"rx_overrun_bytes", pc.rx_overrun_bytes},
+                  {"rx_deferred_steps", pc.rx_deferred_steps},
+                  {"rx_buffer_max_bytes", pc.rx_buffer_max_bytes},
+                  {"tx_overflow_bytes", pc.tx_overflow_bytes},
+                  {"tx_overflow_blocks", pc.tx_overflow_blocks},
+                  {"tx_queue_max_bytes", pc.tx_queue_max_bytes},
+                  {"delayed_dropped_bytes", pc.delayed_dropped_bytes}});
+}
+
+void SerialPortRuntime::summary_json(nlohmann::ordered_json& j) const {
+  const auto& tc = twin_->counters();
+  const auto& lc = link_->counters();
+  auto& sj = j["serial"][twin_->name()];
+  sj = {{"link", link_->describe()},      {"bytes_in", lc.bytes_in},
+        {"bytes_out", lc.bytes_out},         {"bytes_dropped", lc.bytes_dropped},
+        {"requests", tc.requests},           {"bad_requests", tc.bad_requests},
+        {"discarded_bytes", tc.discarded_bytes}};
+  const SerialPortCounters pc = counters();
+  sj["rx_overrun_bytes"] = pc.rx_overrun_bytes;
+  sj["rx_deferred_steps"] = pc.rx_deferred_steps;
+  sj["rx_buffer_max_bytes"] = pc.rx_buffer_max_bytes;
+  sj["tx_overflow_bytes"] = pc.tx_overflow_bytes;
+  sj["tx_overflow_blocks"] = pc.tx_overflow_blocks;
+  sj["tx_queue_max_bytes"] = pc.tx_queue_max_bytes;
+  sj["delayed_dropped_bytes"] = pc.delayed_dropped_bytes;
 }
 
 }  // namespace lauv::bridge

@@ -1,5 +1,7 @@
 // One serial device on its link: the twin, the link, the UART pacer between them and the
-// traffic log. The runner feeds it every step and asks it when its next byte is due.
+// traffic log. Bytes from the driver reach the twin as they arrive (within the line's rate),
+// and its reply is queued at arrival + the device's latency; the runner's scheduler asks it
+// when its next byte (or held input) is due.
 #pragma once
 
 #include <functional>
@@ -9,6 +11,8 @@
 #include <vector>
 
 #include "faults/fault_engine.h"
+#include "runtime/bus_runtime.h"
+#include "time/clock.h"
 #include "logging/serial_traffic_log.h"
 #include "serial_twin.h"
 #include "transport/byte_pacer.h"
@@ -27,11 +31,11 @@ struct SerialPortCounters {
   std::size_t tx_queue_max_bytes = 0;
 };
 
-class SerialPortRuntime : public shim::ByteSink {
+class SerialPortRuntime : public BusRuntime, public shim::ByteSink {
  public:
   // decoded_log_path: the twin's decoded event lines (empty: none).
   SerialPortRuntime(std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
-                    const std::string& traffic_log_path, shim::EventSink& events, const std::string& decoded_log_path = {});
+                    const std::string& traffic_log_path, RuntimeContext& context, const std::string& decoded_log_path = {});
 
   // The device's receive buffer (Linux N_TTY's 4 KiB): what the driver sends beyond it while
   // the device has not taken it is lost (counted), as on a UART overrun.
@@ -41,30 +45,39 @@ class SerialPortRuntime : public shim::ByteSink {
   // Bytes a delay fault holds back towards the driver (beyond: dropped, counted).
   static constexpr std::size_t kDelayedHoldBytes = 1 << 20;
 
-  std::optional<std::string> open();
-  void start(double* sim_time_s);  // the runner's current virtual time, for timestamps
-  // Step: bytes received since the last step reach the twin; line changes are noticed.
-  void before_step(double t_s, shim::DeviceWorld& world);
+  std::optional<std::string> open() override;
+  void start(bool quiet) override;
+  void close() override {}
+  // Before each step: line changes (reopen, baud) and the line-rate budget's new slice.
+  void begin_step(double t_s) override;
   // After the physics: the twin queues what it sends before the next step.
-  void after_step(double t_s, double dt_s, shim::DeviceWorld& world);
-  // Writes the bytes whose time has come (virtual time t_s).
-  void send_due(double t_s, double t_wall_s);
-  double next_departure_s() const { return pacer_.next_departure_s(); }
-  void flush() {
+  void after_step(double t_s, double dt_s) override;
+  double next_deadline_s() const override;
+  // Held input and received bytes the budget left, then the bytes whose time has come.
+  bool run_due(double t_s) override;
+  void describe_devices(FaultRunInfo& info) override;
+  bool reset_device(const std::string& device, double t_s) override;
+  std::optional<bool> set_error_reply(const std::string& device, std::optional<int> code) override;
+  void add_totals(StatusTotals& totals) const override;
+  void devices_json(nlohmann::ordered_json& list) const override;
+  void links_json(nlohmann::ordered_json& list) const override;
+  void summary_json(nlohmann::ordered_json& summary) const override;
+  void flush_logs() override {
     log_.flush();
     if (decoded_log_) decoded_log_->flush();
   }
+  double next_departure_s() const { return pacer_.next_departure_s(); }
+  // Received bytes the device takes at virtual time t_s, within the line's rate (public for
+  // the unit tests; the link's handler calls it on arrival).
+  void take_received(double t_s);
 
   void write(const std::uint8_t* data, std::size_t n, double t_send_s) override;  // ByteSink
   void write_line_echo(const std::uint8_t* data, std::size_t n, double t_send_s) override { pacer_.push(data, n, t_send_s); }
   // Bytes received from the driver, as the link hands them over (public for the unit tests).
-  void on_received(const std::uint8_t* data, std::size_t n);
+  void on_received(const std::uint8_t* data, std::size_t n, double t_s);
+  void on_received(const std::uint8_t* data, std::size_t n) { on_received(data, n, context_.clock.now_s()); }
   std::size_t receive_pending() const { return ingress_.size() - ingress_read_; }
   SerialPortCounters counters() const;
-  // Wall-clock stamps for the logs (fast mode: the fixed epoch + virtual time, reproducible).
-  void set_wall_clock(std::function<double()> wall_clock);
-  // Faults on this link (drop, delay, corrupt, inject, garbage ...); null: none.
-  void set_faults(FaultEngine* faults) { faults_ = faults; }
 
   int configured_baud() const { return configured_baud_; }
   shim::SerialTwin& twin() { return *twin_; }
@@ -77,22 +90,23 @@ class SerialPortRuntime : public shim::ByteSink {
   BytePacer pacer_;
   SerialTrafficLog log_;
   std::unique_ptr<SerialDecodedLog> decoded_log_;  // the twin reports into it
-  shim::EventSink& events_;
+  RuntimeContext& context_;
+  void send_due(double t_s);
   void hold_for_driver(ByteChunk chunk);  // a delay fault's chunk, until it is due
   std::vector<std::uint8_t> ingress_;  // received, not yet taken by the device: [ingress_read_, end)
   std::size_t ingress_read_ = 0;
-  double last_rx_step_s_ = -1.0;
+  double last_rx_take_s_ = -1.0;  // when the device last took bytes (the budget's clock)
+  double rx_tokens_ = 0.0;        // bytes the line has carried that the device has not taken
+  double next_rx_take_s() const;
   bool in_overrun_ = false;
   SerialPortCounters counters_;
   double horizon_s_ = 0.0;  // the end of the step being emitted: later chunks wait in delayed_egress_
   std::multimap<double, std::vector<std::uint8_t>> delayed_egress_;
   std::size_t delayed_egress_bytes_ = 0;
-  FaultEngine* faults_ = nullptr;
-  std::function<double()> wall_clock_;
   std::vector<ByteChunk> fault_scratch_;
   std::vector<ByteChunk> delayed_ingress_;  // driver bytes a delay fault holds back
   std::vector<std::uint8_t> egress_scratch_;
-  double* sim_time_s_ = nullptr;
+  bool first_request_seen_ = false;
   bool reopened_ = false;
   int changed_baud_ = 0;
 };

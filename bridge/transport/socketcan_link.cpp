@@ -86,11 +86,17 @@ void SocketCanLink::start(FrameHandler on_frame, LinkHandler on_link, BatchHandl
   on_frame_ = std::move(on_frame);
   on_link_ = std::move(on_link);
   on_batch_ = std::move(on_batch);
-  if (!up()) schedule_reopen();
+  if (!up()) {
+    schedule_reopen();
+  } else {
+    watch();
+  }
 }
 
 void SocketCanLink::close() {
   reopen_timer_.cancel();
+  ++generation_;
+  watching_ = false;
   overflow_base_ += overflow_now_;
   overflow_now_ = 0;
   if (descriptor_) {
@@ -101,12 +107,33 @@ void SocketCanLink::close() {
 }
 
 void SocketCanLink::begin_step() {
-  // Frames are taken here, once a step, not as each arrives: a command only takes effect at
-  // a step anyway (its kernel timestamp says when it came), and one recvmmsg() per batch
-  // costs far less than a wake per frame. The queue's errors (interface down) show here too.
+  // A new step's budget: what waited in the kernel's queue comes first, then the socket is
+  // watched again. The queue's errors (interface down) show here too.
   budget_left_ = receive_budget_frames;
+  deferred_this_step_ = false;
   if (!descriptor_) return;
-  if (!drain() && descriptor_) ++counters_.rx_budget_deferrals;
+  if (!drain() && descriptor_ && !deferred_this_step_) {
+    deferred_this_step_ = true;
+    ++counters_.rx_budget_deferrals;
+  }
+  watch();
+}
+
+void SocketCanLink::watch() {
+  // Input on arrival: one wake per burst (recvmmsg takes what is there), none while the
+  // step's budget is spent (a flood waits in the kernel's queue, not in our loop).
+  if (!descriptor_ || watching_ || stopping_ || budget_left_ == 0) return;
+  watching_ = true;
+  descriptor_->async_wait(boost::asio::posix::descriptor_base::wait_read,
+                          [this, generation = generation_](const boost::system::error_code& ec) {
+                            watching_ = false;
+                            if (ec || generation != generation_ || !descriptor_) return;
+                            if (!drain() && descriptor_ && !deferred_this_step_) {
+                              deferred_this_step_ = true;
+                              ++counters_.rx_budget_deferrals;
+                            }
+                            watch();
+                          });
 }
 
 namespace {
@@ -273,6 +300,7 @@ void SocketCanLink::schedule_reopen() {
     }
     ++counters_.reopens;
     if (on_link_) on_link_(true, "reopened");
+    watch();
   });
 }
 

@@ -51,8 +51,9 @@ class SocketCanLink {
   std::optional<std::string> open();
   // Starts the link; on loss it reports down, retries, and reports up again.
   void start(FrameHandler on_frame, LinkHandler on_link, BatchHandler on_batch = {});
-  // Frames are received in begin_step(), at most receive_budget_frames a step; the rest waits
-  // in the kernel's receive queue for the next steps, or overflows it (counted).
+  // Frames are received as they arrive (the socket is watched on the loop), at most
+  // receive_budget_frames a step; beyond it they wait in the kernel's receive queue until
+  // the next begin_step(), or overflow it (counted).
   static constexpr std::size_t kDefaultReceiveBudgetFrames = 256;
   std::size_t receive_budget_frames = kDefaultReceiveBudgetFrames;
   void begin_step();
@@ -72,6 +73,7 @@ class SocketCanLink {
   // Receives up to the budget left; true when the queue is empty (EAGAIN), false when the
   // budget ran out first (or the link was lost).
   bool drain();
+  void watch();  // waits for the socket to be readable, then drains (within the budget)
   void take(const can_frame& raw, const mmsghdr& header);
   void lose(const std::string& why);
   void schedule_reopen();
@@ -87,6 +89,9 @@ class SocketCanLink {
   CanLinkCounters counters_;
   bool stopping_ = false;
   std::size_t budget_left_ = kDefaultReceiveBudgetFrames;
+  bool watching_ = false;
+  bool deferred_this_step_ = false;
+  std::uint64_t generation_ = 0;  // a socket closed under a pending wait is not read again
   std::uint64_t overflow_base_ = 0;  // dropped by earlier sockets (before a reopen)
   std::uint32_t overflow_now_ = 0;   // this socket's count, from the last cmsg
 };

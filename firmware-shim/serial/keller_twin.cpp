@@ -122,7 +122,10 @@ void KellerTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, De
 void KellerTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) {
   // Silence ends an incomplete request: answer it if it is a frame at all, else drop it.
   if (!rx_.empty() && t_s - last_rx_s_ >= params_.frame_gap_s) parse_requests(t_s, world, true);
-  const double t_end_s = t_s + dt_s;
+  emit_replies(t_s, t_s + dt_s, out);
+}
+
+void KellerTwin::emit_replies(double, double t_end_s, ByteSink& out) {
   counters_.bytes_out += tx_.emit_due(t_end_s, out, decoded_sink());
 }
 

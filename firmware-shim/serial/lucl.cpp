@@ -167,7 +167,10 @@ void LuclDeviceTwin::handle_parser_result(lucl::FrameParser::Result result, std:
 
 void LuclDeviceTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) {
   on_advance(t_s, dt_s, world);
-  const double t_end = t_s + dt_s;
+  emit_replies(t_s, t_s + dt_s, out);
+}
+
+void LuclDeviceTwin::emit_replies(double t_s, double t_end, ByteSink& out) {
   while (!pending_.empty() && pending_.front().t_send_s < t_end - 1e-12) {
     const Pending& p = pending_.front();
     if (!p.decoded.empty() && decoded_sink() != nullptr)

@@ -89,6 +89,7 @@ class LuclDeviceTwin : public SerialTwin {
  public:
   void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) final;
   void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) final;
+  void emit_replies(double t_s, double t_end_s, ByteSink& out) override;
   void on_port_reopened(double t_s) override;
   bool set_error_reply(std::optional<int> code) override;  // an error frame CMD 0xE0-0xEF (default E2)
 

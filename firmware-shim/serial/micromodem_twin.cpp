@@ -476,4 +476,6 @@ void MicroModemTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSi
   emit_due(t_s, dt_s, out);
 }
 
+void MicroModemTwin::emit_replies(double t_s, double t_end_s, ByteSink& out) { emit_due(t_s, t_end_s - t_s, out); }
+
 }  // namespace lauv::shim

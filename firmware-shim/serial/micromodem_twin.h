@@ -115,6 +115,7 @@ class MicroModemTwin : public SerialTwin {
 
   void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) override;
   void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) override;
+  void emit_replies(double t_s, double t_end_s, ByteSink& out) override;
   void on_port_reopened(double t_s) override;
   void on_baud_changed(int baud, double t_s) override;
   void reset(double t_s) override;

@@ -185,7 +185,10 @@ void Microstrain3dmGx3Twin::advance(double t_s, double dt_s, DeviceWorld&, ByteS
     decoded_request(t_s, "rejected {:02X}: incomplete command ({} bytes) timed out", rx_[0], rx_.size());
     rx_.clear();
   }
-  const double t_end_s = t_s + dt_s;
+  emit_replies(t_s, t_s + dt_s, out);
+}
+
+void Microstrain3dmGx3Twin::emit_replies(double, double t_end_s, ByteSink& out) {
   counters_.bytes_out += tx_.emit_due(t_end_s, out, decoded_sink());
 }
 

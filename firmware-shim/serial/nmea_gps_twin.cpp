@@ -226,6 +226,10 @@ void NmeaGpsTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink&
     ++epoch_count_;
     next_epoch_s_ = first_epoch_after(t_epoch + 0.5 * params_.epoch_period_s);
   }
+  emit_replies(t_s, t_end, out);
+}
+
+void NmeaGpsTwin::emit_replies(double t_s, double t_end, ByteSink& out) {
   auto it = outbox_.begin();
   for (; it != outbox_.end() && it->t_s < t_end; ++it) {
     const std::vector<std::uint8_t> bytes = nmea::sentence_bytes(it->body);

@@ -58,6 +58,11 @@ class SerialTwin {
   virtual void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) = 0;
   // After the physics reached t_s: emit everything due in [t_s, t_s + dt_s).
   virtual void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) = 0;
+  // Output the device has already decided on (replies after their latency, queued lines)
+  // that is due before t_end_s, without running its own timers: the bridge calls it right
+  // after receive(), so a reply leaves at arrival + latency instead of at the next advance().
+  // (Never beyond the end of the last advance(): t_end_s is at most that.)
+  virtual void emit_replies(double /*t_s*/, double /*t_end_s*/, ByteSink& /*out*/) {}
   // The on-board side closed and reopened the port, or changed its line settings.
   virtual void on_port_reopened(double /*t_s*/) {}
   virtual void on_baud_changed(int /*baud*/, double /*t_s*/) {}

@@ -8,7 +8,10 @@
 #include <random>
 #include <unistd.h>
 
+#include "logging/run_logs.h"
 #include "runtime/serial_port_runtime.h"
+#include "time/clock.h"
+#include "timing/step_timing_recorder.h"
 #include "transport/byte_pacer.h"
 
 namespace lauv::bridge {
@@ -123,36 +126,54 @@ struct NoEvents : shim::EventSink {
   std::vector<std::string> kinds;
 };
 
+// The runner's side for one port: the truth the twin sees, virtual time (fast mode).
+struct FakeWorld : DeviceWorldSource {
+  shim::DeviceWorld world_for(const std::string&) override { return {state, actuators, setpoints, environment}; }
+  void input_taken(double) override {}
+  void deadlines_changed() override {}
+  sim::VehicleState state;
+  sim::ActuatorState actuators;
+  sim::ActuatorSetpoints setpoints;
+  sim::EnvironmentParams environment;
+};
+
 struct SerialPortBounds : ::testing::Test {
   SerialPortBounds() {
     folder = std::filesystem::temp_directory_path() / ("serial-bounds-" + std::to_string(::getpid()));
     std::filesystem::create_directories(folder);
+    logs = std::make_unique<RunLogs>(folder.string());
+    context = std::make_unique<RuntimeContext>(RuntimeContext{clock, *logs, events, timing, world});
     auto t = std::make_unique<EchoTwin>();
     twin = t.get();
     auto l = std::make_unique<FakeLink>();
     link = l.get();
-    port = std::make_unique<SerialPortRuntime>(std::move(t), std::move(l), 115200, (folder / "serial.log").string(), events);
-    port->set_wall_clock([] { return 0.0; });
+    port = std::make_unique<SerialPortRuntime>(std::move(t), std::move(l), 115200, (folder / "serial.log").string(), *context);
   }
   ~SerialPortBounds() override {
     port.reset();
     std::filesystem::remove_all(folder);
   }
+  // What the runner does around one step: the port takes what the line carried, the twin
+  // answers, and what is due before the next step leaves.
   void step(double t_s) {
-    shim::DeviceWorld w{state, actuators, setpoints, environment};
-    port->before_step(t_s, w);
-    port->after_step(t_s, dt_s, w);
-    port->send_due(t_s + dt_s, 0.0);
+    clock.advance_to(t_s);
+    world.state.time_s = t_s;
+    port->begin_step(t_s);
+    port->take_received(t_s);
+    port->after_step(t_s, dt_s);
+    clock.advance_to(t_s + dt_s);
+    port->run_due(t_s + dt_s);
   }
   std::filesystem::path folder;
   NoEvents events;
+  Clock clock{false};
+  StepTimingRecorder timing{0.01};
+  FakeWorld world;
+  std::unique_ptr<RunLogs> logs;
+  std::unique_ptr<RuntimeContext> context;
   EchoTwin* twin = nullptr;
   FakeLink* link = nullptr;
   std::unique_ptr<SerialPortRuntime> port;
-  sim::VehicleState state;
-  sim::ActuatorState actuators;
-  sim::ActuatorSetpoints setpoints;
-  sim::EnvironmentParams environment;
   const double dt_s = 0.01;
 };
 

@@ -7,13 +7,13 @@
 
 #include "actuation.h"
 #include "config/simulation_config.h"
-#include "time/pacer.h"
+#include "time/clock.h"
 #include "timing/step_timing_recorder.h"
 #include "vehicle_simulation.h"
 
 namespace {
 
-using lauv::bridge::Pacer;
+using lauv::bridge::Clock;
 using lauv::bridge::StepTimingRecorder;
 
 const lauv::bridge::SimulationConfig& config() {
@@ -43,16 +43,16 @@ void BM_StepWithInstrumentation(benchmark::State& state) {
   sim.reset({lauv::sim::Vector3(0, 0, 20), {}, lauv::sim::Vector6::Zero()});
   const auto sp = cruise(c);
   StepTimingRecorder recorder(c.step_s);
-  Pacer pacer(true);
+  Clock pacer(true);
   pacer.start();
   long long steps = 0;
   for (auto _ : state) {
     // As in HilRunner::wake(): the deadline, a clock read at the start, one at the end.
     recorder.begin_wake();
     const std::int64_t deadline_ns = pacer.deadline_ns(static_cast<double>(steps) * c.step_s);
-    const std::int64_t start_ns = Pacer::monotonic_now_ns();
+    const std::int64_t start_ns = Clock::monotonic_now_ns();
     benchmark::DoNotOptimize(sim.step(sp).nu);
-    recorder.record_step(deadline_ns, start_ns, Pacer::monotonic_now_ns());
+    recorder.record_step(deadline_ns, start_ns, Clock::monotonic_now_ns());
     recorder.end_wake();
     ++steps;
   }
@@ -62,14 +62,14 @@ BENCHMARK(BM_StepWithInstrumentation);
 
 void BM_InstrumentationAlone(benchmark::State& state) {
   StepTimingRecorder recorder(0.01);
-  Pacer pacer(true);
+  Clock pacer(true);
   pacer.start();
   long long steps = 0;
   for (auto _ : state) {
     recorder.begin_wake();
     const std::int64_t deadline_ns = pacer.deadline_ns(static_cast<double>(steps) * 0.01);
-    const std::int64_t start_ns = Pacer::monotonic_now_ns();
-    recorder.record_step(deadline_ns, start_ns, Pacer::monotonic_now_ns());
+    const std::int64_t start_ns = Clock::monotonic_now_ns();
+    recorder.record_step(deadline_ns, start_ns, Clock::monotonic_now_ns());
     recorder.end_wake();
     ++steps;
   }
@@ -80,7 +80,7 @@ BENCHMARK(BM_InstrumentationAlone);
 void BM_RecordFrameSend(benchmark::State& state) {
   // transmit(): one clock read and one histogram record per frame.
   StepTimingRecorder recorder(0.01);
-  Pacer pacer(true);
+  Clock pacer(true);
   pacer.start();
   double t = 0.0;
   for (auto _ : state) {

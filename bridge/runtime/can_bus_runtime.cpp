@@ -1,0 +1,331 @@
+#include "can_bus_runtime.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "faults/fault_limits.h"
+#include "lbl_modem_twin.h"
+#include "logging/fault_mark_log.h"
+#include "logging/run_logs.h"
+#include "motor_controller_twin.h"
+#include "runtime/event_rate_limiter.h"
+#include "sensor_twins.h"
+#include "servo_controller_twin.h"
+#include "time/clock.h"
+#include "timing/step_timing_recorder.h"
+
+namespace lauv::bridge {
+
+CanBusRuntime::CanBusRuntime(boost::asio::io_context& io, const BridgeConfig& config, const can::Database& dbc,
+                             RuntimeContext& context, FaultMarkLog& fault_marks)
+    : dbc_(dbc), context_(context), fault_marks_(fault_marks) {
+  build_twins(config);
+  link_ = std::make_unique<SocketCanLink>(io, config.can.interface, receive_filters());
+  const double bitrate_bit_s = dbc_.bitrate_bit_s() > 0 ? dbc_.bitrate_bit_s() : 500000.0;
+  max_injected_per_step_ =
+      static_cast<std::size_t>(std::ceil(bitrate_bit_s * config.simulation.step_s / can_frame_bits(can::CanFrame{})));
+  // What the bus can carry in a step (the shortest frames) is what the bridge takes per step.
+  link_->receive_budget_frames = std::max<std::size_t>(max_injected_per_step_, 16);
+}
+
+CanBusRuntime::~CanBusRuntime() = default;
+
+void CanBusRuntime::build_twins(const BridgeConfig& config) {
+  const auto& c = config.can;
+  const auto& s = config.simulation;
+  const std::uint64_t seed = s.seed;
+  shim::EventSink* events = &context_.events;
+  if (c.motor_controller.common.enabled)
+    twins_.push_back(std::make_unique<shim::MotorControllerTwin>(dbc_, c.motor_controller, sim::derive_seed(seed, "mcu"), events));
+  if (c.servo_controller.common.enabled)
+    twins_.push_back(std::make_unique<shim::ServoControllerTwin>(dbc_, c.servo_controller, s.vehicle.tail.fins.size(),
+                                                                 sim::derive_seed(seed, "scu"), events));
+  if (c.ahrs.common.enabled)
+    twins_.push_back(std::make_unique<shim::AhrsTwin>(dbc_, c.ahrs, s.sensors.ahrs, s.environment, sim::derive_seed(seed, "ahrs"), events));
+  if (c.depth_sensor.common.enabled)
+    twins_.push_back(std::make_unique<shim::DepthSensorTwin>(dbc_, c.depth_sensor, s.sensors.depth, s.environment,
+                                                             sim::derive_seed(seed, "depth"), events));
+  if (c.lbl_modem.common.enabled)
+    twins_.push_back(std::make_unique<shim::LblModemTwin>(dbc_, c.lbl_modem, sim::derive_seed(seed, "lbl"), events));
+  if (c.gps.common.enabled)
+    twins_.push_back(std::make_unique<shim::GpsTwin>(dbc_, c.gps, s.sensors.gps, s.environment, sim::derive_seed(seed, "gps"), events));
+  for (auto& twin : twins_)
+    for (std::uint32_t id : twin->subscribed_ids()) routes_[id].push_back(twin.get());
+
+  // The on-board computer's block of 16 IDs, from the IDs it transmits in the DBC.
+  bool any = false;
+  for (const auto& m : dbc_.messages()) {
+    if (m.transmitter != "OBC" || m.extended) continue;
+    obc_block_first_ = any ? std::min(obc_block_first_, m.id & ~0xFu) : (m.id & ~0xFu);
+    obc_block_last_ = any ? std::max(obc_block_last_, m.id | 0xFu) : (m.id | 0xFu);
+    any = true;
+  }
+}
+
+std::vector<can_filter> CanBusRuntime::receive_filters() const {
+  // Only the on-board computer's block reaches us: a flood of unrelated IDs is dropped by
+  // the kernel and cannot crowd out the commands.
+  std::vector<can_filter> filters;
+  for (std::uint32_t base = obc_block_first_; base <= obc_block_last_; base += 16) filters.push_back({base, CAN_SFF_MASK & ~0xFu});
+  return filters;
+}
+
+std::optional<std::string> CanBusRuntime::open() { return link_->open(); }
+
+void CanBusRuntime::start(bool) {
+  link_->start([this](const ReceivedCanFrame& rx) { on_frame(rx); },
+               [this](bool up, const std::string& why) {
+                 context_.logs.event(context_.clock.now_s(), "bus", up ? "link_up" : "link_down", why);
+               },
+               // After each received burst: its held frames or replies may be due sooner.
+               [this] { context_.world.deadlines_changed(); });
+}
+
+void CanBusRuntime::close() { link_->close(); }
+
+void CanBusRuntime::power_on(double step_s) {
+  for (auto& twin : twins_) {
+    shim::DeviceWorld w = context_.world.world_for(twin->name());
+    twin->advance(0.0, step_s, w, *this);
+  }
+}
+
+void CanBusRuntime::on_frame(const ReceivedCanFrame& rx) {
+  ++bus_.rx_frames;
+  const Clock& clock = context_.clock;
+  // Real time: the kernel's receive stamp, and its virtual time; fast mode: virtual now.
+  const double stamp_s = clock.realtime() ? rx.wall_time_s : clock.wall_now_s();
+  const double t_arrival_s = clock.realtime() ? clock.virtual_of_wall_s(rx.wall_time_s) : clock.now_s();
+  context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, false);
+  // The physics has reached t_physics: a command cannot act before it (a late read).
+  const double t_physics_s = context_.world.world_for("").truth.time_s;
+  faulted_scratch_.clear();
+  context_.faults->can_in(rx.frame, t_arrival_s, stamp_s, faulted_scratch_);
+  for (const auto& f : faulted_scratch_) {
+    if (f.t_s <= t_arrival_s + 1e-12) {
+      route_command(f.frame, t_arrival_s, std::max(t_arrival_s, t_physics_s));
+    } else {
+      TimedFrame held{f.t_s, sequence_++, f.frame};
+      held.t_arrival_s = t_arrival_s;
+      delayed_ingress_.push(held);
+    }
+  }
+}
+
+void CanBusRuntime::route_command(const can::CanFrame& frame, double t_arrival_s, double t_effect_s) {
+  context_.timing.record_command(t_effect_s - t_arrival_s);
+  const auto route = routes_.find(frame.id);
+  if (!frame.extended && route != routes_.end()) {
+    for (auto* twin : route->second) {
+      shim::DeviceWorld w = context_.world.world_for(twin->name());
+      twin->receive(frame, t_effect_s, w);
+    }
+    context_.world.input_taken(t_effect_s);
+    if (!first_command_seen_) {
+      first_command_seen_ = true;
+      context_.faults->notify("first_command", t_effect_s);
+    }
+  } else if (dbc_.find_message(frame.id, frame.extended) != nullptr) {
+    ++bus_.not_for_a_twin;
+  } else {
+    ++bus_.unknown_from_obc;
+    context_.events.event(t_effect_s, "bus", "bad_frame", fmt::format("unknown ID 0x{:03X} from the OBC's block", frame.id));
+  }
+}
+
+void CanBusRuntime::begin_step(double) { link_->begin_step(); }
+
+void CanBusRuntime::after_step(double t_s, double dt_s) {
+  for (auto& twin : twins_) {
+    shim::DeviceWorld w = context_.world.world_for(twin->name());
+    twin->advance(t_s, dt_s, w, *this);
+  }
+  faulted_scratch_.clear();
+  context_.faults->can_injections(t_s, t_s + dt_s, faulted_scratch_);
+  // Injected frames beyond what the bus carries in a step (several floods at once) are
+  // clamped here and counted: each fault alone was checked against the bus when added.
+  std::size_t injected_this_step = 0;
+  for (const auto& f : faulted_scratch_) {
+    if (++injected_this_step > max_injected_per_step_) {
+      ++bus_.injections_clamped;
+      continue;
+    }
+    TimedFrame injected{f.t_s, sequence_++, f.frame, true};
+    injected.fault_id = f.fault_id;
+    injected.fault_action = f.action;
+    queue_egress(injected);
+  }
+}
+
+void CanBusRuntime::send(const can::CanFrame& frame, double t_send_s) { queue_egress({t_send_s, sequence_++, frame}); }
+
+void CanBusRuntime::queue_egress(TimedFrame f) {
+  if (egress_.size() >= kMaxQueuedFrames) {
+    ++bus_.tx_queue_overflow;
+    return;
+  }
+  egress_.push(std::move(f));
+}
+
+double CanBusRuntime::next_deadline_s() const {
+  double t = kNothingDue_s;
+  if (!egress_.empty()) t = egress_.top().t_s;
+  if (!delayed_ingress_.empty()) t = std::min(t, delayed_ingress_.top().t_s);
+  return t;
+}
+
+bool CanBusRuntime::run_due(double t_s) {
+  bool did = false;
+  // Commands a delay fault held: they act at their release time (never before the physics).
+  const double t_physics_s = context_.world.world_for("").truth.time_s;
+  while (!delayed_ingress_.empty() && delayed_ingress_.top().t_s <= t_s + 1e-9) {
+    const TimedFrame f = delayed_ingress_.top();
+    delayed_ingress_.pop();
+    route_command(f.frame, f.t_arrival_s, std::max(f.t_s, t_physics_s));
+    did = true;
+  }
+  const Clock& clock = context_.clock;
+  const double send_wall_s = clock.wall_now_s();
+  // At most twice what the bus carries in a step per call: a backlog goes out over the next
+  // wakes (due at once), with the loop's other work in between.
+  const std::size_t max_frames = 2 * std::max<std::size_t>(max_injected_per_step_, 32);
+  while (!egress_.empty() && egress_.top().t_s <= t_s && outgoing_.size() < max_frames) {
+    const TimedFrame f = egress_.top();
+    egress_.pop();
+    if (f.faults_applied) {
+      outgoing_.push_back(f);
+      continue;
+    }
+    // Faults act when the frame would leave the device: dropped, held, copied or altered here.
+    faulted_scratch_.clear();
+    context_.faults->can_out(f.frame, f.t_s, clock.realtime() ? send_wall_s : kFastModeEpoch_s + f.t_s, faulted_scratch_);
+    for (const auto& o : faulted_scratch_) {
+      TimedFrame g{o.t_s, sequence_++, o.frame, true};
+      g.fault_id = o.fault_id;
+      g.fault_action = o.action;
+      if (o.t_s <= f.t_s) {
+        outgoing_.push_back(g);
+      } else {
+        queue_egress(g);
+      }
+    }
+  }
+  did = did || !outgoing_.empty();
+  flush_outgoing();
+  return did;
+}
+
+void CanBusRuntime::flush_outgoing() {
+  if (outgoing_.empty()) return;
+  const Clock& clock = context_.clock;
+  // One clock read and one sendmmsg() per batch, not per frame: a flood costs the bus's
+  // frames, not a system call each.
+  outgoing_frames_.clear();
+  for (const auto& f : outgoing_) outgoing_frames_.push_back(f.frame);
+  link_->send_many(outgoing_frames_, outgoing_sent_);
+  const double stamp_s = clock.realtime() ? Clock::realtime_now_s() : 0.0;
+  const double now_s = clock.realtime() ? clock.now_s() : 0.0;
+  for (std::size_t i = 0; i < outgoing_.size(); ++i) {
+    const TimedFrame& f = outgoing_[i];
+    const double frame_stamp_s = clock.realtime() ? stamp_s : kFastModeEpoch_s + f.t_s;
+    // issue 6 (timing): actual send (wall, as virtual time) against the frame's nominal time.
+    context_.timing.record_frame_send(clock.realtime() ? now_s - f.t_s : 0.0);
+    if (outgoing_sent_[i]) {
+      ++bus_.tx_frames;
+      context_.logs.can_frame(frame_stamp_s, link_->interface(), f.frame, false);
+    }
+    if (f.fault_action != nullptr) {
+      const FaultEngine::Entry* e = context_.faults->find(f.fault_id);
+      fault_marks_.can(frame_stamp_s, f.t_s, link_->interface(), f.frame, true, f.fault_action, f.fault_id, e ? e->spec.name : "?");
+    }
+  }
+  outgoing_.clear();
+}
+
+void CanBusRuntime::describe_devices(FaultRunInfo& info) {
+  info.can_interface = link_->interface();
+  for (const auto& t : twins_) {
+    info.can_devices.push_back(t->name());
+    info.can_nodes.push_back(t->node());
+  }
+  if (dbc_.bitrate_bit_s() > 0) info.can_bitrate_bit_s = dbc_.bitrate_bit_s();
+}
+
+bool CanBusRuntime::reset_device(const std::string& device, double t_s) {
+  bool found = false;
+  for (auto& twin : twins_)
+    if (twin->name() == device) {
+      twin->reset(t_s);
+      found = true;
+    }
+  return found;
+}
+
+void CanBusRuntime::add_totals(StatusTotals& totals) const {
+  totals.has_can = true;
+  totals.can_up = link_->up();
+  totals.rx_frames += bus_.rx_frames;
+  totals.tx_frames += bus_.tx_frames;
+  totals.bad_frames += bus_.unknown_from_obc;
+  for (const auto& t : twins_) totals.bad_frames += t->counters().bad_frames();
+  totals.can_rx_kernel_overflow += link_->counters().rx_kernel_overflow;
+  totals.can_tx_dropped += link_->counters().tx_dropped + bus_.tx_queue_overflow + bus_.injections_clamped;
+}
+
+void CanBusRuntime::devices_json(nlohmann::ordered_json& list) const {
+  for (const auto& t : twins_) {
+    const auto& c = t->counters();
+    list.push_back({{"name", t->name()},
+                    {"bus", "can"},
+                    {"node", t->node()},
+                    {"state", t->state() == shim::NodeState::kOperational ? "operational"
+                              : t->state() == shim::NodeState::kBooting   ? "booting"
+                                                                          : "error"},
+                    {"frames_in", c.frames_in},
+                    {"frames_out", c.frames_out},
+                    {"bad_frames", c.bad_frames()}});
+  }
+}
+
+void CanBusRuntime::links_json(nlohmann::ordered_json& list) const {
+  const auto& c = link_->counters();
+  list.push_back({{"name", "can"},
+                  {"interface", link_->interface()},
+                  {"up", link_->up()},
+                  {"rx_frames", bus_.rx_frames},
+                  {"tx_frames", bus_.tx_frames},
+                  {"tx_dropped", c.tx_dropped},
+                  {"link_losses", c.link_losses},
+                  {"rx_errors", c.rx_errors},
+                  {"rx_kernel_overflow", c.rx_kernel_overflow},
+                  {"rx_budget_deferrals", c.rx_budget_deferrals},
+                  {"tx_queue_overflow", bus_.tx_queue_overflow},
+                  {"injections_clamped", bus_.injections_clamped}});
+}
+
+void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
+  j["bus"] = {{"interface", link_->interface()},
+              {"rx_frames", bus_.rx_frames},
+              {"tx_frames", bus_.tx_frames},
+              {"tx_dropped", link_->counters().tx_dropped},
+              {"unknown_from_obc", bus_.unknown_from_obc},
+              {"not_for_a_twin", bus_.not_for_a_twin},
+              {"link_losses", link_->counters().link_losses},
+              {"reopens", link_->counters().reopens},
+              {"rx_errors", link_->counters().rx_errors},
+              {"rx_kernel_overflow", link_->counters().rx_kernel_overflow},
+              {"rx_budget_deferrals", link_->counters().rx_budget_deferrals},
+              {"tx_queue_overflow", bus_.tx_queue_overflow},
+              {"injections_clamped", bus_.injections_clamped}};
+  for (const auto& t : twins_) {
+    const auto& c = t->counters();
+    j["devices"][t->name()] = {{"state", static_cast<int>(t->state())},  {"frames_in", c.frames_in},
+                               {"frames_out", c.frames_out},             {"wrong_length", c.wrong_length},
+                               {"bad_crc", c.bad_crc},                   {"stale", c.stale},
+                               {"ignored_while_booting", c.ignored_while_booting}, {"lost_commands", c.lost_commands}};
+  }
+}
+
+}  // namespace lauv::bridge

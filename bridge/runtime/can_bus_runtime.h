@@ -1,0 +1,104 @@
+// The CAN bus as the bridge serves it: the SocketCAN link, the CAN twins and the routes to
+// them, the frames waiting to leave (each at its own time), the faults on the bus, and the
+// bus's counters. A received frame passes the ingress faults and reaches its twins when it
+// arrives (at its kernel timestamp's virtual time); the twins' frames leave at their times.
+#pragma once
+
+#include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
+#include <boost/asio.hpp>
+#include <cstdint>
+#include <memory>
+#include <queue>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "can_twin.h"
+#include "config/bridge_config.h"
+#include "dbc.h"
+#include "faults/fault_engine.h"
+#include "runtime/bus_runtime.h"
+#include "transport/socketcan_link.h"
+
+namespace lauv::bridge {
+
+class FaultMarkLog;
+
+struct BusCounters {
+  std::uint64_t rx_frames = 0;
+  std::uint64_t tx_frames = 0;
+  std::uint64_t unknown_from_obc = 0;  // an ID in the OBC's block that the DBC does not define
+  std::uint64_t not_for_a_twin = 0;    // a DBC message no twin receives (another device's)
+  std::uint64_t tx_queue_overflow = 0;   // frames not queued: kMaxQueuedFrames were waiting already
+  std::uint64_t injections_clamped = 0;  // fault-injected frames beyond what the bus carries in a step
+};
+
+class CanBusRuntime : public BusRuntime, public shim::FrameSink {
+ public:
+  CanBusRuntime(boost::asio::io_context& io, const BridgeConfig& config, const can::Database& dbc, RuntimeContext& context,
+                FaultMarkLog& fault_marks);
+  ~CanBusRuntime() override;
+
+  std::optional<std::string> open() override;
+  void start(bool quiet) override;
+  void close() override;
+  void begin_step(double t_s) override;
+  void after_step(double t_s, double dt_s) override;
+  double next_deadline_s() const override;
+  bool run_due(double t_s) override;
+  void describe_devices(FaultRunInfo& info) override;
+  bool reset_device(const std::string& device, double t_s) override;
+  void add_totals(StatusTotals& totals) const override;
+  void devices_json(nlohmann::ordered_json& list) const override;
+  void links_json(nlohmann::ordered_json& list) const override;
+  void summary_json(nlohmann::ordered_json& summary) const override;
+  void flush_logs() override {}
+
+  void send(const can::CanFrame& frame, double t_send_s) override;  // FrameSink, for the twins
+  // The twins' power-on frames (heartbeats) before the first step.
+  void power_on(double step_s);
+  std::size_t twin_count() const { return twins_.size(); }
+  const std::string& interface() const { return link_->interface(); }
+
+  // Frames waiting to be sent (twins' frames at their times, faults' held frames): a bound on
+  // memory, far above any real traffic (a 60 s delay fault on every twin frame fits).
+  static constexpr std::size_t kMaxQueuedFrames = 1 << 17;
+
+ private:
+  struct TimedFrame {
+    double t_s;
+    std::uint64_t sequence;
+    can::CanFrame frame;
+    bool faults_applied = false;  // already through the fault engine (delayed, injected)
+    double t_arrival_s = 0.0;     // received commands: when they arrived (virtual)
+    int fault_id = 0;
+    const char* fault_action = nullptr;  // marked in faults.log when it is sent
+    bool operator>(const TimedFrame& o) const { return t_s != o.t_s ? t_s > o.t_s : sequence > o.sequence; }
+  };
+  void build_twins(const BridgeConfig& config);
+  std::vector<can_filter> receive_filters() const;
+  void on_frame(const ReceivedCanFrame& rx);
+  void route_command(const can::CanFrame& frame, double t_arrival_s, double t_effect_s);
+  void queue_egress(TimedFrame f);
+  void flush_outgoing();
+
+  const can::Database& dbc_;
+  RuntimeContext& context_;
+  FaultMarkLog& fault_marks_;
+  std::unique_ptr<SocketCanLink> link_;
+  std::vector<std::unique_ptr<shim::CanDeviceTwin>> twins_;
+  std::unordered_map<std::uint32_t, std::vector<shim::CanDeviceTwin*>> routes_;
+  std::uint32_t obc_block_first_ = 0, obc_block_last_ = 0;
+  std::priority_queue<TimedFrame, std::vector<TimedFrame>, std::greater<>> egress_;
+  std::priority_queue<TimedFrame, std::vector<TimedFrame>, std::greater<>> delayed_ingress_;  // by a delay fault
+  std::vector<FaultedFrame> faulted_scratch_;
+  std::vector<TimedFrame> outgoing_;
+  std::vector<can::CanFrame> outgoing_frames_;
+  std::vector<std::uint8_t> outgoing_sent_;
+  std::size_t max_injected_per_step_ = 1;  // the bus's capacity per step, in the shortest frames
+  std::uint64_t sequence_ = 0;
+  bool first_command_seen_ = false;
+  BusCounters bus_;
+};
+
+}  // namespace lauv::bridge

@@ -1,0 +1,62 @@
+// The one clock. Everything in the bridge runs on virtual time t (seconds since the run
+// started); the Clock says what t is now, when a virtual time is due, and what wall-clock
+// stamp a log line carries:
+//  - real time: t is paced to CLOCK_MONOTONIC (virtual time t is due at the wall instant
+//    start + t + pauses; absolute deadlines, so the pace never drifts however late one
+//    wake-up was); stamps are CLOCK_REALTIME.
+//  - fast mode: t is whatever the scheduler reached (it never waits); stamps are the fixed
+//    epoch + t, so the same scenario and seed give byte-identical logs.
+// Nobody else reads the OS clock for pacing or stamps.
+#pragma once
+
+#include <cstdint>
+
+namespace lauv::bridge {
+
+// Fast mode stamps its logs with this epoch + virtual time (2023-11-14T22:13:20Z).
+inline constexpr double kFastModeEpoch_s = 1700000000.0;
+
+class Clock {
+ public:
+  explicit Clock(bool realtime) : realtime_(realtime) {}
+  void start();
+
+  bool realtime() const { return realtime_; }
+  // Virtual now: the wall's virtual time (real time) or the scheduler's (fast mode).
+  double now_s() const { return realtime_ ? wall_elapsed_s() : fast_now_s_; }
+  // Fast mode: the scheduler moves virtual time forward (never back).
+  void advance_to(double t_s) {
+    if (t_s > fast_now_s_) fast_now_s_ = t_s;
+  }
+  // The wall stamp of now, and of a virtual time (real time: CLOCK_REALTIME of the instant
+  // it is due; fast mode: the epoch + t).
+  double wall_now_s() const { return realtime_ ? realtime_now_s() : kFastModeEpoch_s + fast_now_s_; }
+  double wall_at_s(double t_s) const;
+  // The virtual time of a CLOCK_REALTIME stamp (a kernel receive timestamp): real time only;
+  // fast mode answers virtual now.
+  double virtual_of_wall_s(double wall_s) const;
+
+  // CLOCK_MONOTONIC nanoseconds at which virtual time t_s is due.
+  std::int64_t deadline_ns(double t_s) const { return start_ns_ + static_cast<std::int64_t>(t_s * 1e9); }
+  // How late now is for virtual time t_s (negative: early).
+  double lateness_s(double t_s) const { return static_cast<double>(monotonic_now_ns() - deadline_ns(t_s)) * 1e-9; }
+  // Virtual time elapsed on the wall since start (for the real-time factor).
+  double wall_elapsed_s() const;
+
+  // Pause: virtual time stands still; on resume every later deadline moves by the pause.
+  void pause();
+  void resume();
+  bool paused() const { return paused_; }
+
+  static std::int64_t monotonic_now_ns();
+  static double realtime_now_s();  // CLOCK_REALTIME
+
+ private:
+  bool realtime_;
+  std::int64_t start_ns_ = 0;
+  double fast_now_s_ = 0.0;
+  bool paused_ = false;
+  std::int64_t paused_at_ns_ = 0;
+};
+
+}  // namespace lauv::bridge

@@ -1,0 +1,195 @@
+// Input on arrival, through the user's path (`lauv-hil run --realtime`, serial twins on
+// ptys, this process as the on-board driver): requests are written at random phases against
+// the bridge's 10 ms physics step, and the bridge's own logs must show that
+//  - a 3DM-GX3 poll's reply starts exactly the device's latency after the poll arrived
+//    (the traffic log's virtual times), not at the next step;
+//  - an SCRTv4 fin command moves the fin from its arrival time: in truth.csv the fin has
+//    slewed for (step end - arrival) in the step the command arrived in.
+// Both are facts of the virtual timeline, so they hold on a loaded host; how late the bytes
+// are on the wall is the benchmark's business (tools/rt-report).
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "child_process.h"
+#include "config/bridge_config.h"
+#include "driver_protocols.h"
+#include "pty_driver.h"
+#include "run_command.h"
+#include "test_paths.h"
+#include "truth_log.h"
+
+namespace lauv::test {
+namespace {
+
+constexpr double kStep_s = 0.01;
+const char* const kDevices[] = {"broom", "scrtv4", "keller", "ahrs", "umodem", "gps"};
+
+class SerialRun {
+ public:
+  explicit SerialRun(const std::string& device)
+      : dir_(::testing::TempDir() + "/lauv-e2e-arrival-" + device), tty_(dir_ + "/tty") {
+    run_command("rm -rf " + dir_ + " && mkdir -p " + dir_);
+    std::vector<std::string> argv = {binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"),
+                                     "--realtime", "--log-dir", dir_ + "/run", "--quiet",
+                                     "--set", "devices_on=serial", "--set", "serial.tty_dir=" + tty_};
+    for (const char* other : kDevices)
+      if (device != other) {
+        argv.push_back("--set");
+        argv.push_back(fmt::format("serial.devices.{}.enabled=false", other));
+      }
+    bridge_ = std::make_unique<ChildProcess>(argv, dir_ + "/bridge.out");
+  }
+  std::string tty(const std::string& name) const { return tty_ + "/" + name; }
+  std::string output() const { return read_file(dir_ + "/bridge.out"); }
+  std::string run_file(const std::string& name) const { return read_file(dir_ + "/run/" + name); }
+  void stop() { EXPECT_EQ(bridge_->stop(SIGTERM), 0) << output(); }
+
+ private:
+  std::string dir_, tty_;
+  std::unique_ptr<ChildProcess> bridge_;
+};
+
+struct TrafficLine {
+  double t_s = 0;
+  bool from_driver = false;
+  std::string hex;
+};
+
+std::vector<TrafficLine> traffic(const std::string& text) {
+  std::vector<TrafficLine> lines;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream f(line);
+    TrafficLine t;
+    double wall = 0;
+    std::string dir;
+    std::size_t n = 0;
+    f >> t.t_s >> wall >> dir >> n;
+    t.from_driver = dir == "D>dev";
+    std::string byte;
+    for (std::size_t i = 0; i < n && f >> byte; ++i) t.hex += byte;
+    lines.push_back(t);
+  }
+  return lines;
+}
+
+bool on_step_grid(double t_s) {
+  const double phase = std::fmod(t_s, kStep_s);
+  return phase < 2e-6 || kStep_s - phase < 2e-6;
+}
+
+TEST(ArrivalTiming, Gx3PollIsAnsweredAtItsArrivalPlusTheDeviceLatencyAtAnyPhaseOfTheStep) {
+  const double latency_s = bridge::load_bridge_config(source_path("config/lauv.yaml")).serial.ahrs_params.reply_latency_s;
+  SerialRun run("ahrs");
+  const int fd = open_like_a_driver(run.tty("ahrs"), B115200, 10.0);
+  ASSERT_GE(fd, 0) << run.output();
+  // The device boots silent: poll until it answers (a fact, not a sleep).
+  const std::uint8_t poll = 0xCC;
+  bool answering = false;
+  for (int i = 0; i < 200 && !answering; ++i) {
+    write_all(fd, &poll, 1);
+    answering = read_exactly(fd, 79, 0.1).size() == 79;
+  }
+  ASSERT_TRUE(answering) << run.output();
+  flush_input(fd);
+  std::mt19937 random(12345);
+  std::uniform_real_distribution<double> gap_s(0.011, 0.029);  // every phase of the 10 ms step
+  constexpr int kPolls = 120;
+  int answered = 0;
+  for (int i = 0; i < kPolls; ++i) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(gap_s(random)));  // pacing the poller, not waiting for a result
+    write_all(fd, &poll, 1);
+    answered += read_exactly(fd, 79, 2.0).size() == 79 ? 1 : 0;
+  }
+  ::close(fd);
+  run.stop();
+  EXPECT_EQ(answered, kPolls);
+
+  // Every poll in the traffic log, and the reply after it: reply start - arrival = latency.
+  const auto lines = traffic(run.run_file("serial-ahrs.log"));
+  int checked = 0, off_grid = 0;
+  for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
+    if (!lines[i].from_driver || lines[i].hex != "cc" || lines[i + 1].from_driver) continue;
+    ++checked;
+    EXPECT_NEAR(lines[i + 1].t_s - lines[i].t_s, latency_s, 2.5e-6) << "poll at t = " << lines[i].t_s;
+    off_grid += on_step_grid(lines[i].t_s) ? 0 : 1;
+  }
+  EXPECT_GE(checked, kPolls);
+  // The arrivals are stamped when they came, not at a step: nearly all fall between steps.
+  EXPECT_GE(off_grid, checked * 9 / 10) << checked << " polls";
+}
+
+TEST(ArrivalTiming, Scrtv4FinCommandMovesTheFinFromItsArrivalTimeInTheTruth) {
+  const auto config = bridge::load_bridge_config(source_path("config/lauv.yaml"));
+  const double slew_rad_s = config.simulation.vehicle.tail.slew_rate_rad_s;
+  SerialRun run("scrtv4");
+  const int fd = open_like_a_driver(run.tty("scrtv4"), B115200, 10.0);
+  ASSERT_GE(fd, 0) << run.output();
+  // Booted once CHECK_FUSES is answered.
+  bool answering = false;
+  for (int i = 0; i < 200 && !answering; ++i) {
+    write_all(fd, lucl_frame(0x0C));
+    answering = !read_exactly(fd, 5, 0.1).empty();
+  }
+  ASSERT_TRUE(answering) << run.output();
+  std::mt19937 random(777);
+  std::uniform_real_distribution<double> gap_s(0.40, 0.45);  // long enough for the fin to settle
+  constexpr int kCommands = 12;
+  for (int i = 0; i < kCommands; ++i) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(gap_s(random)));
+    // Servo 0 to +10 / -10 deg (R 200 over E- 40 + E+ 40: demand 125 / 75).
+    write_all(fd, lucl_frame(0x09, {0, static_cast<std::uint8_t>(i % 2 == 0 ? 125 : 75)}));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the last command's slew, before the stop
+  ::close(fd);
+  run.stop();
+
+  // The commands' arrival (virtual) times, from the decoded log.
+  std::vector<double> arrivals_s;
+  std::istringstream decoded(run.run_file("serial-scrtv4.decoded.log"));
+  for (std::string line; std::getline(decoded, line);)
+    if (line.find("SERVO_SET servo 0") != std::string::npos) arrivals_s.push_back(std::stod(line));
+  ASSERT_EQ(arrivals_s.size(), static_cast<std::size_t>(kCommands));
+  // truth.csv: t_sim and fin0_rad (columns 0 and 16).
+  std::vector<std::pair<double, double>> fin0;
+  std::istringstream truth(run.run_file("truth.csv"));
+  std::string row;
+  std::getline(truth, row);
+  while (std::getline(truth, row)) {
+    std::vector<std::string> cells;
+    std::istringstream cs(row);
+    for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
+    if (cells.size() >= 17) fin0.emplace_back(std::stod(cells[0]), std::stod(cells[16]));
+  }
+  int off_grid = 0;
+  for (double t_a : arrivals_s) {
+    std::size_t k = 0;
+    while (k + 1 < fin0.size() && fin0[k + 1].first <= t_a + 1e-9) ++k;
+    ASSERT_LT(k + 1, fin0.size());
+    ASSERT_GE(k, 1u);
+    const double t_end = fin0[k + 1].first;
+    // At rest before, then slewing for exactly (step end - arrival) in the arrival's step.
+    EXPECT_NEAR(fin0[k].second, fin0[k - 1].second, 2e-5) << "t = " << t_a;
+    EXPECT_NEAR(std::abs(fin0[k + 1].second - fin0[k].second), slew_rad_s * (t_end - t_a), 3e-5 + slew_rad_s * 2e-6)
+        << "command at t = " << t_a << ", step end " << t_end;
+    off_grid += on_step_grid(t_a) ? 0 : 1;
+  }
+  EXPECT_GE(off_grid, kCommands - 2);
+}
+
+}  // namespace
+}  // namespace lauv::test
