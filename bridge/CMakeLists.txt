@@ -14,6 +14,7 @@ add_library(lauv_bridge_config STATIC
   config/simulation_config.cpp
   config/bridge_config.cpp
   config/geomagnetic_field.cpp
+  devices/device_registry.cpp
 )
 target_include_directories(lauv_bridge_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_bridge_config PUBLIC lauv_sim_core lauv_firmware_shim lauv_yaml_guard yaml-cpp fmt::fmt

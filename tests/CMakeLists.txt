@@ -36,9 +36,20 @@ lauv_test(sim_core_tests
 lauv_test(bridge_config_tests bridge/simulation_config_test.cpp bridge/geomagnetic_field_test.cpp bridge/latency_histogram_test.cpp
   bridge/serial_link_test.cpp bridge/serial_bounds_test.cpp bridge/event_rate_limiter_test.cpp bridge/log_text_test.cpp)
 target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
+# The device registry: one entry per twin, ids, short names, seeds, config paths.
+lauv_test(device_registry_tests bridge/device_registry_test.cpp)
+target_link_libraries(device_registry_tests PRIVATE lauv_bridge_runtime)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
   cli/daemon_inputs_test.cpp)
 add_dependencies(cli_tests lauv-hil)
+
+# Device names in fault targets and ctl with devices_on: both, through `lauv-hil run`/`ctl` on
+# vcan0 (inside User-Mode Linux where the kernel has no CAN).
+add_executable(cli_device_target_tests cli/device_targets_test.cpp)
+target_link_libraries(cli_device_target_tests PRIVATE lauv_test_support)
+add_dependencies(cli_device_target_tests lauv-hil)
+add_test(NAME cli_device_targets COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:cli_device_target_tests>)
+set_tests_properties(cli_device_targets PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml)
 
 # The live control socket: protocol, server on real sockets, `lauv-hil ctl` against it.
 lauv_test(control_tests

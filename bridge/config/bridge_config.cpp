@@ -4,34 +4,13 @@
 
 #include <fmt/format.h>
 
+#include "config/device_schema.h"
+#include "devices/device_registry.h"
+
 namespace lauv::bridge {
 
-namespace {
-// Turns a twin's declared parameters into optional schema keys with their defaults.
-class SchemaVisitor {
- public:
-  explicit SchemaVisitor(ParamSchema& schema) : schema_(schema) {}
-  void number(const char* key, double& value, double min, double max, const char* unit, const char* description) {
-    schema_.number(key, &value, min, max, unit, description).defaulted(fmt::format("{}", value));
-  }
-  void flag(const char* key, bool& value, const char* description) {
-    schema_.boolean(key, &value, description).defaulted(value ? "true" : "false");
-  }
-
- private:
-  ParamSchema& schema_;
-};
-
-template <class Params>
-void device_section(ParamSchema& devices, const char* key, const char* description, Params& params) {
-  ParamSchema& section = devices.section(key, description, true);
-  SchemaVisitor visitor(section);
-  params.visit(visitor);
-}
-
-}  // namespace
-
-ParamSchema& serial_wiring_section(ParamSchema& devices, const char* key, const char* description, SerialDeviceWiring& w) {
+ParamSchema& serial_wiring_section(ParamSchema& devices, const std::string& key, const std::string& description,
+                                   SerialDeviceWiring& w) {
   ParamSchema& s = devices.section(key, description, true);
   s.boolean("enabled", &w.enabled, "the twin is on its link").defaulted(w.enabled ? "true" : "false");
   s.text("link", &w.link, "how the on-board side reaches it", {"pty", "serial", "tcp"}).defaulted(w.link);
@@ -40,15 +19,6 @@ ParamSchema& serial_wiring_section(ParamSchema& devices, const char* key, const 
   s.text("tcp_address", &w.tcp_address, "tcp: address to listen on (loopback by default)").defaulted(w.tcp_address);
   s.number("tcp_port", &w.tcp_port, 0, 65535, "", "tcp: port to listen on").defaulted(fmt::format("{}", w.tcp_port));
   return s;
-}
-
-// A serial device's section: its link, then the twin's own declared parameters.
-template <class Params>
-void serial_device_section(ParamSchema& devices, const char* key, const char* description, SerialDeviceWiring& w,
-                           Params& params) {
-  ParamSchema& s = serial_wiring_section(devices, key, description, w);
-  SchemaVisitor visitor(s);
-  params.visit(visitor);
 }
 
 ParamSchema bridge_schema(BridgeConfig& c) {
@@ -60,23 +30,16 @@ ParamSchema bridge_schema(BridgeConfig& c) {
   ParamSchema& serial = root.section("serial", "the real LAUV's serial devices (lauv-hil run with devices_on: serial)", true);
   serial.text("tty_dir", &c.serial.tty_dir, "folder of the pty symlinks").defaulted(c.serial.tty_dir);
   ParamSchema& sd = serial.section("devices", "per-device link and firmware parameters (all optional)", true);
-  serial_device_section(sd, "broom", "BROOM motor controller", c.serial.broom, c.serial.broom_params);
-  serial_device_section(sd, "scrtv4", "SCRTv4 servo controller", c.serial.scrtv4, c.serial.scrtv4_params);
-  serial_device_section(sd, "keller", "Keller depth sensor", c.serial.keller, c.serial.keller_params);
-  serial_device_section(sd, "ahrs", "MicroStrain 3DM-GX3 AHRS", c.serial.ahrs, c.serial.ahrs_params);
-  serial_device_section(sd, "umodem", "WHOI Micro-Modem (LBL)", c.serial.umodem, c.serial.umodem_params);
-  serial_device_section(sd, "gps", "u-blox NMEA GPS", c.serial.gps, c.serial.gps_params);
+  // Each device's section from the device registry (one entry per twin).
+  for (const auto& device : device_registry())
+    if (device.bus == DeviceBus::kSerial) device.add_schema(sd, device, c);
   ParamSchema& can = root.section("can", "the CAN bus and the device twins on it (lauv-hil run)", true);
   can.text("interface", &c.can.interface, "SocketCAN interface (vcan0, can0, ...)").defaulted(c.can.interface);
   can.text("dbc", &c.can.dbc_path, "bus definition; a relative path is from the folder of the file naming it")
       .defaulted("the project's can-defs/lauv.dbc");
   ParamSchema& devices = can.section("devices", "per-device firmware parameters (all optional)", true);
-  device_section(devices, "motor_controller", "thruster motor controller (MCU)", c.can.motor_controller);
-  device_section(devices, "servo_controller", "fin servo controller (SCU)", c.can.servo_controller);
-  device_section(devices, "ahrs", "attitude and heading reference system", c.can.ahrs);
-  device_section(devices, "depth_sensor", "pressure sensor", c.can.depth_sensor);
-  device_section(devices, "lbl_modem", "LBL acoustic modem", c.can.lbl_modem);
-  device_section(devices, "gps", "GPS receiver", c.can.gps);
+  for (const auto& device : device_registry())
+    if (device.bus == DeviceBus::kCan) device.add_schema(devices, device, c);
   return root;
 }
 

@@ -10,7 +10,7 @@ namespace lauv::bridge {
 
 std::string FaultEngine::transmitter_device(std::uint32_t id) const {
   const can::MessageDef* m = dbc_.find_message(id);
-  return m == nullptr ? std::string() : canonical_device(m->transmitter);
+  return m == nullptr ? std::string() : can_device_of_node(m->transmitter);
 }
 
 bool FaultEngine::receiver_is(std::uint32_t id, const std::string& device) const {
@@ -18,7 +18,7 @@ bool FaultEngine::receiver_is(std::uint32_t id, const std::string& device) const
   if (m == nullptr) return false;
   for (const auto& s : m->signals)
     for (const auto& r : s.receivers)
-      if (canonical_device(r) == device) return true;
+      if (can_device_of_node(r) == device) return true;
   return false;
 }
 

@@ -2,6 +2,7 @@
 // one sentence; or what the driver's write delivered).
 #include <algorithm>
 
+#include "devices/device_registry.h"
 #include "fault_engine.h"
 
 namespace lauv::bridge {
@@ -20,7 +21,9 @@ bool FaultEngine::matches_serial(const Entry& e, const std::string& device, bool
 
 void FaultEngine::mark_serial(const Entry& e, const std::string& device, const std::uint8_t* data, std::size_t n,
                               bool to_onboard, const char* action) {
-  marks_.serial(wall_now_s_, t_now_s_, device, data, n, to_onboard, action, e.id, e.spec.name);
+  // "serial:<key>" (serial:keller, serial:umodem), as the line's log file serial-<key>.log.
+  const DeviceEntry* entry = find_device(device);
+  marks_.serial(wall_now_s_, t_now_s_, entry != nullptr ? entry->key : device, data, n, to_onboard, action, e.id, e.spec.name);
 }
 
 namespace {

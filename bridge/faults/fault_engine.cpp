@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "devices/device_registry.h"
 #include "fault_limits.h"
 
 namespace lauv::bridge {
@@ -25,39 +26,45 @@ FaultEngine::FaultEngine(const can::Database& dbc, std::uint64_t seed, FaultRunI
                          FaultMarkLog& marks)
     : dbc_(dbc), seed_(seed), run_(std::move(run)), events_(events), marks_(marks) {}
 
-std::string FaultEngine::canonical_device(const std::string& name) const {
-  if (name == "umodem") return "micromodem";  // the serial wiring's key for the Micro-Modem twin
+std::string FaultEngine::can_device_of_node(const std::string& node) const {
   for (std::size_t i = 0; i < run_.can_nodes.size(); ++i)
-    if (run_.can_nodes[i] == name) return run_.can_devices[i];
-  return name;
+    if (run_.can_nodes[i] == node) return run_.can_devices[i];
+  return node;
 }
 
 int FaultEngine::add(const FaultSpec& spec, double t_s) {
   const auto& t = spec.target;
-  auto known = [&](const std::string& d) {
-    return std::find(run_.can_devices.begin(), run_.can_devices.end(), d) != run_.can_devices.end() ||
-           std::find(run_.serial_devices.begin(), run_.serial_devices.end(), d) != run_.serial_devices.end();
+  const auto refuse = [&](const std::string& why) {
+    throw std::invalid_argument(fmt::format("{}: fault '{}': {}", spec.origin, spec.name, why));
   };
-  if (!t.device.empty() && !known(canonical_device(t.device))) {
-    std::string list;
-    for (const auto& d : run_.can_devices) list += (list.empty() ? "" : ", ") + d;
-    for (const auto& d : run_.serial_devices) list += (list.empty() ? "" : ", ") + d;
-    throw std::invalid_argument(fmt::format("{}: fault '{}': this run has no device '{}' (it has: {})", spec.origin, spec.name,
-                                            t.device, list.empty() ? "none" : list));
+  // Names resolve to the device registry's ids among the devices this run wires: the full id
+  // (serial/ahrs) or a short name (ahrs, MCU, micromodem) that matches exactly one of them.
+  std::string device;
+  if (!t.device.empty()) {
+    std::vector<std::string> wired = run_.can_devices;
+    wired.insert(wired.end(), run_.serial_devices.begin(), run_.serial_devices.end());
+    try {
+      device = resolve_device_name(t.device, wired);
+    } catch (const std::invalid_argument& e) {
+      refuse(e.what());
+    }
   }
-  if (!t.link.empty() && t.link != "can" && t.link != run_.can_interface &&
-      std::find(run_.serial_devices.begin(), run_.serial_devices.end(), t.link) == run_.serial_devices.end())
-    throw std::invalid_argument(fmt::format("{}: fault '{}': this run has no link '{}' (links: {}{} and the serial devices' names)",
-                                            spec.origin, spec.name, t.link, run_.can_interface.empty() ? "" : "can, ",
-                                            run_.can_interface));
+  std::string link = t.link;
+  if (!t.link.empty() && t.link != "can" && t.link != run_.can_interface) {
+    try {
+      link = resolve_serial_device_name(t.link, run_.serial_devices);
+    } catch (const std::invalid_argument& e) {
+      refuse(fmt::format("{}{}", e.what(),
+                         run_.can_interface.empty() ? "" : fmt::format("; the CAN link is 'can' or '{}'", run_.can_interface)));
+    }
+  }
   const bool can_kind = spec.kind == FaultKind::kBusOff || spec.kind == FaultKind::kSignal || spec.kind == FaultKind::kCounter ||
                         ((spec.kind == FaultKind::kInject || spec.kind == FaultKind::kFlood) && !spec.params.frame.empty());
   if (can_kind && run_.can_interface.empty())
     throw std::invalid_argument(fmt::format("{}: fault '{}': {} needs a CAN bus and this run has none", spec.origin, spec.name,
                                             to_string(spec.kind)));
   if (spec.kind == FaultKind::kErrorReply &&
-      std::find(run_.error_reply_devices.begin(), run_.error_reply_devices.end(), canonical_device(t.device)) ==
-          run_.error_reply_devices.end()) {
+      std::find(run_.error_reply_devices.begin(), run_.error_reply_devices.end(), device) == run_.error_reply_devices.end()) {
     std::string list;
     for (const auto& d : run_.error_reply_devices) list += (list.empty() ? "" : ", ") + d;
     throw std::invalid_argument(fmt::format("{}: fault '{}': '{}' has no error replies in its protocol (devices with them: {})",
@@ -66,7 +73,7 @@ int FaultEngine::add(const FaultSpec& spec, double t_s) {
   if (t.fin >= 0 && static_cast<std::size_t>(t.fin) >= run_.fin_count)
     throw std::invalid_argument(fmt::format("{}: fault '{}': fin {} does not exist (the tail has {} fins, 0..{})", spec.origin,
                                             spec.name, t.fin, run_.fin_count, run_.fin_count - 1));
-  const std::string serial_device = !t.device.empty() ? canonical_device(t.device) : t.link;
+  const std::string serial_device = !device.empty() ? device : link;
   const auto baud = run_.serial_baud.find(serial_device);
   if (const auto error = link_capacity_error(spec, baud == run_.serial_baud.end() ? 0 : baud->second, run_.serial_buffer_bytes,
                                              run_.can_bitrate_bit_s))
@@ -74,7 +81,8 @@ int FaultEngine::add(const FaultSpec& spec, double t_s) {
   Entry e;
   e.id = next_id_++;
   e.spec = spec;
-  e.spec.target.device = canonical_device(t.device);
+  e.spec.target.device = device;
+  e.spec.target.link = link;
   e.random = sim::Random(sim::derive_seed(seed_, fmt::format("fault-{}-{}", e.id, spec.name)));
   e.next_try_s = spec.trigger.after_event.empty() ? std::max(spec.trigger.at_s, t_s) : 0.0;
   entries_.push_back(std::move(e));

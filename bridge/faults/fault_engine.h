@@ -21,15 +21,16 @@
 
 namespace lauv::bridge {
 
-// What the run has, to check targets against.
+// What the run has, to check targets against. Devices by their device-registry ids
+// (can/mcu, serial/keller): every target is resolved to one of these when its fault is added.
 struct FaultRunInfo {
   std::string can_interface;              // empty: no CAN in this run
-  std::vector<std::string> can_devices;   // twin names
+  std::vector<std::string> can_devices;   // wired CAN twins' ids
   std::vector<std::string> can_nodes;     // their DBC nodes, same order
-  std::vector<std::string> serial_devices;
+  std::vector<std::string> serial_devices;  // wired serial twins' ids
   std::vector<std::string> error_reply_devices;  // the serial devices whose protocol has error replies
   std::size_t fin_count = 4;
-  std::map<std::string, int> serial_baud;   // each serial device's line speed
+  std::map<std::string, int> serial_baud;   // each serial device's line speed, by id
   std::size_t serial_buffer_bytes = 4096;   // the lines' transmit/receive buffers
   std::uint32_t can_bitrate_bit_s = 500000;  // the DBC's BS_, else 500 kbit/s
 };
@@ -56,7 +57,8 @@ class FaultEngine {
   FaultEngine(const can::Database& dbc, std::uint64_t seed, FaultRunInfo run, shim::EventSink& events, FaultMarkLog& marks);
 
   // Adds a fault (armed); throws std::invalid_argument naming a device, link or fin this run
-  // does not have. Returns its id (1, 2, ...).
+  // does not have, or a short name that matches two of its devices. Its target's device and
+  // link are stored as ids. Returns its id (1, 2, ...).
   int add(const FaultSpec& spec, double t_s);
   bool clear(int id, double t_s);
   int clear_all(double t_s);
@@ -119,7 +121,7 @@ class FaultEngine {
   void deactivate(Entry& e, double t_s, const char* why);
   void finish_or_rearm(Entry& e, double t_s);
   void apply_physics(double t_s, sim::VehicleSimulation& simulation);
-  std::string canonical_device(const std::string& name) const;
+  std::string can_device_of_node(const std::string& node) const;  // a DBC node's wired CAN device id
   bool matches_can(const Entry& e, const can::CanFrame& frame, bool to_onboard) const;
   bool matches_serial(const Entry& e, const std::string& device, bool to_onboard) const;
   bool hits(Entry& e);  // the per-frame probability / every Nth

@@ -11,16 +11,13 @@
 #include <nlohmann/json.hpp>
 
 #include "config/config_error.h"
+#include "devices/device_registry.h"
 #include "faults/fault_limits.h"
 #include "faults/scenario_loader.h"
-#include "lbl_modem_twin.h"
 #include "logging/log_text.h"
 #include "logging/run_folder.h"
-#include "motor_controller_twin.h"
 #include "runtime/serial_devices.h"
 #include "timing/timing_report.h"  // issue 6 (timing)
-#include "sensor_twins.h"
-#include "servo_controller_twin.h"
 
 namespace lauv::bridge {
 
@@ -61,15 +58,17 @@ HilRunner::HilRunner(BridgeConfig config, RunOptions options)
 void HilRunner::build_faults() {
   FaultRunInfo info;
   if (link_) info.can_interface = link_->interface();
+  // Devices by their registry ids (can/ahrs, serial/ahrs): fault targets resolve to these.
   for (const auto& t : twins_) {
-    info.can_devices.push_back(t->name());
+    info.can_devices.push_back(can_device_id(*t));
     info.can_nodes.push_back(t->node());
   }
   for (const auto& p : serial_ports_) {
-    info.serial_devices.push_back(p->twin().name());
+    const std::string& id = serial_device_id(p->twin());
+    info.serial_devices.push_back(id);
     // Asking is harmless: normal replies are restored at once.
-    if (p->twin().set_error_reply(std::nullopt)) info.error_reply_devices.push_back(p->twin().name());
-    info.serial_baud[p->twin().name()] = p->configured_baud();
+    if (p->twin().set_error_reply(std::nullopt)) info.error_reply_devices.push_back(id);
+    info.serial_baud[id] = p->configured_baud();
   }
   info.serial_buffer_bytes = std::min(BytePacer::kDefaultCapacityBytes, SerialPortRuntime::kReceiveBufferBytes);
   if (dbc_.bitrate_bit_s() > 0) info.can_bitrate_bit_s = dbc_.bitrate_bit_s();
@@ -109,24 +108,10 @@ shim::DeviceWorld HilRunner::world() {
 }
 
 void HilRunner::build_twins() {
-  const auto& c = config_.can;
-  const auto& s = config_.simulation;
-  const std::uint64_t seed = s.seed;
-  shim::EventSink* events = device_events_.get();
-  if (c.motor_controller.common.enabled)
-    twins_.push_back(std::make_unique<shim::MotorControllerTwin>(dbc_, c.motor_controller, sim::derive_seed(seed, "mcu"), events));
-  if (c.servo_controller.common.enabled)
-    twins_.push_back(std::make_unique<shim::ServoControllerTwin>(dbc_, c.servo_controller, s.vehicle.tail.fins.size(),
-                                                                 sim::derive_seed(seed, "scu"), events));
-  if (c.ahrs.common.enabled)
-    twins_.push_back(std::make_unique<shim::AhrsTwin>(dbc_, c.ahrs, s.sensors.ahrs, s.environment, sim::derive_seed(seed, "ahrs"), events));
-  if (c.depth_sensor.common.enabled)
-    twins_.push_back(std::make_unique<shim::DepthSensorTwin>(dbc_, c.depth_sensor, s.sensors.depth, s.environment,
-                                                             sim::derive_seed(seed, "depth"), events));
-  if (c.lbl_modem.common.enabled)
-    twins_.push_back(std::make_unique<shim::LblModemTwin>(dbc_, c.lbl_modem, sim::derive_seed(seed, "lbl"), events));
-  if (c.gps.common.enabled)
-    twins_.push_back(std::make_unique<shim::GpsTwin>(dbc_, c.gps, s.sensors.gps, s.environment, sim::derive_seed(seed, "gps"), events));
+  // The CAN entries of the device registry that this run wires, in its order.
+  for (const DeviceEntry* device : wired_devices(config_))
+    if (device->bus == DeviceBus::kCan)
+      twins_.push_back(device->make_can(dbc_, config_, device->seed_for(config_.simulation.seed), device_events_.get()));
   for (auto& twin : twins_)
     for (std::uint32_t id : twin->subscribed_ids()) routes_[id].push_back(twin.get());
 
@@ -193,14 +178,14 @@ void HilRunner::step() {
   faults_->update(t_now, wall_now, simulation_.state(), simulation_);
   for (const auto& device : faults_->take_reboots()) {
     for (auto& twin : twins_)
-      if (twin->name() == device) twin->reset(t_now);
+      if (can_device_id(*twin) == device) twin->reset(t_now);
     for (auto& port : serial_ports_)
-      if (port->twin().name() == device) port->twin().reset(t_now);
+      if (serial_device_id(port->twin()) == device) port->twin().reset(t_now);
   }
   for (const auto& [device, code] : faults_->take_error_reply_changes())
     for (auto& port : serial_ports_)
-      if (port->twin().name() == device && !port->twin().set_error_reply(code))
-        logs_->event(t_now, device, "fault_error", fmt::format("error code {} is not one this protocol has", code.value_or(0)));
+      if (serial_device_id(port->twin()) == device && !port->twin().set_error_reply(code))
+        logs_->event(t_now, port->twin().name(), "fault_error", fmt::format("error code {} is not one this protocol has", code.value_or(0)));
   // 1. Commands received since the last step (or held by a delay fault until now) take effect;
   // the link takes at most its receive budget per step (a flood waits in the kernel's queue).
   if (link_) link_->begin_step();
@@ -226,7 +211,7 @@ void HilRunner::step() {
     }
   }
   for (auto& port : serial_ports_) {
-    shim::DeviceWorld pw{faults_->truth_for(port->twin().name(), simulation_.state()), simulation_.actuators(), setpoints_,
+    shim::DeviceWorld pw{faults_->truth_for(serial_device_id(port->twin()), simulation_.state()), simulation_.actuators(), setpoints_,
                          config_.simulation.environment};
     port->before_step(t_now, pw);
     if (!first_serial_request_seen_ && port->twin().counters().requests > 0) {
@@ -252,11 +237,11 @@ void HilRunner::step() {
   // before the next step; faults inject theirs.
   const double dt = config_.simulation.step_s;
   for (auto& twin : twins_) {
-    shim::DeviceWorld tw{faults_->truth_for(twin->name(), s), simulation_.actuators(), setpoints_, config_.simulation.environment};
+    shim::DeviceWorld tw{faults_->truth_for(can_device_id(*twin), s), simulation_.actuators(), setpoints_, config_.simulation.environment};
     twin->advance(s.time_s, dt, tw, *this);
   }
   for (auto& port : serial_ports_) {
-    shim::DeviceWorld pw{faults_->truth_for(port->twin().name(), s), simulation_.actuators(), setpoints_,
+    shim::DeviceWorld pw{faults_->truth_for(serial_device_id(port->twin()), s), simulation_.actuators(), setpoints_,
                          config_.simulation.environment};
     port->after_step(s.time_s, dt, pw);
   }

@@ -8,6 +8,7 @@
 
 #include "config/config_error.h"
 #include "control/loopback_address.h"
+#include "devices/device_registry.h"
 #include "logging/log_text.h"
 #include "faults/scenario_loader.h"
 #include "hil_runner.h"
@@ -74,24 +75,30 @@ nlohmann::ordered_json HilRunner::handle(const std::string& command, const nlohm
   if (command == "status") return status_json();
   if (command == "timing") return timing_json();
   if (command == "devices") {
+    // One row per wired twin, by its device-registry id (can/ahrs, serial/ahrs).
     nlohmann::ordered_json list = nlohmann::ordered_json::array();
     for (const auto& t : twins_) {
       const auto& c = t->counters();
-      list.push_back({{"name", t->name()},
+      list.push_back({{"id", can_device_id(*t)},
                       {"bus", "can"},
-                      {"node", t->node()},
                       {"state", t->state() == shim::NodeState::kOperational ? "operational"
                                 : t->state() == shim::NodeState::kBooting   ? "booting"
                                                                             : "error"},
+                      {"link", link_ ? fmt::format("{} {}", link_->interface(), link_->up() ? "up" : "down") : "none"},
+                      {"name", t->name()},
+                      {"node", t->node()},
                       {"frames_in", c.frames_in},
                       {"frames_out", c.frames_out},
                       {"bad_frames", c.bad_frames()}});
     }
     for (const auto& p : serial_ports_) {
       const auto& c = p->twin().counters();
-      list.push_back({{"name", p->twin().name()},
+      // Serial twins have no health state machine of their own: answering once a request was valid.
+      list.push_back({{"id", serial_device_id(p->twin())},
                       {"bus", "serial"},
+                      {"state", c.requests > 0 ? "answering" : "waiting"},
                       {"link", p->link().describe()},
+                      {"name", p->twin().name()},
                       {"requests", c.requests},
                       {"bad_requests", c.bad_requests}});
     }

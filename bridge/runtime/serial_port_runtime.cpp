@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "devices/device_registry.h"
 #include "time/pacer.h"
 
 namespace lauv::bridge {
@@ -109,7 +110,7 @@ void SerialPortRuntime::before_step(double t_s, shim::DeviceWorld& world) {
     const std::uint8_t* data = ingress_.data() + ingress_read_;
     if (faults_ != nullptr) {
       fault_scratch_.clear();
-      faults_->serial_in(twin_->name(), data, n, t_s, fault_scratch_);
+      faults_->serial_in(serial_device_id(*twin_), data, n, t_s, fault_scratch_);
       for (auto& c : fault_scratch_) {
         if (c.t_s <= t_s + 1e-9) {
           if (!c.bytes.empty()) twin_->receive(c.bytes.data(), c.bytes.size(), t_s, world);
@@ -144,9 +145,9 @@ void SerialPortRuntime::after_step(double t_s, double dt_s, shim::DeviceWorld& w
   twin_->advance(t_s, dt_s, world, *this);
   if (faults_ != nullptr) {
     fault_scratch_.clear();
-    faults_->serial_injections(twin_->name(), t_s, t_s + dt_s, true, fault_scratch_);
+    faults_->serial_injections(serial_device_id(*twin_), t_s, t_s + dt_s, true, fault_scratch_);
     for (const auto& c : fault_scratch_) pacer_.push(c.bytes.data(), c.bytes.size(), c.t_s);
-    faults_->serial_injections(twin_->name(), t_s, t_s + dt_s, false, delayed_ingress_);
+    faults_->serial_injections(serial_device_id(*twin_), t_s, t_s + dt_s, false, delayed_ingress_);
   }
 }
 
@@ -167,7 +168,7 @@ void SerialPortRuntime::write(const std::uint8_t* data, std::size_t n, double t_
   // The twin's own writes pass the faults on their way to the line; what a delay holds past
   // this step waits outside the transmit queue (a delay is the fault's, not the UART's).
   std::vector<ByteChunk> chunks;
-  faults_->serial_out(twin_->name(), data, n, t_send_s, chunks);
+  faults_->serial_out(serial_device_id(*twin_), data, n, t_send_s, chunks);
   for (auto& c : chunks) {
     if (c.bytes.empty()) continue;
     if (c.t_s < horizon_s_) {

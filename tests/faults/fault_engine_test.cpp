@@ -228,22 +228,22 @@ TEST(FaultEngine, DeviceViewsFrozenBiasDriftSpikesNoFix) {
   b.update(0.0);
   b.update(1.0);
   truth.time_s = 3.0;
-  const auto& ahrs = b.engine.truth_for("ahrs", truth);
+  const auto& ahrs = b.engine.truth_for("can/ahrs", truth);
   EXPECT_NEAR(ahrs.euler.psi_rad * 180.0 / std::numbers::pi, 10.0, 1e-9);
   EXPECT_NEAR(ahrs.body_to_earth(1, 0), std::sin(10.0 * std::numbers::pi / 180.0), 1e-9);  // attitude consistent
-  EXPECT_NEAR(b.engine.truth_for("depth_sensor", truth).position_ned_m.z(), 3.0 + 0.1 * 2.0, 1e-9);
-  EXPECT_GE(b.engine.truth_for("gps", truth).position_ned_m.z(), 100.0);
-  EXPECT_EQ(&b.engine.truth_for("motor_controller", truth), &truth);  // untouched devices sample the truth itself
+  EXPECT_NEAR(b.engine.truth_for("can/depth", truth).position_ned_m.z(), 3.0 + 0.1 * 2.0, 1e-9);
+  EXPECT_GE(b.engine.truth_for("can/gps", truth).position_ned_m.z(), 100.0);
+  EXPECT_EQ(&b.engine.truth_for("can/mcu", truth), &truth);  // untouched devices sample the truth itself
   // Frozen at the activation instant (the simulation's state then: the origin).
-  EXPECT_NEAR(b.engine.truth_for("lbl_modem", truth).position_ned_m.x(), 0.0, 1e-12);
-  EXPECT_NEAR(b.engine.truth_for("lbl_modem", truth).time_s, 3.0, 1e-12);
+  EXPECT_NEAR(b.engine.truth_for("can/lbl", truth).position_ned_m.x(), 0.0, 1e-12);
+  EXPECT_NEAR(b.engine.truth_for("can/lbl", truth).time_s, 3.0, 1e-12);
 
   FaultBench s("spikes");
   s.add("{kind: spikes, target: {device: depth_sensor, field: depth_m}, params: {magnitude: 5, probability: 0.1}}");
   s.update(0.0);
   int spikes = 0;
   for (int i = 0; i < 5000; ++i) {
-    const double d = s.engine.truth_for("depth_sensor", truth).position_ned_m.z();
+    const double d = s.engine.truth_for("can/depth", truth).position_ned_m.z();
     if (std::abs(d - 3.0) > 1e-9) {
       EXPECT_NEAR(std::abs(d - 3.0), 5.0, 1e-9);
       ++spikes;
@@ -320,24 +320,24 @@ TEST(FaultEngine, SerialDropDelayTruncateAndGarbage) {
   int kept = 0;
   for (int i = 0; i < 10; ++i) {
     std::vector<bridge::ByteChunk> out;
-    b.engine.serial_out("keller", reply, sizeof reply, 0.1 * i, out);
+    b.engine.serial_out("serial/keller", reply, sizeof reply, 0.1 * i, out);
     kept += static_cast<int>(out.size());
   }
   EXPECT_EQ(kept, 5);
   std::vector<bridge::ByteChunk> late;
-  b.engine.serial_out("broom", reply, sizeof reply, 1.0, late);
+  b.engine.serial_out("serial/broom", reply, sizeof reply, 1.0, late);
   ASSERT_EQ(late.size(), 1u);
   EXPECT_NEAR(late[0].t_s, 1.2, 1e-12);
   std::vector<bridge::ByteChunk> garbage;
-  b.engine.serial_injections("broom", 0.0, 1.0, true, garbage);
+  b.engine.serial_injections("serial/broom", 0.0, 1.0, true, garbage);
   EXPECT_EQ(garbage.size(), 10u);
-  b.engine.serial_injections("keller", 0.0, 1.0, true, garbage);
+  b.engine.serial_injections("serial/keller", 0.0, 1.0, true, garbage);
   EXPECT_EQ(garbage.size(), 10u);  // only the broom's line
   FaultBench t("truncate");
   t.add("{kind: corrupt, target: {device: keller}, params: {mode: truncate, keep_bytes: 3}}");
   t.update(0.0);
   std::vector<bridge::ByteChunk> cut;
-  t.engine.serial_out("keller", reply, sizeof reply, 0.0, cut);
+  t.engine.serial_out("serial/keller", reply, sizeof reply, 0.0, cut);
   ASSERT_EQ(cut.size(), 1u);
   EXPECT_EQ(cut[0].bytes.size(), 3u);
 }
@@ -370,7 +370,7 @@ TEST(FaultEngine, ErrorRepliesOnlyWhereTheProtocolHasThem) {
     EXPECT_NE(std::string(e.what()).find("has no error replies"), std::string::npos) << e.what();
   }
   bridge::FaultRunInfo info = FaultBench::run_info();
-  info.error_reply_devices = {"keller"};
+  info.error_reply_devices = {"serial/keller"};
   bridge::FaultEngine engine(fault_dbc(), 1, info, b.events, b.marks);
   engine.add(bridge::parse_fault(YAML::Load("{kind: error_reply, target: {device: keller}, params: {code: 32}, duration_s: 1}"),
                                  "test", fault_dbc()),
@@ -378,7 +378,7 @@ TEST(FaultEngine, ErrorRepliesOnlyWhereTheProtocolHasThem) {
   engine.update(0.0, 0.0, b.simulation.state(), b.simulation);
   auto on = engine.take_error_reply_changes();
   ASSERT_EQ(on.size(), 1u);
-  EXPECT_EQ(on[0].first, "keller");
+  EXPECT_EQ(on[0].first, "serial/keller");
   EXPECT_EQ(on[0].second, 32);
   engine.update(1.0, 1.0, b.simulation.state(), b.simulation);
   auto off = engine.take_error_reply_changes();
@@ -418,6 +418,49 @@ TEST(FaultLimits, TrafficALinkCanNeverCarryIsRefusedNamingTheRates) {
   EXPECT_NE(error_of("{kind: garbage, target: {device: keller}, params: {rate_hz: 200}}").find("needs 1700 bytes/s"),
             std::string::npos);
   EXPECT_EQ(error_of("{kind: garbage, target: {device: keller}, params: {rate_hz: 100}}"), "");
+}
+
+}  // namespace
+}  // namespace lauv::test
+
+namespace lauv::test {
+namespace {
+
+// devices_on: both with both AHRS twins wired: `ahrs` names two devices and is refused,
+// naming them; each full id reaches its own twin only; `ahrs` as a link is the GX3's line.
+TEST(FaultEngine, ATargetNamingTwoWiredDevicesIsRefusedAndTheFullIdIsNot) {
+  FaultBench b("both-ahrs");
+  bridge::FaultRunInfo info = FaultBench::run_info();
+  info.serial_devices = {"serial/ahrs", "serial/umodem"};
+  info.serial_baud = {{"serial/ahrs", 115200}, {"serial/umodem", 19200}};
+  bridge::FaultEngine engine(fault_dbc(), 1, info, b.events, b.marks);
+  const auto add = [&](const std::string& yaml) {
+    return engine.add(bridge::parse_fault(YAML::Load(yaml), "s.yaml:4", fault_dbc()), 0.0);
+  };
+  try {
+    add("{name: tilt, kind: bias, target: {device: ahrs, field: roll_deg}, params: {value: 10}}");
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "s.yaml:4: fault 'tilt': device 'ahrs' is ambiguous: it names can/ahrs, serial/ahrs in this run; give the id");
+  }
+  add("{name: tilt, kind: bias, target: {device: serial/ahrs, field: roll_deg}, params: {value: 10}}");
+  add("{name: modem, kind: drop, target: {device: micromodem}}");  // the twin's own name still works
+  const int line = add("{name: line, kind: drop, target: {link: ahrs}}");
+  EXPECT_EQ(engine.find(line)->spec.target.link, "serial/ahrs");
+  engine.update(0.0, 0.0, b.simulation.state(), b.simulation);
+  const sim::VehicleState& truth = b.simulation.state();
+  EXPECT_EQ(&engine.truth_for("can/ahrs", truth), &truth);
+  EXPECT_NEAR(engine.truth_for("serial/ahrs", truth).euler.phi_rad, truth.euler.phi_rad + 10.0 * std::numbers::pi / 180.0, 1e-9);
+  EXPECT_NE(engine.describe(*engine.find(2)).find("device=serial/umodem"), std::string::npos) << engine.describe(*engine.find(2));
+  // CAN frames of the AHRS are not the serial line's: the link fault leaves them alone.
+  std::vector<bridge::FaultedFrame> out;
+  engine.can_out(b.frame("AHRS_Euler"), 0.0, 0.0, out);
+  EXPECT_EQ(out.size(), 1u);
+  const std::uint8_t reply[4] = {0xC8, 1, 2, 3};
+  std::vector<bridge::ByteChunk> chunks;
+  engine.serial_out("serial/ahrs", reply, sizeof reply, 0.0, chunks);
+  EXPECT_TRUE(chunks.empty());
 }
 
 }  // namespace

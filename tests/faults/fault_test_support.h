@@ -42,10 +42,11 @@ struct FaultBench {
   static bridge::FaultRunInfo run_info() {
     bridge::FaultRunInfo info;
     info.can_interface = "vcan0";
-    info.can_devices = {"motor_controller", "servo_controller", "ahrs", "depth_sensor", "lbl_modem", "gps"};
+    // By device-registry id, as the runner lists them (targets name them by id or short name).
+    info.can_devices = {"can/mcu", "can/scu", "can/ahrs", "can/depth", "can/lbl", "can/gps"};
     info.can_nodes = {"MCU", "SCU", "AHRS", "DEPTH", "LBL", "GPS"};
-    info.serial_devices = {"keller", "broom"};
-    info.serial_baud = {{"keller", 9600}, {"broom", 115200}};
+    info.serial_devices = {"serial/keller", "serial/broom"};
+    info.serial_baud = {{"serial/keller", 9600}, {"serial/broom", 115200}};
     info.fin_count = 4;
     return info;
   }

@@ -1,0 +1,85 @@
+// Every device twin lauv-hil can put on a wire, in one table: its id (`bus/key`), where its
+// parameters are in the config, how it is built, its seed stream, its DBC node or default
+// baud, and the short names users give it. The config schema, the runner's wiring, the
+// fault targets, `ctl devices`, the seeds and the serial log names all read this table, so
+// adding a twin is one entry here.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lauv::can {
+class Database;
+}
+namespace lauv::shim {
+class CanDeviceTwin;
+class SerialTwin;
+class EventSink;
+}  // namespace lauv::shim
+
+namespace lauv::bridge {
+
+struct BridgeConfig;
+struct SerialDeviceWiring;
+class ParamSchema;
+
+enum class DeviceBus { kCan, kSerial };
+const char* to_string(DeviceBus bus);  // "can", "serial"
+
+struct DeviceEntry {
+  std::string id;           // "can/ahrs", "serial/umodem": unique, what logs and replies name
+  DeviceBus bus;
+  std::string key;          // the id's second half (serial: also the log files' name, serial-<key>.log)
+  std::string config_key;   // its section's key: "motor_controller" (under can.devices), "umodem"
+  std::string config_path;  // "can.devices.motor_controller", "serial.devices.umodem" (the keys users have)
+  std::string description;
+  std::string twin_name;    // what the twin calls itself in events.jsonl and summary.json
+  std::string seed_stream;  // sim::derive_seed(run seed, this); empty: the twin draws no random numbers
+  std::string dbc_node;     // CAN: its node in the DBC (BO_), e.g. "MCU"; serial: empty
+  int default_baud = 0;     // serial: the real device's line speed out of the box; CAN: 0
+  // Short names accepted wherever a user names a device (fault targets, ctl): never another
+  // entry's id. Two entries may share one only across buses (`ahrs`: can/ahrs and serial/ahrs);
+  // it then names whichever of them is wired, and is refused when both are.
+  std::vector<std::string> short_names;
+
+  // The entry's config section (under can.devices / serial.devices), bound to `config`.
+  void (*add_schema)(ParamSchema& devices_section, const DeviceEntry& self, BridgeConfig& config) = nullptr;
+  bool (*enabled)(const BridgeConfig& config) = nullptr;
+  // CAN twins (bus kCan): built on the DBC with the seed derived from seed_stream.
+  std::unique_ptr<shim::CanDeviceTwin> (*make_can)(const can::Database& dbc, const BridgeConfig& config, std::uint64_t seed,
+                                                   shim::EventSink* events) = nullptr;
+  // Serial twins (bus kSerial): the link section (serial.devices.<key>) and the twin.
+  const SerialDeviceWiring& (*serial_wiring)(const BridgeConfig& config) = nullptr;
+  std::unique_ptr<shim::SerialTwin> (*make_serial)(const BridgeConfig& config, std::uint64_t seed,
+                                                   shim::EventSink* events) = nullptr;
+
+  // The twin's seed for a run seed (today's stream names: same seed, same run).
+  std::uint64_t seed_for(std::uint64_t run_seed) const;
+  bool answers_to(std::string_view name) const;  // the id or one of the short names
+};
+
+// All entries: the CAN twins, then the serial twins, each in wiring order.
+const std::vector<DeviceEntry>& device_registry();
+const DeviceEntry* find_device(std::string_view id);  // by id only
+// The entry of a built twin (by its bus and the name it calls itself); nullptr: not registered.
+const DeviceEntry* device_of_twin(DeviceBus bus, std::string_view twin_name);
+// The id of a built twin: what the runner passes to the fault engine. Throws std::logic_error
+// for a twin that is not in the registry.
+const std::string& can_device_id(const shim::CanDeviceTwin& twin);
+const std::string& serial_device_id(const shim::SerialTwin& twin);
+
+// The devices a run wires, in registry order: those on the buses devices_on names ("both":
+// each device's own `enabled` flag picks its bus) that are enabled.
+std::vector<const DeviceEntry*> wired_devices(const BridgeConfig& config);
+
+// A name a user gave (a fault target, a ctl argument) resolved among `wired` ids: the full id,
+// or a short name that matches exactly one of them. Otherwise std::invalid_argument: the name
+// matches none (listing what the run has) or several (listing them, asking for the id).
+// The serial variant takes only serial devices as candidates (a target.link names a serial line).
+std::string resolve_device_name(std::string_view name, const std::vector<std::string>& wired);
+std::string resolve_serial_device_name(std::string_view name, const std::vector<std::string>& wired);
+
+}  // namespace lauv::bridge
