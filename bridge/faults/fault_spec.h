@@ -57,8 +57,10 @@ bool is_physics_fault(FaultKind kind);
 enum class FaultDirection { kToOnboard, kFromOnboard, kBoth };
 
 struct FaultTarget {
-  std::string link;    // "can" or a serial device's name; empty: any link
-  std::string device;  // twin name (motor_controller, ahrs, ..., keller) or DBC node (MCU, AHRS)
+  // As given: a device-registry id (can/ahrs, serial/keller) or a short name (ahrs, MCU, keller);
+  // FaultEngine::add stores the resolved id.
+  std::string link;    // "can" (or the interface) or a serial device; empty: any link
+  std::string device;
   std::vector<std::uint32_t> can_ids;  // from `id:` and `message:` (resolved with the DBC)
   std::vector<std::string> messages;   // as written, for listing
   FaultDirection direction = FaultDirection::kToOnboard;

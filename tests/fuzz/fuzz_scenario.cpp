@@ -64,10 +64,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   bridge::FaultRunInfo info;
   info.can_interface = "vcan0";
-  info.can_devices = {"motor_controller", "servo_controller", "ahrs", "depth_sensor", "lbl_modem", "gps"};
+  info.can_devices = {"can/mcu", "can/scu", "can/ahrs", "can/depth", "can/lbl", "can/gps"};  // device-registry ids
   info.can_nodes = {"MCU", "SCU", "AHRS", "DEPTH", "LBL", "GPS"};
-  info.serial_devices = {"broom", "scrtv4", "keller", "ahrs", "umodem", "gps"};
-  info.error_reply_devices = {"keller", "broom"};
+  info.serial_devices = {"serial/broom", "serial/scrtv4", "serial/keller", "serial/ahrs", "serial/umodem", "serial/gps"};
+  info.error_reply_devices = {"serial/keller", "serial/broom"};
   info.fin_count = world.config.simulation.vehicle.tail.fins.size();
   bridge::FaultEngine engine(world.dbc, 1, info, *world.logs, *world.marks);
   for (const auto& fault : scenario.faults) {
