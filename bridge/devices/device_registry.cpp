@@ -195,7 +195,8 @@ std::vector<DeviceEntry> build_registry() {
     r.push_back(std::move(e));
   }
   {
-    DeviceEntry e = serial_entry("gps", "u-blox NMEA GPS", "gps", "gps-serial", 57600, {"gps"});
+    // 19200 as the spec's twin (nmea-gps.md); the config's default link runs at 57600 (gps-lc2m.ini).
+    DeviceEntry e = serial_entry("gps", "u-blox NMEA GPS", "gps", "gps-serial", 19200, {"gps"});
     e.add_schema = [](ParamSchema& d, const DeviceEntry& self, BridgeConfig& c) {
       serial_device_section(d, self.config_key, self.description, c.serial.gps, c.serial.gps_params);
     };

@@ -39,7 +39,7 @@ struct DeviceEntry {
   std::string twin_name;    // what the twin calls itself in events.jsonl and summary.json
   std::string seed_stream;  // sim::derive_seed(run seed, this); empty: the twin draws no random numbers
   std::string dbc_node;     // CAN: its node in the DBC (BO_), e.g. "MCU"; serial: empty
-  int default_baud = 0;     // serial: the real device's line speed out of the box; CAN: 0
+  int default_baud = 0;     // serial: the device's own line speed (what `baud: 0` means); CAN: 0
   // Short names accepted wherever a user names a device (fault targets, ctl): never another
   // entry's id. Two entries may share one only across buses (`ahrs`: can/ahrs and serial/ahrs);
   // it then names whichever of them is wired, and is refused when both are.

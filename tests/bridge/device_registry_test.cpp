@@ -63,8 +63,10 @@ TEST(DeviceRegistry, EveryTwinIsRegisteredOnceUnderItsId) {
       EXPECT_EQ(e.make_can, nullptr) << e.id;
       const auto twin = e.make_serial(config, e.seed_for(1), nullptr);
       EXPECT_EQ(twin->name(), e.twin_name);
-      EXPECT_EQ(twin->default_baud(), e.default_baud) << e.id;  // the registry's and the twin's own agree
-      EXPECT_EQ(e.serial_wiring(config).baud, e.default_baud) << e.id;  // and the config's default
+      EXPECT_EQ(twin->default_baud(), e.default_baud) << e.id;  // the registry's (baud: 0) and the twin's own agree
+      // The config's default is the real device's out of the box, but for the GPS: the
+      // on-board example config (gps-lc2m.ini) runs it at 57600, the spec's twin default is 19200.
+      EXPECT_EQ(e.serial_wiring(config).baud, e.key == "gps" ? 57600 : e.default_baud) << e.id;
       EXPECT_EQ(&bridge::serial_device_id(*twin), &e.id);
       EXPECT_TRUE(e.dbc_node.empty()) << e.id;
       EXPECT_TRUE(twins.insert({e.bus, twin->name()}).second) << e.id;
@@ -114,7 +116,9 @@ TEST(DeviceRegistry, SeedStreamsAreTodaysNames) {
   ASSERT_EQ(expected.size(), device_registry().size());
   for (const auto& e : device_registry()) {
     EXPECT_EQ(e.seed_stream, expected.at(e.id)) << e.id;
-    if (!e.seed_stream.empty()) EXPECT_EQ(e.seed_for(7), sim::derive_seed(7, e.seed_stream)) << e.id;
+    if (!e.seed_stream.empty()) {
+      EXPECT_EQ(e.seed_for(7), sim::derive_seed(7, e.seed_stream)) << e.id;
+    }
   }
 }
 
@@ -131,8 +135,11 @@ TEST(DeviceRegistry, ConfigPathsAreTheKeysUsersHave) {
     // The path is a key of the bridge schema, and its `enabled` is what the entry reads.
     const auto config = bridge::load_bridge_config(source_path("config/lauv.yaml"), {{e.config_path + ".enabled", "false"}});
     EXPECT_FALSE(e.enabled(config)) << e.id;
-    for (const auto& other : device_registry())
-      if (&other != &e) EXPECT_TRUE(other.enabled(config)) << e.config_path << " switched off " << other.id;
+    for (const auto& other : device_registry()) {
+      if (&other != &e) {
+        EXPECT_TRUE(other.enabled(config)) << e.config_path << " switched off " << other.id;
+      }
+    }
   }
 }
 
@@ -167,8 +174,9 @@ TEST(DeviceRegistry, NamesResolveToOneWiredDeviceOrAreRefusedListingTheCandidate
   EXPECT_EQ(resolve_error("ahrs", both), "device 'ahrs' is ambiguous: it names can/ahrs, serial/ahrs in this run; give the id");
   EXPECT_EQ(resolve_error("sonar", both),
             "this run has no device 'sonar' (it has: can/mcu, can/ahrs, can/gps, serial/keller, serial/ahrs, serial/umodem)");
-  EXPECT_EQ(resolve_error("serial/gps", both).substr(0, 69),
-            "this run has no device 'serial/gps' (serial/gps is not wired in this r");
+  EXPECT_EQ(resolve_error("serial/gps", both),
+            "this run has no device 'serial/gps' (serial/gps is not wired in this run) (it has: can/mcu, can/ahrs, can/gps, "
+            "serial/keller, serial/ahrs, serial/umodem)");
   EXPECT_EQ(resolve_error("depth", {"can/mcu"}), "this run has no device 'depth' (can/depth is not wired in this run) (it has: can/mcu)");
   // A serial link name picks among the serial devices only: `ahrs` is the GX3's line.
   EXPECT_EQ(bridge::resolve_serial_device_name("ahrs", both), "serial/ahrs");

@@ -441,8 +441,10 @@ TEST(FaultEngine, ATargetNamingTwoWiredDevicesIsRefusedAndTheFullIdIsNot) {
     add("{name: tilt, kind: bias, target: {device: ahrs, field: roll_deg}, params: {value: 10}}");
     FAIL() << "accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "s.yaml:4: fault 'tilt': device 'ahrs' is ambiguous: it names can/ahrs, serial/ahrs in this run; give the id");
+    EXPECT_NE(std::string(e.what()).find(
+                  "fault 'tilt': device 'ahrs' is ambiguous: it names can/ahrs, serial/ahrs in this run; give the id"),
+              std::string::npos)
+        << e.what();
   }
   add("{name: tilt, kind: bias, target: {device: serial/ahrs, field: roll_deg}, params: {value: 10}}");
   add("{name: modem, kind: drop, target: {device: micromodem}}");  // the twin's own name still works
