@@ -29,8 +29,8 @@ using CanTwinPtr = std::unique_ptr<shim::CanDeviceTwin>;
 using SerialTwinPtr = std::unique_ptr<shim::SerialTwin>;
 
 // One CAN entry: `section` is its key under can.devices (the long names users have).
-DeviceEntry can_entry(std::string key, std::string section, std::string description, std::string twin_name, std::string seed_stream,
-                      std::string node, std::vector<std::string> short_names) {
+DeviceEntry can_entry(std::string key, std::string section, std::string description, std::string twin_name,
+                      std::string seed_stream, std::string node, std::vector<std::string> short_names) {
   DeviceEntry e{.id = "can/" + key,
                 .bus = DeviceBus::kCan,
                 .key = key,
@@ -104,18 +104,21 @@ std::vector<DeviceEntry> build_registry() {
   {
     DeviceEntry e = can_entry("depth", "depth_sensor", "pressure sensor", "depth_sensor", "depth", "DEPTH",
                               {"depth", "depth_sensor", "DEPTH"});
-    e.add_schema = [](ParamSchema& d, const DeviceEntry& self, BridgeConfig& c) { can_device_section(d, self.config_key, self.description, c.can.depth_sensor); };
+    e.add_schema = [](ParamSchema& d, const DeviceEntry& self, BridgeConfig& c) {
+      can_device_section(d, self.config_key, self.description, c.can.depth_sensor);
+    };
     e.enabled = [](const BridgeConfig& c) { return c.can.depth_sensor.common.enabled; };
     e.make_can = [](const can::Database& dbc, const BridgeConfig& c, std::uint64_t seed, shim::EventSink* ev) -> CanTwinPtr {
-      return std::make_unique<shim::DepthSensorTwin>(dbc, c.can.depth_sensor, c.simulation.sensors.depth, c.simulation.environment,
-                                                     seed, ev);
+      return std::make_unique<shim::DepthSensorTwin>(dbc, c.can.depth_sensor, c.simulation.sensors.depth,
+                                                     c.simulation.environment, seed, ev);
     };
     r.push_back(std::move(e));
   }
   {
-    DeviceEntry e =
-        can_entry("lbl", "lbl_modem", "LBL acoustic modem", "lbl_modem", "lbl", "LBL", {"lbl", "lbl_modem", "LBL"});
-    e.add_schema = [](ParamSchema& d, const DeviceEntry& self, BridgeConfig& c) { can_device_section(d, self.config_key, self.description, c.can.lbl_modem); };
+    DeviceEntry e = can_entry("lbl", "lbl_modem", "LBL acoustic modem", "lbl_modem", "lbl", "LBL", {"lbl", "lbl_modem", "LBL"});
+    e.add_schema = [](ParamSchema& d, const DeviceEntry& self, BridgeConfig& c) {
+      can_device_section(d, self.config_key, self.description, c.can.lbl_modem);
+    };
     e.enabled = [](const BridgeConfig& c) { return c.can.lbl_modem.common.enabled; };
     e.make_can = [](const can::Database& dbc, const BridgeConfig& c, std::uint64_t seed, shim::EventSink* ev) -> CanTwinPtr {
       return std::make_unique<shim::LblModemTwin>(dbc, c.can.lbl_modem, seed, ev);
@@ -124,7 +127,9 @@ std::vector<DeviceEntry> build_registry() {
   }
   {
     DeviceEntry e = can_entry("gps", "gps", "GPS receiver", "gps", "gps", "GPS", {"gps", "GPS"});
-    e.add_schema = [](ParamSchema& d, const DeviceEntry& self, BridgeConfig& c) { can_device_section(d, self.config_key, self.description, c.can.gps); };
+    e.add_schema = [](ParamSchema& d, const DeviceEntry& self, BridgeConfig& c) {
+      can_device_section(d, self.config_key, self.description, c.can.gps);
+    };
     e.enabled = [](const BridgeConfig& c) { return c.can.gps.common.enabled; };
     e.make_can = [](const can::Database& dbc, const BridgeConfig& c, std::uint64_t seed, shim::EventSink* ev) -> CanTwinPtr {
       return std::make_unique<shim::GpsTwin>(dbc, c.can.gps, c.simulation.sensors.gps, c.simulation.environment, seed, ev);
@@ -164,8 +169,8 @@ std::vector<DeviceEntry> build_registry() {
     e.serial_wiring = [](const BridgeConfig& c) -> const SerialDeviceWiring& { return c.serial.keller; };
     e.enabled = [](const BridgeConfig& c) { return c.serial.keller.enabled; };
     e.make_serial = [](const BridgeConfig& c, std::uint64_t seed, shim::EventSink* ev) -> SerialTwinPtr {
-      return std::make_unique<shim::KellerTwin>(c.serial.keller_params, c.simulation.sensors.depth, c.simulation.environment, seed,
-                                                ev);
+      return std::make_unique<shim::KellerTwin>(c.serial.keller_params, c.simulation.sensors.depth, c.simulation.environment,
+                                                seed, ev);
     };
     r.push_back(std::move(e));
   }
@@ -177,8 +182,8 @@ std::vector<DeviceEntry> build_registry() {
     e.serial_wiring = [](const BridgeConfig& c) -> const SerialDeviceWiring& { return c.serial.ahrs; };
     e.enabled = [](const BridgeConfig& c) { return c.serial.ahrs.enabled; };
     e.make_serial = [](const BridgeConfig& c, std::uint64_t seed, shim::EventSink* ev) -> SerialTwinPtr {
-      return std::make_unique<shim::Microstrain3dmGx3Twin>(c.serial.ahrs_params, c.simulation.sensors.ahrs, c.simulation.environment,
-                                                           seed, ev);
+      return std::make_unique<shim::Microstrain3dmGx3Twin>(c.serial.ahrs_params, c.simulation.sensors.ahrs,
+                                                           c.simulation.environment, seed, ev);
     };
     r.push_back(std::move(e));
   }
@@ -203,7 +208,8 @@ std::vector<DeviceEntry> build_registry() {
     e.serial_wiring = [](const BridgeConfig& c) -> const SerialDeviceWiring& { return c.serial.gps; };
     e.enabled = [](const BridgeConfig& c) { return c.serial.gps.enabled; };
     e.make_serial = [](const BridgeConfig& c, std::uint64_t seed, shim::EventSink* ev) -> SerialTwinPtr {
-      return std::make_unique<shim::NmeaGpsTwin>(c.serial.gps_params, c.simulation.sensors.gps, c.simulation.environment, seed, ev);
+      return std::make_unique<shim::NmeaGpsTwin>(c.serial.gps_params, c.simulation.sensors.gps, c.simulation.environment, seed,
+                                                 ev);
     };
     r.push_back(std::move(e));
   }
@@ -227,7 +233,8 @@ std::string resolve_among(std::string_view name, const std::vector<std::string>&
   if (matches.size() == 1) return matches.front();
   std::vector<std::string> candidates;
   for (const auto& id : wired)
-    if (const DeviceEntry* e = find_device(id); e != nullptr && (!serial_only || e->bus == DeviceBus::kSerial)) candidates.push_back(id);
+    if (const DeviceEntry* e = find_device(id); e != nullptr && (!serial_only || e->bus == DeviceBus::kSerial))
+      candidates.push_back(id);
   if (matches.empty()) {
     // A registered device this run does not wire is worth naming as such.
     std::vector<std::string> unwired;
@@ -237,7 +244,8 @@ std::string resolve_among(std::string_view name, const std::vector<std::string>&
                                             unwired.empty() ? "" : fmt::format(" ({} is not wired in this run)", joined(unwired)),
                                             joined(candidates)));
   }
-  throw std::invalid_argument(fmt::format("{} '{}' is ambiguous: it names {} in this run; give the id", what, name, joined(matches)));
+  throw std::invalid_argument(
+      fmt::format("{} '{}' is ambiguous: it names {} in this run; give the id", what, name, joined(matches)));
 }
 
 }  // namespace

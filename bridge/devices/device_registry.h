@@ -30,7 +30,7 @@ enum class DeviceBus { kCan, kSerial };
 const char* to_string(DeviceBus bus);  // "can", "serial"
 
 struct DeviceEntry {
-  std::string id;           // "can/ahrs", "serial/umodem": unique, what logs and replies name
+  std::string id;  // "can/ahrs", "serial/umodem": unique, what logs and replies name
   DeviceBus bus;
   std::string key;          // the id's second half (serial: also the log files' name, serial-<key>.log)
   std::string config_key;   // its section's key: "motor_controller" (under can.devices), "umodem"

@@ -22,9 +22,9 @@
 namespace lauv::test {
 namespace {
 
+using bridge::device_registry;
 using bridge::DeviceBus;
 using bridge::DeviceEntry;
-using bridge::device_registry;
 
 const can::Database& lauv_dbc() {
   static const can::Database dbc = can::Database::load_file(source_path("can-defs/lauv.dbc"));
@@ -110,9 +110,9 @@ TEST(DeviceRegistry, ShortNamesAreAmbiguousOnlyAcrossBuses) {
 TEST(DeviceRegistry, SeedStreamsAreTodaysNames) {
   // Renaming a stream would change every same-seed run's logs.
   const std::map<std::string, std::string> expected = {
-      {"can/mcu", "mcu"},       {"can/scu", "scu"},         {"can/ahrs", "ahrs"},       {"can/depth", "depth"},
-      {"can/lbl", "lbl"},       {"can/gps", "gps"},         {"serial/broom", ""},       {"serial/scrtv4", "scrtv4"},
-      {"serial/keller", "keller"}, {"serial/ahrs", "gx3"},  {"serial/umodem", "umodem"}, {"serial/gps", "gps-serial"}};
+      {"can/mcu", "mcu"},          {"can/scu", "scu"},     {"can/ahrs", "ahrs"},        {"can/depth", "depth"},
+      {"can/lbl", "lbl"},          {"can/gps", "gps"},     {"serial/broom", ""},        {"serial/scrtv4", "scrtv4"},
+      {"serial/keller", "keller"}, {"serial/ahrs", "gx3"}, {"serial/umodem", "umodem"}, {"serial/gps", "gps-serial"}};
   ASSERT_EQ(expected.size(), device_registry().size());
   for (const auto& e : device_registry()) {
     EXPECT_EQ(e.seed_stream, expected.at(e.id)) << e.id;
@@ -123,13 +123,18 @@ TEST(DeviceRegistry, SeedStreamsAreTodaysNames) {
 }
 
 TEST(DeviceRegistry, ConfigPathsAreTheKeysUsersHave) {
-  const std::map<std::string, std::string> expected = {
-      {"can/mcu", "can.devices.motor_controller"}, {"can/scu", "can.devices.servo_controller"},
-      {"can/ahrs", "can.devices.ahrs"},            {"can/depth", "can.devices.depth_sensor"},
-      {"can/lbl", "can.devices.lbl_modem"},        {"can/gps", "can.devices.gps"},
-      {"serial/broom", "serial.devices.broom"},    {"serial/scrtv4", "serial.devices.scrtv4"},
-      {"serial/keller", "serial.devices.keller"},  {"serial/ahrs", "serial.devices.ahrs"},
-      {"serial/umodem", "serial.devices.umodem"},  {"serial/gps", "serial.devices.gps"}};
+  const std::map<std::string, std::string> expected = {{"can/mcu", "can.devices.motor_controller"},
+                                                       {"can/scu", "can.devices.servo_controller"},
+                                                       {"can/ahrs", "can.devices.ahrs"},
+                                                       {"can/depth", "can.devices.depth_sensor"},
+                                                       {"can/lbl", "can.devices.lbl_modem"},
+                                                       {"can/gps", "can.devices.gps"},
+                                                       {"serial/broom", "serial.devices.broom"},
+                                                       {"serial/scrtv4", "serial.devices.scrtv4"},
+                                                       {"serial/keller", "serial.devices.keller"},
+                                                       {"serial/ahrs", "serial.devices.ahrs"},
+                                                       {"serial/umodem", "serial.devices.umodem"},
+                                                       {"serial/gps", "serial.devices.gps"}};
   for (const auto& e : device_registry()) {
     EXPECT_EQ(e.config_path, expected.at(e.id));
     // The path is a key of the bridge schema, and its `enabled` is what the entry reads.
@@ -177,7 +182,8 @@ TEST(DeviceRegistry, NamesResolveToOneWiredDeviceOrAreRefusedListingTheCandidate
   EXPECT_EQ(resolve_error("serial/gps", both),
             "this run has no device 'serial/gps' (serial/gps is not wired in this run) (it has: can/mcu, can/ahrs, can/gps, "
             "serial/keller, serial/ahrs, serial/umodem)");
-  EXPECT_EQ(resolve_error("depth", {"can/mcu"}), "this run has no device 'depth' (can/depth is not wired in this run) (it has: can/mcu)");
+  EXPECT_EQ(resolve_error("depth", {"can/mcu"}),
+            "this run has no device 'depth' (can/depth is not wired in this run) (it has: can/mcu)");
   // A serial link name picks among the serial devices only: `ahrs` is the GX3's line.
   EXPECT_EQ(bridge::resolve_serial_device_name("ahrs", both), "serial/ahrs");
   EXPECT_THROW(bridge::resolve_serial_device_name("mcu", both), std::invalid_argument);

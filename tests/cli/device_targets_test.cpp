@@ -45,11 +45,12 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
-// `lauv-hil run` with both buses wired, in fast mode for `duration_s`.
+// `lauv-hil run` with both buses wired, 4 s in fast mode, seed 3.
 std::string fast_run(const std::string& dir, const std::string& run_name, const std::string& extra) {
-  return fmt::format("{} run --fast --duration 4 --quiet --seed 3 --config {} --set devices_on=both --set serial.tty_dir={}/tty "
-                     "--log-dir {}/{} --control none {}",
-                     binary_path("lauv-hil"), source_path("config/lauv.yaml"), dir, dir, run_name, extra);
+  return fmt::format(
+      "{} run --fast --duration 4 --quiet --seed 3 --config {} --set devices_on=both --set serial.tty_dir={}/tty "
+      "--log-dir {}/{} --control none {}",
+      binary_path("lauv-hil"), source_path("config/lauv.yaml"), dir, dir, run_name, extra);
 }
 
 // faults.log lines of one fault id.
@@ -81,8 +82,8 @@ TEST(DeviceTargets, AShortNameOfTwoWiredDevicesIsRefusedAtItsLineListingThem) {
   const auto none = run_command(fast_run(dir, "none", "--scenario " + dir + "/none.yaml"));
   EXPECT_EQ(none.exit_code, 2) << none.err;
   EXPECT_NE(none.err.find(dir + "/none.yaml:2: fault 'x': this run has no device 'sonar' (it has: can/mcu, can/scu, can/ahrs, "
-                               "can/depth, can/lbl, can/gps, serial/broom, serial/scrtv4, serial/keller, serial/ahrs, "
-                               "serial/umodem, serial/gps)"),
+                                "can/depth, can/lbl, can/gps, serial/broom, serial/scrtv4, serial/keller, serial/ahrs, "
+                                "serial/umodem, serial/gps)"),
             std::string::npos)
       << none.err;
 }
@@ -105,7 +106,8 @@ TEST(DeviceTargets, TheFullIdReachesItsOneDeviceAndAnOldNameWorksWhereItIsUnique
     EXPECT_NE(line.find(" dropped "), std::string::npos) << line;
   }
   // With the serial GPS switched off, `gps` (today's name) is the CAN GPS alone.
-  write(dir + "/old.yaml", "faults:\n  - {name: old-name, kind: drop, target: {device: gps}, params: {probability: 1}, trigger: {at_s: 1}}\n");
+  write(dir + "/old.yaml",
+        "faults:\n  - {name: old-name, kind: drop, target: {device: gps}, params: {probability: 1}, trigger: {at_s: 1}}\n");
   const auto old = run_command(fast_run(dir, "old", "--set serial.devices.gps.enabled=false --scenario " + dir + "/old.yaml"));
   ASSERT_EQ(old.exit_code, 0) << old.err;
   EXPECT_EQ(marks_of(read_file(dir + "/old/faults.log"), 1).size(), dropped.size()) << "the same frames as can/gps";
