@@ -241,7 +241,7 @@ std::string resolve_among(std::string_view name, const std::vector<std::string>&
     for (const auto& e : device_registry())
       if ((!serial_only || e.bus == DeviceBus::kSerial) && e.answers_to(name)) unwired.push_back(e.id);
     throw std::invalid_argument(fmt::format("this run has no {} '{}'{} (it has: {})", what, name,
-                                            unwired.empty() ? "" : fmt::format(" ({} is not wired in this run)", joined(unwired)),
+                                            unwired.empty() ? "" : fmt::format(": {} is not wired in this run", joined(unwired)),
                                             joined(candidates)));
   }
   throw std::invalid_argument(

@@ -180,10 +180,10 @@ TEST(DeviceRegistry, NamesResolveToOneWiredDeviceOrAreRefusedListingTheCandidate
   EXPECT_EQ(resolve_error("sonar", both),
             "this run has no device 'sonar' (it has: can/mcu, can/ahrs, can/gps, serial/keller, serial/ahrs, serial/umodem)");
   EXPECT_EQ(resolve_error("serial/gps", both),
-            "this run has no device 'serial/gps' (serial/gps is not wired in this run) (it has: can/mcu, can/ahrs, can/gps, "
+            "this run has no device 'serial/gps': serial/gps is not wired in this run (it has: can/mcu, can/ahrs, can/gps, "
             "serial/keller, serial/ahrs, serial/umodem)");
   EXPECT_EQ(resolve_error("depth", {"can/mcu"}),
-            "this run has no device 'depth' (can/depth is not wired in this run) (it has: can/mcu)");
+            "this run has no device 'depth': can/depth is not wired in this run (it has: can/mcu)");
   // A serial link name picks among the serial devices only: `ahrs` is the GX3's line.
   EXPECT_EQ(bridge::resolve_serial_device_name("ahrs", both), "serial/ahrs");
   EXPECT_THROW(bridge::resolve_serial_device_name("mcu", both), std::invalid_argument);
