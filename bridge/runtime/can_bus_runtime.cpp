@@ -5,14 +5,10 @@
 
 #include <fmt/format.h>
 
+#include "devices/device_registry.h"
 #include "faults/fault_limits.h"
-#include "lbl_modem_twin.h"
 #include "logging/fault_mark_log.h"
 #include "logging/run_logs.h"
-#include "motor_controller_twin.h"
-#include "runtime/event_rate_limiter.h"
-#include "sensor_twins.h"
-#include "servo_controller_twin.h"
 #include "time/clock.h"
 #include "timing/step_timing_recorder.h"
 
@@ -33,24 +29,10 @@ CanBusRuntime::CanBusRuntime(boost::asio::io_context& io, const BridgeConfig& co
 CanBusRuntime::~CanBusRuntime() = default;
 
 void CanBusRuntime::build_twins(const BridgeConfig& config) {
-  const auto& c = config.can;
-  const auto& s = config.simulation;
-  const std::uint64_t seed = s.seed;
-  shim::EventSink* events = &context_.events;
-  if (c.motor_controller.common.enabled)
-    twins_.push_back(std::make_unique<shim::MotorControllerTwin>(dbc_, c.motor_controller, sim::derive_seed(seed, "mcu"), events));
-  if (c.servo_controller.common.enabled)
-    twins_.push_back(std::make_unique<shim::ServoControllerTwin>(dbc_, c.servo_controller, s.vehicle.tail.fins.size(),
-                                                                 sim::derive_seed(seed, "scu"), events));
-  if (c.ahrs.common.enabled)
-    twins_.push_back(std::make_unique<shim::AhrsTwin>(dbc_, c.ahrs, s.sensors.ahrs, s.environment, sim::derive_seed(seed, "ahrs"), events));
-  if (c.depth_sensor.common.enabled)
-    twins_.push_back(std::make_unique<shim::DepthSensorTwin>(dbc_, c.depth_sensor, s.sensors.depth, s.environment,
-                                                             sim::derive_seed(seed, "depth"), events));
-  if (c.lbl_modem.common.enabled)
-    twins_.push_back(std::make_unique<shim::LblModemTwin>(dbc_, c.lbl_modem, sim::derive_seed(seed, "lbl"), events));
-  if (c.gps.common.enabled)
-    twins_.push_back(std::make_unique<shim::GpsTwin>(dbc_, c.gps, s.sensors.gps, s.environment, sim::derive_seed(seed, "gps"), events));
+  // The CAN entries of the device registry that this run wires, in its order.
+  for (const DeviceEntry* device : wired_devices(config))
+    if (device->bus == DeviceBus::kCan)
+      twins_.push_back(device->make_can(dbc_, config, device->seed_for(config.simulation.seed), &context_.events));
   for (auto& twin : twins_)
     for (std::uint32_t id : twin->subscribed_ids()) routes_[id].push_back(twin.get());
 
@@ -87,7 +69,7 @@ void CanBusRuntime::close() { link_->close(); }
 
 void CanBusRuntime::power_on(double step_s) {
   for (auto& twin : twins_) {
-    shim::DeviceWorld w = context_.world.world_for(twin->name());
+    shim::DeviceWorld w = context_.world.world_for(can_device_id(*twin));
     twin->advance(0.0, step_s, w, *this);
   }
 }
@@ -119,7 +101,7 @@ void CanBusRuntime::route_command(const can::CanFrame& frame, double t_arrival_s
   const auto route = routes_.find(frame.id);
   if (!frame.extended && route != routes_.end()) {
     for (auto* twin : route->second) {
-      shim::DeviceWorld w = context_.world.world_for(twin->name());
+      shim::DeviceWorld w = context_.world.world_for(can_device_id(*twin));
       twin->receive(frame, t_effect_s, w);
     }
     context_.world.input_taken(t_effect_s);
@@ -139,7 +121,7 @@ void CanBusRuntime::begin_step(double) { link_->begin_step(); }
 
 void CanBusRuntime::after_step(double t_s, double dt_s) {
   for (auto& twin : twins_) {
-    shim::DeviceWorld w = context_.world.world_for(twin->name());
+    shim::DeviceWorld w = context_.world.world_for(can_device_id(*twin));
     twin->advance(t_s, dt_s, w, *this);
   }
   faulted_scratch_.clear();
@@ -246,8 +228,9 @@ void CanBusRuntime::flush_outgoing() {
 
 void CanBusRuntime::describe_devices(FaultRunInfo& info) {
   info.can_interface = link_->interface();
+  // By their registry ids (can/ahrs): fault targets resolve to these.
   for (const auto& t : twins_) {
-    info.can_devices.push_back(t->name());
+    info.can_devices.push_back(can_device_id(*t));
     info.can_nodes.push_back(t->node());
   }
   if (dbc_.bitrate_bit_s() > 0) info.can_bitrate_bit_s = dbc_.bitrate_bit_s();
@@ -256,7 +239,7 @@ void CanBusRuntime::describe_devices(FaultRunInfo& info) {
 bool CanBusRuntime::reset_device(const std::string& device, double t_s) {
   bool found = false;
   for (auto& twin : twins_)
-    if (twin->name() == device) {
+    if (can_device_id(*twin) == device) {
       twin->reset(t_s);
       found = true;
     }
@@ -277,12 +260,14 @@ void CanBusRuntime::add_totals(StatusTotals& totals) const {
 void CanBusRuntime::devices_json(nlohmann::ordered_json& list) const {
   for (const auto& t : twins_) {
     const auto& c = t->counters();
-    list.push_back({{"name", t->name()},
+    list.push_back({{"id", can_device_id(*t)},
                     {"bus", "can"},
-                    {"node", t->node()},
                     {"state", t->state() == shim::NodeState::kOperational ? "operational"
                               : t->state() == shim::NodeState::kBooting   ? "booting"
                                                                           : "error"},
+                    {"link", fmt::format("{} {}", link_->interface(), link_->up() ? "up" : "down")},
+                    {"name", t->name()},
+                    {"node", t->node()},
                     {"frames_in", c.frames_in},
                     {"frames_out", c.frames_out},
                     {"bad_frames", c.bad_frames()}});

@@ -155,9 +155,9 @@ void HilRunner::wake() {
   if (!stopping_ && !paused_) timer_.arm(earliest_deadline_s());
 }
 
-// Fast mode: the same steps and runtimes, popped without waiting. Output due inside a step
-// goes out right after it, at its nominal virtual time; input from outside (control socket,
-// a process on the links) is polled once a step.
+// Fast mode: the same steps and runtimes, popped without waiting. Output due before the next
+// step goes out right after a step, stamped with its nominal virtual time; input from
+// outside (control socket, a process on the links) is polled once a step.
 void HilRunner::run_fast() {
   while (!stopping_) {
     io_.poll();
@@ -170,7 +170,8 @@ void HilRunner::run_fast() {
     clock_.advance_to(next_step_end_s());
     step();
     step_timing_.record_unpaced_step(Clock::monotonic_now_ns() - compute_start_ns);
-    run_due(simulation_.state().time_s);
+    // Everything due before the next step, at its nominal time (the logs' stamps).
+    run_due(simulation_.state().time_s + config_.simulation.step_s);
     if (steps_done_ % 100 == 0) housekeeping();
   }
 }

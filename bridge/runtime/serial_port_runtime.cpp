@@ -10,10 +10,10 @@
 
 namespace lauv::bridge {
 
-SerialPortRuntime::SerialPortRuntime(std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
+SerialPortRuntime::SerialPortRuntime(std::string device_id, std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
                                      const std::string& traffic_log_path, RuntimeContext& context,
                                      const std::string& decoded_log_path)
-    : twin_(std::move(twin)), link_(std::move(link)), configured_baud_(baud > 0 ? baud : twin_->default_baud()),
+    : id_(std::move(device_id)), twin_(std::move(twin)), link_(std::move(link)), configured_baud_(baud > 0 ? baud : twin_->default_baud()),
       pacer_(configured_baud_), log_(traffic_log_path), context_(context) {
   // Decoded event lines (issue 4): the twin reports what it understood and answered.
   if (!decoded_log_path.empty()) {
@@ -110,12 +110,12 @@ void SerialPortRuntime::take_received(double t_s) {
   if (n == 0) return;
   rx_tokens_ -= static_cast<double>(n);
   // A command cannot act before the physics it is applied to (a late wake).
-  shim::DeviceWorld world = context_.world.world_for(twin_->name());
+  shim::DeviceWorld world = context_.world.world_for(id_);
   const double t_effect_s = std::max(t_s, world.truth.time_s);
   const std::uint8_t* data = ingress_.data() + ingress_read_;
   if (context_.faults != nullptr) {
     fault_scratch_.clear();
-    context_.faults->serial_in(twin_->name(), data, n, t_effect_s, fault_scratch_);
+    context_.faults->serial_in(id_, data, n, t_effect_s, fault_scratch_);
     for (auto& c : fault_scratch_) {
       if (c.t_s <= t_effect_s + 1e-9) {
         if (!c.bytes.empty()) twin_->receive(c.bytes.data(), c.bytes.size(), t_effect_s, world);
@@ -154,13 +154,13 @@ void SerialPortRuntime::after_step(double t_s, double dt_s) {
     pacer_.push(first->second.data(), first->second.size(), first->first);
     delayed_egress_.erase(first);
   }
-  shim::DeviceWorld world = context_.world.world_for(twin_->name());
+  shim::DeviceWorld world = context_.world.world_for(id_);
   twin_->advance(t_s, dt_s, world, *this);
   if (FaultEngine* faults = context_.faults) {
     fault_scratch_.clear();
-    faults->serial_injections(twin_->name(), t_s, t_s + dt_s, true, fault_scratch_);
+    faults->serial_injections(id_, t_s, t_s + dt_s, true, fault_scratch_);
     for (const auto& c : fault_scratch_) pacer_.push(c.bytes.data(), c.bytes.size(), c.t_s);
-    faults->serial_injections(twin_->name(), t_s, t_s + dt_s, false, delayed_ingress_);
+    faults->serial_injections(id_, t_s, t_s + dt_s, false, delayed_ingress_);
   }
 }
 
@@ -171,7 +171,7 @@ double SerialPortRuntime::next_rx_take_s() const {
 }
 
 double SerialPortRuntime::next_deadline_s() const {
-  double t = pacer_.next_departure_s();
+  double t = pacer_.next_write_s(kWriteChunkBytes);
   for (const auto& c : delayed_ingress_) t = std::min(t, c.t_s);
   if (receive_pending() > 0) t = std::min(t, next_rx_take_s());
   return t;
@@ -181,7 +181,7 @@ bool SerialPortRuntime::run_due(double t_s) {
   bool did = false;
   if (!delayed_ingress_.empty()) {
     // Driver bytes a delay held back, and what faults put on the line towards the device.
-    shim::DeviceWorld world = context_.world.world_for(twin_->name());
+    shim::DeviceWorld world = context_.world.world_for(id_);
     for (std::size_t i = 0; i < delayed_ingress_.size();) {
       if (delayed_ingress_[i].t_s <= t_s + 1e-9) {
         const ByteChunk c = std::move(delayed_ingress_[i]);
@@ -200,7 +200,7 @@ bool SerialPortRuntime::run_due(double t_s) {
     take_received(t_s);
     did = true;
   }
-  if (const double due_s = pacer_.next_departure_s(); due_s <= t_s) {
+  if (const double due_s = pacer_.next_write_s(kWriteChunkBytes); due_s <= t_s) {
     // issue 6 (timing): in real time t_s is the wall's virtual time now; fast mode writes
     // every byte at its nominal departure.
     context_.timing.record_serial_send(context_.clock.realtime() ? context_.clock.now_s() - due_s : 0.0);
@@ -228,7 +228,7 @@ void SerialPortRuntime::write(const std::uint8_t* data, std::size_t n, double t_
   // The twin's own writes pass the faults on their way to the line; what a delay holds past
   // this step waits outside the transmit queue (a delay is the fault's, not the UART's).
   std::vector<ByteChunk> chunks;
-  faults->serial_out(twin_->name(), data, n, t_send_s, chunks);
+  faults->serial_out(id_, data, n, t_send_s, chunks);
   for (auto& c : chunks) {
     if (c.bytes.empty()) continue;
     if (c.t_s < horizon_s_) {
@@ -250,20 +250,22 @@ void SerialPortRuntime::send_due(double t_s) {
 }
 
 void SerialPortRuntime::describe_devices(FaultRunInfo& info) {
-  info.serial_devices.push_back(twin_->name());
+  // By its registry id (serial/ahrs): fault targets resolve to these.
+  const std::string& id = id_;
+  info.serial_devices.push_back(id);
   // Asking is harmless: normal replies are restored at once.
-  if (twin_->set_error_reply(std::nullopt)) info.error_reply_devices.push_back(twin_->name());
-  info.serial_baud[twin_->name()] = configured_baud_;
+  if (twin_->set_error_reply(std::nullopt)) info.error_reply_devices.push_back(id);
+  info.serial_baud[id] = configured_baud_;
 }
 
 bool SerialPortRuntime::reset_device(const std::string& device, double t_s) {
-  if (device != twin_->name()) return false;
+  if (device != id_) return false;
   twin_->reset(t_s);
   return true;
 }
 
 std::optional<bool> SerialPortRuntime::set_error_reply(const std::string& device, std::optional<int> code) {
-  if (device != twin_->name()) return std::nullopt;
+  if (device != id_) return std::nullopt;
   return twin_->set_error_reply(code);
 }
 
@@ -277,9 +279,12 @@ void SerialPortRuntime::add_totals(StatusTotals& totals) const {
 
 void SerialPortRuntime::devices_json(nlohmann::ordered_json& list) const {
   const auto& c = twin_->counters();
-  list.push_back({{"name", twin_->name()},
+  // Serial twins have no health state machine of their own: answering once a request was valid.
+  list.push_back({{"id", id_},
                   {"bus", "serial"},
+                  {"state", c.requests > 0 ? "answering" : "waiting"},
                   {"link", link_->describe()},
+                  {"name", twin_->name()},
                   {"requests", c.requests},
                   {"bad_requests", c.bad_requests}});
 }

@@ -34,14 +34,19 @@ struct SerialPortCounters {
 class SerialPortRuntime : public BusRuntime, public shim::ByteSink {
  public:
   // decoded_log_path: the twin's decoded event lines (empty: none).
-  SerialPortRuntime(std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
+  // device_id: the twin's registry id (serial/ahrs), for the faults and the world.
+  SerialPortRuntime(std::string device_id, std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
                     const std::string& traffic_log_path, RuntimeContext& context, const std::string& decoded_log_path = {});
+  const std::string& device_id() const { return id_; }
 
   // The device's receive buffer (Linux N_TTY's 4 KiB): what the driver sends beyond it while
   // the device has not taken it is lost (counted), as on a UART overrun.
   static constexpr std::size_t kReceiveBufferBytes = 4096;
   // Per step the device takes what the line carries in that time plus a 16550A-style FIFO.
   static constexpr std::size_t kReceiveFifoBytes = 64;
+  // Bytes towards the driver are written in chunks of at most this (a 16550A's FIFO): the
+  // first byte of a block at its departure, the rest as each chunk has become due.
+  static constexpr std::size_t kWriteChunkBytes = 16;
   // Bytes a delay fault holds back towards the driver (beyond: dropped, counted).
   static constexpr std::size_t kDelayedHoldBytes = 1 << 20;
 
@@ -84,6 +89,7 @@ class SerialPortRuntime : public BusRuntime, public shim::ByteSink {
   const SerialLink& link() const { return *link_; }
 
  private:
+  std::string id_;
   std::unique_ptr<shim::SerialTwin> twin_;
   std::unique_ptr<SerialLink> link_;
   int configured_baud_;

@@ -61,6 +61,12 @@ double BytePacer::next_departure_s() const {
   return std::max(waiting_.begin()->first, wire_free_at_s_);
 }
 
+double BytePacer::next_write_s(std::size_t chunk_bytes) const {
+  if (!wire_busy_ || chunk_bytes <= 1) return next_departure_s();
+  const std::size_t last = std::min(on_wire_.sent + chunk_bytes - 1, on_wire_.bytes.size() - 1);
+  return on_wire_.departure_s + static_cast<double>(last) * byte_time_s_;
+}
+
 void BytePacer::clear() {
   waiting_.clear();
   on_wire_.bytes.clear();

@@ -42,6 +42,10 @@ class BytePacer {
   std::size_t pop_due(double t_s, std::vector<std::uint8_t>& out);
   // When the next queued byte starts (infinity when idle).
   double next_departure_s() const;
+  // When the bridge next writes to the line: a new block's first byte at its departure, then
+  // chunk_bytes at a time (a UART FIFO's worth: the driver reads in such chunks anyway), so a
+  // reply costs a few wakes, not one per byte.
+  double next_write_s(std::size_t chunk_bytes) const;
   bool empty() const { return queued_bytes_ == 0; }
   std::size_t queued() const { return queued_bytes_; }
   void clear();  // (a byte on the wire still finishes)

@@ -147,7 +147,7 @@ struct SerialPortBounds : ::testing::Test {
     twin = t.get();
     auto l = std::make_unique<FakeLink>();
     link = l.get();
-    port = std::make_unique<SerialPortRuntime>(std::move(t), std::move(l), 115200, (folder / "serial.log").string(), *context);
+    port = std::make_unique<SerialPortRuntime>("serial/echo", std::move(t), std::move(l), 115200, (folder / "serial.log").string(), *context);
   }
   ~SerialPortBounds() override {
     port.reset();
