@@ -15,6 +15,9 @@ if(LAUV_BUILD_BENCHMARKS)
   # The UART byte pacer with a large queue, against the pacer before the hardening.
   add_executable(lauv-bench-byte-pacer bench/byte_pacer_bench.cpp)
   target_link_libraries(lauv-bench-byte-pacer PRIVATE lauv_bridge_runtime benchmark::benchmark)
+  # issue 10: the loop thread's cost per CAN frame logged into can.log.
+  add_executable(lauv-bench-can-log bench/can_log_bench.cpp)
+  target_link_libraries(lauv-bench-can-log PRIVATE lauv_bridge_runtime benchmark::benchmark)
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/candump-decode/CMakeLists.txt)
