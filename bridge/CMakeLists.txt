@@ -4,10 +4,12 @@ add_library(lauv_yaml_guard STATIC config/yaml_guard.cpp)
 target_include_directories(lauv_yaml_guard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_yaml_guard PUBLIC yaml-cpp)
 
-# Outside bytes made safe for logs and JSON (every log and reply goes through it).
-add_library(lauv_bridge_text STATIC logging/log_text.cpp logging/log_file.cpp)
+# Outside bytes made safe for logs and JSON (every log and reply goes through it), and the
+# log files with their writer thread.
+find_package(Threads REQUIRED)
+add_library(lauv_bridge_text STATIC logging/log_text.cpp logging/log_file.cpp logging/log_writer.cpp logging/stamp_order_window.cpp)
 target_include_directories(lauv_bridge_text PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/logging)
-target_link_libraries(lauv_bridge_text PUBLIC nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(lauv_bridge_text PUBLIC nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 
 add_library(lauv_bridge_config STATIC
   config/param_schema.cpp

@@ -36,6 +36,9 @@ lauv_test(sim_core_tests
 lauv_test(bridge_config_tests bridge/simulation_config_test.cpp bridge/geomagnetic_field_test.cpp bridge/latency_histogram_test.cpp
   bridge/serial_link_test.cpp bridge/serial_bounds_test.cpp bridge/event_rate_limiter_test.cpp bridge/log_text_test.cpp)
 target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
+# issue 10: the run logs' writer thread, its byte cap and can.log's time order.
+lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp)
+target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
   cli/daemon_inputs_test.cpp)
 add_dependencies(cli_tests lauv-hil)
@@ -102,6 +105,11 @@ target_link_libraries(e2e_jitter_tests PRIVATE lauv_test_support)
 add_dependencies(e2e_jitter_tests lauv-hil)
 add_test(NAME e2e_jitter COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_jitter_tests>)
 set_tests_properties(e2e_jitter PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+# issue 10: a real run's can.log (time order, T/R flags) read back by log2asc, python-can and lauv-hil jitter.
+add_test(NAME e2e_can_log_readers COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_log_readers.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
+  ${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc)
+set_tests_properties(e2e_can_log_readers PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
 
 # Each serial twin through its pty, this process playing the on-board driver from the spec
 # (one lauv-hil per test, only that device enabled; gtest_discover_tests runs them in parallel).

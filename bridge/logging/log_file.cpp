@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -10,72 +11,97 @@
 namespace lauv::bridge {
 namespace {
 
-std::vector<LogWriteFailure>& failures() {
-  static std::vector<LogWriteFailure> list;
-  return list;
+constexpr std::size_t kHandOverBytes = std::size_t{1} << 15;
+
+int open_log(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  return fd;
 }
 
 }  // namespace
 
-const std::vector<LogWriteFailure>& log_write_failures() { return failures(); }
+LogFile::LogFile(const std::string& path, LogWriter& writer) : writer_(writer), out_(std::make_unique<LogOutput>()) {
+  out_->path = path;
+  out_->fd = open_log(path);
+  staged_.text.reserve(std::size_t{1} << 16);
+}
 
-LogFile::LogFile(const std::string& path) : path_(path) {
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-  buffer_.reserve(1 << 16);
+LogFile::LogFile(const std::string& path, std::int64_t reorder_window_us, LogWriter& writer) : LogFile(path, writer) {
+  out_->order = std::make_unique<StampOrderWindow>(reorder_window_us);
 }
 
 LogFile::~LogFile() { close(); }
 
+bool LogFile::admit(std::string_view text) {
+  if (writer_.reserve(text.size())) return true;
+  const auto lines = static_cast<std::uint64_t>(std::max<std::ptrdiff_t>(1, std::count(text.begin(), text.end(), '\n')));
+  lines_dropped_ += lines;
+  record_dropped_lines(out_->path, lines);
+  return false;
+}
+
 void LogFile::append(std::string_view text) {
-  buffer_.append(text);
-  if (buffer_.size() > (1 << 15)) flush();
+  if (out_->order != nullptr) throw std::logic_error(out_->path + " is written in stamp order: append_stamped only");
+  if (closed_) out_->bytes_lost.fetch_add(text.size());
+  if (closed_ || text.empty() || !admit(text)) return;
+  staged_.text.append(text);
+  if (staged_.text.size() > kHandOverBytes) flush();
 }
 
 void LogFile::append_now(std::string_view text) {
-  buffer_.append(text);
+  append(text);
   flush();
 }
 
-void LogFile::fail(int error_number) {
-  if (!failed_) failures().push_back({path_, "cannot write " + path_ + ": " + std::strerror(error_number)});
-  failed_ = true;
+void LogFile::append_stamped(std::int64_t stamp_us, std::string_view line) {
+  if (closed_) out_->bytes_lost.fetch_add(line.size());
+  if (closed_ || line.empty() || !admit(line)) return;
+  staged_.text.append(line);
+  staged_.stamped.push_back({stamp_us, staged_.text.size()});
+  if (staged_.text.size() > kHandOverBytes) flush();
 }
 
 void LogFile::flush() {
-  if (failed_ || fd_ < 0) {
-    bytes_lost_ += buffer_.size();
-    buffer_.clear();
-    return;
-  }
-  const char* p = buffer_.data();
-  size_t left = buffer_.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd_, p, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      fail(n < 0 ? errno : ENOSPC);
-      bytes_lost_ += left;
-      break;
-    }
-    p += n;
-    left -= static_cast<size_t>(n);
-  }
-  buffer_.clear();
+  if (staged_.text.empty()) return;
+  writer_.hand_over(*out_, staged_);
+}
+
+void LogFile::sync() {
+  flush();
+  if (out_->order != nullptr) writer_.finish(*out_, false);
+  writer_.wait_until_written();
 }
 
 bool LogFile::close() {
-  if (fd_ < 0) return !failed_;
+  if (closed_) return !failed();
   flush();
-  if (::close(fd_) != 0 && errno != EINTR) fail(errno);  // NFS and the like report late
-  fd_ = -1;
-  return !failed_;
+  writer_.finish(*out_, true);
+  writer_.wait_until_written();
+  closed_ = true;
+  return !failed();
 }
 
 void write_whole_file(const std::string& path, std::string_view text) {
-  LogFile file(path);
-  file.append_now(text);
-  if (!file.close()) throw std::runtime_error(failures().back().message);
+  const int fd = open_log(path);
+  int error_number = 0;
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0 && error_number == 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      error_number = n < 0 ? errno : ENOSPC;
+      break;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0 && errno != EINTR && error_number == 0) error_number = errno;  // NFS and the like report late
+  if (error_number != 0) {
+    record_log_write_failure(path, error_number);
+    throw std::runtime_error("cannot write " + path + ": " + std::strerror(error_number));
+  }
 }
 
 }  // namespace lauv::bridge

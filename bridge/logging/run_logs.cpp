@@ -1,6 +1,7 @@
 #include "run_logs.h"
 
 #include <cmath>
+#include <iterator>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -11,43 +12,73 @@
 
 namespace lauv::bridge {
 
-std::string candump_time(double wall_time_s) {
-  const auto seconds = static_cast<long long>(std::floor(wall_time_s));
-  auto micros = static_cast<long long>(std::llround((wall_time_s - static_cast<double>(seconds)) * 1e6));
-  long long whole = seconds;
-  if (micros >= 1000000) {
-    micros -= 1000000;
-    ++whole;
+namespace {
+
+// "(SECONDS.MICROS) IFACE ID#DATA" without the newline, appended to line: hex by table, no
+// fmt call per byte (the loop formats every frame it logs).
+void append_candump(std::int64_t stamp_us, const std::string& iface, const can::CanFrame& frame, std::string& line) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  const std::int64_t seconds = stamp_us >= 0 ? stamp_us / 1000000 : -((-stamp_us + 999999) / 1000000);
+  const std::int64_t micros = stamp_us - seconds * 1000000;
+  fmt::format_to(std::back_inserter(line), "({}.{:06d}) ", seconds, micros);
+  line += iface;
+  line += ' ';
+  const int id_digits = frame.extended ? 8 : 3;
+  for (int shift = 4 * (id_digits - 1); shift >= 0; shift -= 4) line += kHex[(frame.id >> shift) & 0xFu];
+  line += '#';
+  if (frame.remote) {
+    line += 'R';
+    return;
   }
-  return fmt::format("({}.{:06d})", whole, micros);
+  for (int i = 0; i < frame.len; ++i) {
+    const std::uint8_t b = frame.data[static_cast<std::size_t>(i)];
+    line += kHex[b >> 4];
+    line += kHex[b & 0xFu];
+  }
+}
+
+}  // namespace
+
+std::int64_t candump_stamp_us(double wall_time_s) {
+  const auto seconds = static_cast<long long>(std::floor(wall_time_s));
+  const auto micros = static_cast<long long>(std::llround((wall_time_s - static_cast<double>(seconds)) * 1e6));
+  return static_cast<std::int64_t>(seconds) * 1000000 + micros;
+}
+
+std::string candump_time(double wall_time_s) {
+  const std::int64_t stamp_us = candump_stamp_us(wall_time_s);
+  const std::int64_t seconds = stamp_us >= 0 ? stamp_us / 1000000 : -((-stamp_us + 999999) / 1000000);
+  return fmt::format("({}.{:06d})", seconds, stamp_us - seconds * 1000000);
 }
 
 std::string candump_line(double wall_time_s, const std::string& iface, const can::CanFrame& frame) {
-  std::string line = candump_time(wall_time_s) + " " + iface + " ";
-  line += frame.extended ? fmt::format("{:08X}#", frame.id) : fmt::format("{:03X}#", frame.id);
-  if (frame.remote) {
-    line += 'R';
-  } else {
-    for (int i = 0; i < frame.len; ++i) line += fmt::format("{:02X}", frame.data[static_cast<size_t>(i)]);
-  }
+  std::string line;
+  append_candump(candump_stamp_us(wall_time_s), iface, frame, line);
   line += '\n';
   return line;
 }
 
+void can_log_line(std::int64_t stamp_us, const std::string& iface, const can::CanFrame& frame, bool received, std::string& line) {
+  line.clear();
+  append_candump(stamp_us, iface, frame, line);
+  line += received ? " R\n" : " T\n";
+}
+
 RunLogs::RunLogs(const std::string& folder)
-    : folder_(folder), can_(folder + "/can.log"), truth_(folder + "/truth.csv"), events_(folder + "/events.jsonl") {
+    : folder_(folder),
+      can_(folder + "/can.log", kCanLogReorderWindow_us),
+      truth_(folder + "/truth.csv"),
+      events_(folder + "/events.jsonl") {
   truth_.append_now(
       "t_sim_s,t_wall_s,x_m,y_m,depth_m,roll_deg,pitch_deg,heading_deg,u_m_s,v_m_s,w_m_s,p_rad_s,q_rad_s,r_rad_s,"
       "rpm,thrust_N,fin0_rad,fin1_rad,fin2_rad,fin3_rad\n");
 }
 
 void RunLogs::can_frame(double wall_time_s, const std::string& iface, const can::CanFrame& frame, bool received) {
-  // Received frames are written at once: nothing the on-board side sent is lost on a crash.
-  if (received) {
-    can_.append_now(candump_line(wall_time_s, iface, frame));
-  } else {
-    can_.append(candump_line(wall_time_s, iface, frame));
-  }
+  // Staged; the runner hands the lines over after every receive batch and every wake.
+  const std::int64_t stamp_us = candump_stamp_us(wall_time_s);
+  can_log_line(stamp_us, iface, frame, received, line_);
+  can_.append_stamped(stamp_us, line_);
 }
 
 void RunLogs::truth(double sim_time_s, double wall_time_s, const sim::VehicleState& s, const sim::ActuatorState& a) {
@@ -72,6 +103,12 @@ void RunLogs::flush() {
   can_.flush();
   truth_.flush();
   events_.flush();
+}
+
+void RunLogs::sync() {
+  truth_.flush();
+  events_.flush();
+  can_.sync();  // the writer is shared: waits for the others too
 }
 
 }  // namespace lauv::bridge

@@ -1,8 +1,9 @@
-// The logs of a run: every CAN frame in and out (candump -l format, can.log), the
-// vehicle's truth at every step with both clocks (truth.csv), and events as JSON lines
-// (events.jsonl: boot, watchdog, clamps, bad frames, link changes).
+// The logs of a run: every CAN frame in and out (candump -l format with candump's direction
+// flag, can.log), the vehicle's truth at every step with both clocks (truth.csv), and events
+// as JSON lines (events.jsonl: boot, watchdog, clamps, bad frames, link changes).
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -13,19 +14,28 @@
 
 namespace lauv::bridge {
 
+// How far (in stamps) a frame may reach can.log behind a later one and still be put in its
+// place (StampOrderWindow): received frames come in up to a loop stall after their kernel stamp.
+inline constexpr std::int64_t kCanLogReorderWindow_us = 1'000'000;
+
 class RunLogs : public shim::EventSink {
  public:
   explicit RunLogs(const std::string& folder);
 
   // wall_time_s: CLOCK_REALTIME seconds (kernel receive timestamp where there is one).
+  // received: from the bus (" R" in can.log), else sent by the bridge (" T").
   void can_frame(double wall_time_s, const std::string& iface, const can::CanFrame& frame, bool received);
   void truth(double sim_time_s, double wall_time_s, const sim::VehicleState& s, const sim::ActuatorState& a);
   void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) override;
   // The wall time an event carries, from its virtual time (real time: CLOCK_REALTIME now;
   // fast mode: the fixed epoch + t_sim). Unset: CLOCK_REALTIME.
   void set_wall_clock(std::function<double(double t_sim_s)> wall_clock) { wall_clock_ = std::move(wall_clock); }
+  // Hands the staged lines to the writer thread.
   void flush();
-  // The logs' files, for their write-failure counters.
+  // Hands over, writes can.log's held lines and waits until everything handed to the writer
+  // thread so far (by any log) is written: the end of a run.
+  void sync();
+  // The logs' files, for their write-failure and drop counters.
   const LogFile& can_file() const { return can_; }
   const LogFile& truth_file() const { return truth_; }
   const LogFile& events_file() const { return events_; }
@@ -37,10 +47,16 @@ class RunLogs : public shim::EventSink {
   LogFile truth_;
   LogFile events_;
   std::function<double(double)> wall_clock_;
+  std::string line_;  // the loop's scratch for one can.log line
 };
 
+// A candump stamp in whole microseconds, rounded as it is printed.
+std::int64_t candump_stamp_us(double wall_time_s);
 // candump -l line: "(1702450000.123456) vcan0 123#DEADBEEF\n"
 std::string candump_line(double wall_time_s, const std::string& iface, const can::CanFrame& frame);
+// can.log's line, candump -x's direction flag appended: "(1702450000.123456) vcan0 123#DEADBEEF T\n"
+// (T: sent by the bridge, R: received), into `line` (cleared first).
+void can_log_line(std::int64_t stamp_us, const std::string& iface, const can::CanFrame& frame, bool received, std::string& line);
 // Its timestamp: "(1702450000.123456)".
 std::string candump_time(double wall_time_s);
 

@@ -162,9 +162,8 @@ void HilRunner::on_frame(const ReceivedCanFrame& rx) {
   ++bus_.rx_frames;
   ReceivedCanFrame stamped = rx;
   if (!options_.realtime) stamped.wall_time_s = wall_now_s();  // fast mode: virtual stamps, reproducible logs
-  // Buffered here and written at the end of each receive batch (on_batch): one write for up
-  // to a batch of frames, still before any of them takes effect.
-  logs_->can_frame(stamped.wall_time_s, link_->interface(), rx.frame, false);
+  // Staged here and handed to the log writer at the end of each receive batch (on_batch).
+  logs_->can_frame(stamped.wall_time_s, link_->interface(), rx.frame, true);
   ingress_.push_back(stamped);
 }
 
@@ -489,6 +488,10 @@ void HilRunner::write_summary() {
   nlohmann::ordered_json write_errors = nlohmann::ordered_json::array();
   for (const auto& f : log_write_failures()) write_errors.push_back(log_text(f.message));
   j["log_write_errors"] = write_errors;
+  // issue 10: lines the log writer's full queue dropped, per file; can.log lines too late for its window.
+  j["log_lines_dropped"] = nlohmann::ordered_json::object();
+  for (const auto& d : log_lines_dropped()) j["log_lines_dropped"][log_text(d.path)] = d.lines;
+  j["can_log_out_of_order"] = logs_->can_file().lines_out_of_order();
   try {
     write_whole_file(logs_->folder() + "/summary.json", json_text(j, 2) + "\n");
   } catch (const std::exception&) {
@@ -504,6 +507,14 @@ void HilRunner::report_log_write_failures() {
     const std::string& message = failures[reported_write_failures_].message;
     fmt::print(stderr, "{}lauv-hil: error: {}\n", ::isatty(STDERR_FILENO) != 0 ? "\r\033[K" : "", log_text(message));
     logs_->event(simulation_.state().time_s, "bridge", "log_write_error", message);
+  }
+  // issue 10: lines dropped because the log writer's queue was full (counted in summary.json).
+  const auto dropped = log_lines_dropped();
+  for (; reported_dropping_logs_ < dropped.size(); ++reported_dropping_logs_) {
+    const std::string message = fmt::format("{}: the log writer's queue is full ({} MiB), lines dropped (counted in summary.json)",
+                                            dropped[reported_dropping_logs_].path, default_log_writer().queue_cap_bytes() >> 20);
+    fmt::print(stderr, "{}lauv-hil: warning: {}\n", ::isatty(STDERR_FILENO) != 0 ? "\r\033[K" : "", log_text(message));
+    logs_->event(simulation_.state().time_s, "bridge", "log_lines_dropped", message);
   }
 }
 
@@ -613,7 +624,7 @@ int HilRunner::run() {
   fault_marks_->flush();
   for (auto& port : serial_ports_) port->flush();
   write_timing();  // issue 6 (timing)
-  logs_->flush();  // the events above
+  logs_->sync();   // the events above; everything handed to the log writer is written
   report_log_write_failures();
   write_summary();
   print_status(true);

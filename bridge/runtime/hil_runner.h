@@ -102,6 +102,7 @@ class HilRunner : public shim::FrameSink, public ControlHandler {
   void write_summary();
   void report_log_write_failures();
   std::size_t reported_write_failures_ = 0;
+  std::size_t reported_dropping_logs_ = 0;
   void stop(const std::string& why);
   void open_control();
   void set_paused(bool paused);

@@ -1,0 +1,195 @@
+#include "log_writer.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <string_view>
+
+namespace lauv::bridge {
+namespace {
+
+constexpr std::size_t kMaxSpareBatches = 64;
+constexpr std::size_t kFreshBatchBytes = std::size_t{1} << 16;
+
+struct Registry {
+  std::mutex mutex;
+  std::vector<LogWriteFailure> failures;
+  std::vector<LogLinesDropped> dropped;
+};
+
+Registry& registry() {
+  static Registry r;
+  return r;
+}
+
+}  // namespace
+
+std::vector<LogWriteFailure> log_write_failures() {
+  Registry& r = registry();
+  const std::lock_guard lock(r.mutex);
+  return r.failures;
+}
+
+void record_log_write_failure(const std::string& path, int error_number) {
+  Registry& r = registry();
+  const std::lock_guard lock(r.mutex);
+  r.failures.push_back({path, "cannot write " + path + ": " + std::strerror(error_number)});
+}
+
+std::vector<LogLinesDropped> log_lines_dropped() {
+  Registry& r = registry();
+  const std::lock_guard lock(r.mutex);
+  return r.dropped;
+}
+
+void record_dropped_lines(const std::string& path, std::uint64_t lines) {
+  Registry& r = registry();
+  const std::lock_guard lock(r.mutex);
+  for (auto& d : r.dropped) {
+    if (d.path == path) {
+      d.lines += lines;
+      return;
+    }
+  }
+  r.dropped.push_back({path, lines});
+}
+
+LogWriter::LogWriter(std::size_t queue_cap_bytes) : queue_cap_bytes_(queue_cap_bytes), thread_([this] { run(); }) {}
+
+LogWriter::~LogWriter() {
+  {
+    const std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  work_.notify_one();
+  thread_.join();
+}
+
+bool LogWriter::reserve(std::size_t n) {
+  std::size_t queued = queued_bytes_.load(std::memory_order_relaxed);
+  do {
+    if (n > queue_cap_bytes_ || queued > queue_cap_bytes_ - n) return false;
+  } while (!queued_bytes_.compare_exchange_weak(queued, queued + n, std::memory_order_relaxed));
+  return true;
+}
+
+void LogWriter::enqueue(Job job) {
+  {
+    const std::lock_guard lock(mutex_);
+    jobs_.push_back(std::move(job));
+    ++jobs_queued_;
+  }
+  work_.notify_one();
+}
+
+void LogWriter::hand_over(LogOutput& out, LogBatch& batch) {
+  LogBatch next;
+  {
+    const std::lock_guard lock(mutex_);
+    jobs_.push_back({&out, JobKind::kWrite, std::move(batch)});
+    ++jobs_queued_;
+    if (!spares_.empty()) {
+      next = std::move(spares_.back());
+      spares_.pop_back();
+    }
+  }
+  work_.notify_one();
+  if (next.text.capacity() == 0) next.text.reserve(kFreshBatchBytes);
+  batch = std::move(next);
+}
+
+void LogWriter::finish(LogOutput& out, bool close) { enqueue({&out, close ? JobKind::kClose : JobKind::kRelease, {}}); }
+
+void LogWriter::wait_until_written() {
+  std::unique_lock lock(mutex_);
+  const std::uint64_t target = jobs_queued_;
+  written_.wait(lock, [&] { return jobs_done_ >= target; });
+}
+
+void LogWriter::run() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    work_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
+    if (jobs_.empty()) return;  // stopping, and everything written
+    Job job = std::move(jobs_.front());
+    jobs_.pop_front();
+    lock.unlock();
+    execute(job);
+    const std::size_t bytes = job.batch.text.size();
+    job.batch.text.clear();
+    job.batch.stamped.clear();
+    queued_bytes_.fetch_sub(bytes, std::memory_order_relaxed);
+    lock.lock();
+    if (job.kind == JobKind::kWrite && spares_.size() < kMaxSpareBatches) spares_.push_back(std::move(job.batch));
+    ++jobs_done_;
+    written_.notify_all();
+  }
+}
+
+void LogWriter::execute(Job& job) {
+  LogOutput& out = *job.out;
+  switch (job.kind) {
+    case JobKind::kWrite:
+      if (out.order == nullptr || job.batch.stamped.empty()) {
+        write_out(out, job.batch.text);
+        return;
+      }
+      {
+        ordered_scratch_.clear();
+        const std::string_view text = job.batch.text;
+        std::size_t begin = 0;
+        for (const auto& line : job.batch.stamped) {
+          out.order->add(line.stamp_us, text.substr(begin, line.end - begin), ordered_scratch_);
+          begin = line.end;
+        }
+        out.lines_out_of_order.store(out.order->out_of_order(), std::memory_order_relaxed);
+        write_out(out, ordered_scratch_);
+      }
+      return;
+    case JobKind::kRelease:
+    case JobKind::kClose:
+      if (out.order != nullptr) {
+        ordered_scratch_.clear();
+        out.order->release_all(ordered_scratch_);
+        write_out(out, ordered_scratch_);
+      }
+      if (job.kind == JobKind::kClose && out.fd >= 0) {
+        // NFS and the like report a failed write only at close.
+        if (::close(out.fd) != 0 && errno != EINTR && !out.failed.exchange(true)) record_log_write_failure(out.path, errno);
+        out.fd = -1;
+      }
+      return;
+  }
+}
+
+// Plain write(2) until all is out; the first failure of a file is recorded and the file
+// writes nothing more (no gaps in the middle of a log), its bytes counted as lost.
+void LogWriter::write_out(LogOutput& out, const std::string& bytes) {
+  if (out.failed.load(std::memory_order_relaxed) || out.fd < 0) {
+    out.bytes_lost.fetch_add(bytes.size(), std::memory_order_relaxed);
+    return;
+  }
+  const char* p = bytes.data();
+  std::size_t left = bytes.size();
+  while (left > 0) {
+    const ssize_t n = ::write(out.fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int error_number = n < 0 ? errno : ENOSPC;
+      out.failed.store(true);
+      record_log_write_failure(out.path, error_number);
+      out.bytes_lost.fetch_add(left, std::memory_order_relaxed);
+      return;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+}
+
+LogWriter& default_log_writer() {
+  static LogWriter writer;
+  return writer;
+}
+
+}  // namespace lauv::bridge
