@@ -49,6 +49,33 @@ TEST(CaptureReader, ReadsStandardExtendedRemoteAndSkipsBlankAndComments) {
   EXPECT_EQ(c.frames[3].data_length, 0);
 }
 
+// lauv-hil's can.log carries candump -x's direction flag: the same frames as without it.
+TEST(CaptureReader, ReadsLinesWithAndWithoutTheDirectionFlag) {
+  const std::string flagged =
+      "(1700000000.000100) vcan0 010#0102 R\n"
+      "(1700000000.000200) vcan0 101#DEADBEEF T\n"
+      "(1700000000.000300) vcan0 1ABCDEF0#R T\n";
+  std::string plain = flagged;
+  for (const char* flag : {" R\n", " T\n"})
+    for (std::size_t at; (at = plain.find(flag)) != std::string::npos;) plain.replace(at, 3, "\n");
+  const Capture with = parse_capture(flagged, "flagged.log");
+  const Capture without = parse_capture(plain, "plain.log");
+  ASSERT_EQ(with.frames.size(), 3u);
+  EXPECT_EQ(with.bad_lines, 0u);
+  ASSERT_EQ(without.frames.size(), 3u);
+  EXPECT_EQ(without.bad_lines, 0u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(with.frames[i].time_ns, without.frames[i].time_ns) << i;
+    EXPECT_EQ(with.frames[i].id, without.frames[i].id) << i;
+    EXPECT_EQ(with.frames[i].data_length, without.frames[i].data_length) << i;
+    EXPECT_EQ(with.frames[i].remote, without.frames[i].remote) << i;
+  }
+  EXPECT_EQ(with.frames[1].id, 0x101u);
+  EXPECT_EQ(with.frames[1].data_length, 4);
+  EXPECT_TRUE(with.frames[2].extended);
+  EXPECT_TRUE(with.frames[2].remote);
+}
+
 TEST(CaptureReader, MalformedLineIsAnErrorNamingFileAndLine) {
   const std::string text =
       "(1.000000) vcan0 020#00\n"

@@ -80,6 +80,21 @@ TEST_F(CandumpDecode, DecodesKnownFramesReportsUnknownAndMalformedLines) {
                                log));
 }
 
+// lauv-hil's can.log: candump -x's direction flag after each frame decodes as without it.
+TEST_F(CandumpDecode, DirectionFlaggedLinesDecodeAsPlainOnes) {
+  const CanFrame euler = sealed_euler(5);
+  std::string plain = log_line("1702450000.123456", "vcan0", euler);
+  plain.pop_back();
+  const std::string log = write_log("flagged.log", plain + " T\n(1702450000.223456) vcan0 123#DEADBEEF R\n");
+  const auto r = lauv::test::run_command(decoder("'" + log + "'"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, fmt::format("(1702450000.123456) vcan0 AHRS_Euler Roll=0.0123 rad Pitch=-0.0871 rad Yaw=0.7854 rad "
+                               "Counter=5 Crc=0x{:02X} e2e=ok\n"
+                               "(1702450000.223456) vcan0 123#DEADBEEF unknown\n",
+                               euler.data[7]));
+  EXPECT_EQ(r.err, "lauv-candump-decode: frames=2 decoded=1 remote=0 unknown=1 malformed=0 e2e_errors=0\n");
+}
+
 TEST_F(CandumpDecode, E2eVerdictsPerInterfaceFromStdin) {
   CanFrame flipped = sealed_euler(6);
   flipped.data[0] ^= 0x01;

@@ -71,6 +71,28 @@ TEST(CandumpLine, BlankCommentAndTrailingComment) {
   EXPECT_EQ(p.line.frame.len, 1);
 }
 
+// lauv-hil's can.log: candump -x's direction flag after the frame; lines without one still parse.
+TEST(CandumpLine, DirectionFlagOrNone) {
+  Parsed p = parse("(1700000000.123456) vcan0 123#DEADBEEF T\n");
+  ASSERT_EQ(p.kind, LineKind::kFrame) << p.error;
+  EXPECT_EQ(p.line.frame_text, "123#DEADBEEF");
+  EXPECT_EQ(p.line.frame.len, 4);
+  EXPECT_EQ(p.line.direction, 'T');
+  p = parse("(1700000000.123456) vcan0 701#R R");
+  ASSERT_EQ(p.kind, LineKind::kFrame) << p.error;
+  EXPECT_TRUE(p.line.frame.remote);
+  EXPECT_EQ(p.line.direction, 'R');
+  p = parse("(1700000000.123456) vcan0 010#01\tR   # a comment after the flag");
+  ASSERT_EQ(p.kind, LineKind::kFrame) << p.error;
+  EXPECT_EQ(p.line.direction, 'R');
+  p = parse("(1700000000.123456) vcan0 123#DEADBEEF");
+  ASSERT_EQ(p.kind, LineKind::kFrame) << p.error;
+  EXPECT_EQ(p.line.direction, '\0');
+  p = parse("(1700000000.123456) vcan0 123#DEADBEEF Tx");  // not a flag: a comment
+  ASSERT_EQ(p.kind, LineKind::kFrame) << p.error;
+  EXPECT_EQ(p.line.direction, '\0');
+}
+
 TEST(CandumpLine, MalformedLinesSayWhy) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"vcan0 123#00", "expected '(' and the timestamp"},

@@ -148,7 +148,10 @@ LineKind parse_candump_line(std::string_view line, LogLine& out, std::string& er
     return LineKind::kMalformed;
   }
   out.frame_text = line.substr(pos, end - pos);
-  // Whatever follows the frame is a comment.
+  // candump -x's direction flag, if the next word is one; whatever follows is a comment.
+  pos = skip_blanks(line, end);
+  const std::string_view flag = line.substr(pos, word_end(line, pos) - pos);
+  out.direction = flag == "T" || flag == "R" ? flag.front() : '\0';
   return parse_frame(out.frame_text, out.frame, error) ? LineKind::kFrame : LineKind::kMalformed;
 }
 

@@ -1,5 +1,7 @@
 // One line of a `candump -l` log: "(1702450000.123456) vcan0 123#DEADBEEF", "123#R" for a
-// remote frame, 8 hex digits for an extended ID; anything after the frame is a comment.
+// remote frame, 8 hex digits for an extended ID; then, optionally, candump -x's direction
+// flag ("... 123#DEADBEEF T": T sent by the logging host, R received), as lauv-hil's can.log
+// writes it; anything after that is a comment.
 #pragma once
 
 #include <string>
@@ -14,6 +16,7 @@ struct LogLine {
   std::string_view iface;       // "vcan0"
   std::string_view frame_text;  // "123#DEADBEEF", as written
   can::CanFrame frame;
+  char direction = 0;  // 'T' or 'R' from the flag after the frame; 0 without one
 };
 
 enum class LineKind {
