@@ -3,8 +3,13 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string_view>
+
+#include "log_text.h"
 
 namespace lauv::bridge {
 namespace {
@@ -187,8 +192,23 @@ void LogWriter::write_out(LogOutput& out, const std::string& bytes) {
   }
 }
 
+// LAUV_HIL_LOG_QUEUE_BYTES: another cap (tests of the drop path, a bench with little memory).
+std::size_t default_queue_cap_bytes() {
+  const char* text = std::getenv("LAUV_HIL_LOG_QUEUE_BYTES");
+  if (text == nullptr) return LogWriter::kDefaultQueueCapBytes;
+  std::size_t bytes = 0;
+  const std::string_view s(text);
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), bytes);
+  if (ec != std::errc() || end != s.data() + s.size() || bytes == 0) {
+    std::fprintf(stderr, "lauv-hil: warning: LAUV_HIL_LOG_QUEUE_BYTES=%s is not a byte count >= 1: using %zu\n", log_text(s).c_str(),
+                 LogWriter::kDefaultQueueCapBytes);
+    return LogWriter::kDefaultQueueCapBytes;
+  }
+  return bytes;
+}
+
 LogWriter& default_log_writer() {
-  static LogWriter writer;
+  static LogWriter writer(default_queue_cap_bytes());
   return writer;
 }
 

@@ -112,7 +112,8 @@ class LogWriter {
   std::thread thread_;
 };
 
-// The process's writer: every run log goes through it (started at the first use).
+// The process's writer: every run log goes through it (started at the first use; its cap
+// from LAUV_HIL_LOG_QUEUE_BYTES when set).
 LogWriter& default_log_writer();
 
 }  // namespace lauv::bridge

@@ -511,8 +511,8 @@ void HilRunner::report_log_write_failures() {
   // issue 10: lines dropped because the log writer's queue was full (counted in summary.json).
   const auto dropped = log_lines_dropped();
   for (; reported_dropping_logs_ < dropped.size(); ++reported_dropping_logs_) {
-    const std::string message = fmt::format("{}: the log writer's queue is full ({} MiB), lines dropped (counted in summary.json)",
-                                            dropped[reported_dropping_logs_].path, default_log_writer().queue_cap_bytes() >> 20);
+    const std::string message = fmt::format("{}: the log writer's queue is full ({} bytes), lines dropped (counted in summary.json)",
+                                            dropped[reported_dropping_logs_].path, default_log_writer().queue_cap_bytes());
     fmt::print(stderr, "{}lauv-hil: warning: {}\n", ::isatty(STDERR_FILENO) != 0 ? "\r\033[K" : "", log_text(message));
     logs_->event(simulation_.state().time_s, "bridge", "log_lines_dropped", message);
   }

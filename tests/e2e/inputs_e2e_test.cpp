@@ -155,6 +155,35 @@ TEST(InputsEndToEnd, ALogThatCannotBeWrittenFailsTheRunNamingIt) {
   EXPECT_EQ(write_error_events, 1);
 }
 
+// The log writer's queue capped at 4 KiB (LAUV_HIL_LOG_QUEUE_BYTES): a fast-mode wake stages
+// 100 truth lines (~20 KB) before it hands them over, so most are beyond the cap whatever the
+// writer thread does: dropped, and counted on stderr, in summary.json and (if it fit) as an event.
+TEST(InputsEndToEnd, LinesBeyondTheLogQueueCapAreDroppedAndCounted) {
+  const std::string dir = fresh_dir("queue-cap");
+  const CommandResult r = run_command(fmt::format(
+      "LAUV_HIL_LOG_QUEUE_BYTES=4096 '{}' run --config '{}' --set serial.tty_dir={}/tty --fast --duration 3 --quiet --control none "
+      "--log-dir {}/run",
+      lauv_hil(), source_path("config/lauv-serial.yaml"), dir, dir));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const std::string truth = dir + "/run/truth.csv";
+  EXPECT_NE(r.err.find(fmt::format("lauv-hil: warning: {}: the log writer's queue is full (4096 bytes), lines dropped", truth)),
+            std::string::npos)
+      << r.err;
+  const nlohmann::json summary = read_json(dir + "/run/summary.json");
+  const auto& dropped = summary["log_lines_dropped"];
+  ASSERT_TRUE(dropped.contains(truth)) << summary.dump(2);
+  std::ifstream in(truth);
+  std::int64_t rows = -1;  // the header
+  for (std::string line; std::getline(in, line);) ++rows;
+  // Every step's row is in truth.csv or counted as dropped.
+  EXPECT_GT(dropped[truth].get<std::int64_t>(), 0);
+  EXPECT_GT(rows, 0);
+  EXPECT_EQ(rows + dropped[truth].get<std::int64_t>(), summary["steps"].get<std::int64_t>()) << summary.dump(2);
+  bool event = false;
+  for (const auto& e : read_events(dir + "/run/events.jsonl")) event |= e["event"] == "log_lines_dropped";
+  EXPECT_TRUE(event || dropped.contains(dir + "/run/events.jsonl")) << "the drop is neither an event nor counted for events.jsonl";
+}
+
 // The whole folder on a 200 KB tmpfs (needs root to mount; skipped otherwise).
 TEST(InputsEndToEnd, AFullDiskFailsTheRun) {
   const std::string dir = fresh_dir("tmpfs");
