@@ -1,5 +1,6 @@
 #include "log_writer.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -15,6 +16,7 @@ namespace lauv::bridge {
 namespace {
 
 constexpr std::size_t kMaxSpareBatches = 64;
+constexpr int kWriterNice = 10;
 constexpr std::size_t kFreshBatchBytes = std::size_t{1} << 16;
 
 struct Registry {
@@ -80,18 +82,22 @@ bool LogWriter::reserve(std::size_t n) {
 }
 
 void LogWriter::enqueue(Job job) {
+  bool was_idle = false;
   {
     const std::lock_guard lock(mutex_);
+    was_idle = jobs_.empty();
     jobs_.push_back(std::move(job));
     ++jobs_queued_;
   }
-  work_.notify_one();
+  if (was_idle) work_.notify_one();  // else the writer is busy and takes it next
 }
 
 void LogWriter::hand_over(LogOutput& out, LogBatch& batch) {
   LogBatch next;
+  bool was_idle = false;
   {
     const std::lock_guard lock(mutex_);
+    was_idle = jobs_.empty();
     jobs_.push_back({&out, JobKind::kWrite, std::move(batch)});
     ++jobs_queued_;
     if (!spares_.empty()) {
@@ -99,7 +105,7 @@ void LogWriter::hand_over(LogOutput& out, LogBatch& batch) {
       spares_.pop_back();
     }
   }
-  work_.notify_one();
+  if (was_idle) work_.notify_one();
   if (next.text.capacity() == 0) next.text.reserve(kFreshBatchBytes);
   batch = std::move(next);
 }
@@ -113,6 +119,9 @@ void LogWriter::wait_until_written() {
 }
 
 void LogWriter::run() {
+  // Below the loop: on a busy CPU the scheduler favours the real-time loop, the writer takes
+  // what is left (its queue absorbs the wait). Best effort: a refusal changes nothing else.
+  (void)::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), kWriterNice);
   std::unique_lock lock(mutex_);
   for (;;) {
     work_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
