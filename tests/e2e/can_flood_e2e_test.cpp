@@ -104,6 +104,22 @@ TEST(CanFloodEndToEnd, AFloodOnACommandIdIsBudgetedCountedAndLoggedWhileTheBridg
   const std::string can_log = read_file(run + "/can.log");
   EXPECT_EQ(count_lines_with(can_log, " vcan0 010#") + count_lines_with(can_log, " vcan0 011#"), received);
   EXPECT_EQ(count_lines_with(can_log, " vcan0 011#"), 1u);  // the probe
+  // issue 10: every flood frame received (R), and can.log in time order but for the lines
+  // summary.json counts as too late for the reorder window (each late line makes at most one
+  // step back in the file).
+  EXPECT_EQ(count_lines_with(can_log, " vcan0 010#") + count_lines_with(can_log, " vcan0 011#"),
+            count_lines_with(can_log, " R"));
+  std::istringstream lines(can_log);
+  std::string line, last_stamp;
+  std::uint64_t steps_back = 0;
+  while (std::getline(lines, line)) {
+    const std::string stamp = line.substr(1, line.find(')') - 1);  // "SECONDS.MICROS": same width, compared as text
+    if (!last_stamp.empty() && stamp < last_stamp) ++steps_back;
+    last_stamp = stamp;
+  }
+  const auto out_of_order = summary["can_log_out_of_order"].get<std::uint64_t>();
+  std::cout << fmt::format("can.log: {} steps back in time, {} lines later than the 1-s window\n", steps_back, out_of_order);
+  EXPECT_LE(steps_back, out_of_order);
   EXPECT_EQ(can_log.back(), '\n');
 
   const auto timing = nlohmann::json::parse(read_file(run + "/timing.json"));
