@@ -61,8 +61,12 @@ void CanBusRuntime::start(bool) {
                [this](bool up, const std::string& why) {
                  context_.logs.event(context_.clock.now_s(), "bus", up ? "link_up" : "link_down", why);
                },
-               // After each received burst: its held frames or replies may be due sooner.
-               [this] { context_.world.deadlines_changed(); });
+               // After each received burst: handed to the log writer at once (nothing received
+               // is lost on a stop); its held frames or replies may be due sooner.
+               [this] {
+                 context_.logs.flush();
+                 context_.world.deadlines_changed();
+               });
 }
 
 void CanBusRuntime::close() { link_->close(); }
@@ -80,7 +84,7 @@ void CanBusRuntime::on_frame(const ReceivedCanFrame& rx) {
   // Real time: the kernel's receive stamp, and its virtual time; fast mode: virtual now.
   const double stamp_s = clock.realtime() ? rx.wall_time_s : clock.wall_now_s();
   const double t_arrival_s = clock.realtime() ? clock.virtual_of_wall_s(rx.wall_time_s) : clock.now_s();
-  context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, false);
+  context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, true);  // received: ` R`
   // The physics has reached t_physics: a command cannot act before it (a late read).
   const double t_physics_s = context_.world.world_for("").truth.time_s;
   faulted_scratch_.clear();

@@ -247,7 +247,7 @@ int HilRunner::run() {
   running_ = false;
   flush_logs();
   write_timing();
-  logs_->flush();  // the events above
+  logs_->sync();  // the events above; everything handed to the log writer is written
   report_log_write_failures();
   write_summary();
   print_status(true);

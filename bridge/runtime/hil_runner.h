@@ -129,6 +129,7 @@ class HilRunner : public ControlHandler, public DeviceWorldSource {
   double max_lateness_s_ = 0.0;
   double next_status_wall_s_ = 0.0;
   std::size_t reported_write_failures_ = 0;
+  std::size_t reported_dropping_logs_ = 0;
   bool running_ = false;
   bool paused_ = false;
   bool stopping_ = false;
