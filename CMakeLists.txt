@@ -43,6 +43,11 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 
+# The one version (project(VERSION) above) as a header every binary's --version includes.
+configure_file(cmake/lauv_version.h.in ${PROJECT_BINARY_DIR}/generated/lauv_version.h @ONLY)
+add_library(lauv_version INTERFACE)
+target_include_directories(lauv_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
+
 add_subdirectory(sim-core)
 add_subdirectory(can-defs)
 add_subdirectory(firmware-shim)

@@ -9,6 +9,16 @@ add_library(lauv_bridge_text STATIC logging/log_text.cpp logging/log_file.cpp)
 target_include_directories(lauv_bridge_text PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/logging)
 target_link_libraries(lauv_bridge_text PUBLIC nlohmann_json::nlohmann_json fmt::fmt)
 
+# Where the shipped files are found when the user names none (checkout, $LAUV_HIL_DATA, install
+# prefix, the build's source tree): the daemon and the on-board demo.
+add_library(lauv_data_paths STATIC config/data_paths.cpp)
+target_include_directories(lauv_data_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lauv_data_paths PRIVATE fmt::fmt)
+target_compile_definitions(lauv_data_paths PRIVATE
+  LAUV_BUILD_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  LAUV_SOURCE_TREE_DIR="${PROJECT_SOURCE_DIR}"
+  LAUV_BUILD_MAGNETIC_DIR="${PROJECT_BINARY_DIR}/share/magnetic")
+
 add_library(lauv_bridge_config STATIC
   config/param_schema.cpp
   config/simulation_config.cpp
@@ -16,7 +26,7 @@ add_library(lauv_bridge_config STATIC
   config/geomagnetic_field.cpp
 )
 target_include_directories(lauv_bridge_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lauv_bridge_config PUBLIC lauv_sim_core lauv_firmware_shim lauv_yaml_guard yaml-cpp fmt::fmt
+target_link_libraries(lauv_bridge_config PUBLIC lauv_sim_core lauv_firmware_shim lauv_yaml_guard lauv_data_paths yaml-cpp fmt::fmt
   PRIVATE PkgConfig::GEOGRAPHICLIB)
 # The World Magnetic Model as GeographicLib reads it, made from NOAA's coefficient file.
 set(LAUV_MAGNETIC_MODEL_DIR ${PROJECT_BINARY_DIR}/share/magnetic)
@@ -29,9 +39,6 @@ add_custom_command(
 add_custom_target(lauv_magnetic_model ALL
   DEPENDS ${LAUV_MAGNETIC_MODEL_DIR}/wmm2025.wmm ${LAUV_MAGNETIC_MODEL_DIR}/wmm2025.wmm.cof)
 add_dependencies(lauv_bridge_config lauv_magnetic_model)
-target_compile_definitions(lauv_bridge_config PRIVATE LAUV_MAGNETIC_MODEL_DIR="${LAUV_MAGNETIC_MODEL_DIR}")
-# A config that does not name can.dbc uses the project's bus definition, wherever the config is.
-target_compile_definitions(lauv_bridge_config PRIVATE LAUV_DEFAULT_DBC_PATH="${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc")
 
 add_library(lauv_bridge_runtime STATIC
   time/pacer.cpp
@@ -105,6 +112,6 @@ target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_control)
 target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_config lauv_bridge_runtime lauv_bridge_analysis CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(lauv-hil main.cpp)
-target_link_libraries(lauv-hil PRIVATE lauv_bridge_commands)
+target_link_libraries(lauv-hil PRIVATE lauv_bridge_commands lauv_version)
 # The runner answers the control socket.
 target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_control)

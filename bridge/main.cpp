@@ -12,7 +12,9 @@
 #include "commands/sim_command.h"
 #include "commands/trim_command.h"
 #include "config/config_error.h"
+#include "config/data_paths.h"
 #include "divergence.h"
+#include "lauv_version.h"
 
 namespace {
 constexpr int kExitRuntimeError = 1;
@@ -23,7 +25,7 @@ constexpr int kExitDiverged = 4;
 int main(int argc, char** argv) {
   CLI::App app{"lauv-hil: hardware-in-the-loop bridge for the LAUV AUV"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "lauv-hil 0.1.0");
+  app.set_version_flag("--version", lauv::version_line("lauv-hil"));
   app.footer("Exit status: 0 ok, 1 runtime error, 2 bad config or arguments, 3 no equilibrium, 4 diverged, "
              "5 a CAN interface or serial line cannot be opened (ctl: see lauv-hil ctl --help).");
   int exit_code = 0;
@@ -41,6 +43,9 @@ int main(int argc, char** argv) {
     const int cli11_code = app.exit(e);
     return cli11_code == 0 ? 0 : kExitBadArguments;
   } catch (const lauv::bridge::ConfigError& e) {
+    fmt::print(stderr, "config error: {}\n", e.what());
+    return kExitBadArguments;
+  } catch (const lauv::bridge::DataFileError& e) {
     fmt::print(stderr, "config error: {}\n", e.what());
     return kExitBadArguments;
   } catch (const lauv::sim::DivergedError& e) {

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "commands/cli_checks.h"
+#include "config/data_paths.h"
 #include "config/bridge_config.h"
 #include "control/loopback_address.h"
 #include "runtime/hil_runner.h"
@@ -15,7 +16,7 @@ namespace lauv::bridge {
 
 void add_run_command(CLI::App& app, int& exit_code) {
   struct Options {
-    std::string config = "config/lauv.yaml";
+    std::string config;  // empty: the shipped config/lauv.yaml (data_paths.h)
     std::vector<std::string> overrides;
     std::string can;
     bool realtime = false;
@@ -33,7 +34,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("run", "Be the LAUV's hardware: physics + device twins on SocketCAN and serial lines");
-  cmd->add_option("--config", opt->config, "vehicle, environment and bus wiring (YAML)")->capture_default_str();
+  cmd->add_option("--config", opt->config,
+                  "vehicle, environment and bus wiring (YAML): " "FILE, or NAME for config/NAME.yaml; default config/lauv.yaml, searched in the checkout, $LAUV_HIL_DATA, PREFIX/share/lauv-hil");
   cmd->add_option("--set", opt->overrides, "override a config value, KEY=VALUE (repeatable)");
   cmd->add_option("--can", opt->can, "CAN interface (default: the config's can.interface, vcan0)");
   auto* rt = cmd->add_flag("--realtime", opt->realtime, "pace virtual time to the wall clock (the default)");
@@ -63,7 +65,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0, CPU_SETSIZE - 1));  // what a cpu_set_t holds
   cmd->callback([opt, &exit_code] {
     const std::vector<ConfigOverride> overrides = parse_overrides(opt->overrides);
-    BridgeConfig config = load_bridge_config(opt->config, overrides);
+    BridgeConfig config = load_bridge_config(resolve_config_argument(opt->config), overrides);
     if (!opt->can.empty()) config.can.interface = opt->can;
     if (opt->seed) config.simulation.seed = *opt->seed;
     RunOptions run;

@@ -15,6 +15,7 @@
 
 #include "actuation.h"
 #include "commands/cli_checks.h"
+#include "config/data_paths.h"
 #include "config/simulation_config.h"
 #include "vehicle_simulation.h"
 
@@ -38,7 +39,7 @@ struct ScheduledValue {
 };
 
 struct SimOptions {
-  std::string config = "config/lauv.yaml";
+  std::string config;  // empty: the shipped config/lauv.yaml (data_paths.h)
   std::vector<std::string> overrides;
   double duration_s = 60.0;
   double delta_s_rad = 0.0;
@@ -103,7 +104,8 @@ nlohmann::ordered_json state_json(const sim::VehicleState& s) {
 void add_sim_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<SimOptions>();
   CLI::App* cmd = app.add_subcommand("sim", "Run the full 6-DOF model in fast mode and print the final state");
-  cmd->add_option("--config", opt->config, "vehicle config (YAML)")->capture_default_str();
+  cmd->add_option("--config", opt->config,
+                  "vehicle config (YAML): " "FILE, or NAME for config/NAME.yaml; default config/lauv.yaml, searched in the checkout, $LAUV_HIL_DATA, PREFIX/share/lauv-hil");
   cmd->add_option("--set", opt->overrides, "override a config value, KEY=VALUE (repeatable)");
   cmd->add_option("--duration", opt->duration_s, "simulated time [s]")
       ->capture_default_str()
@@ -130,7 +132,7 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--csv", opt->csv, "write the whole trajectory (every step) to this CSV file");
   cmd->callback([opt, &exit_code] {
     const std::vector<ConfigOverride> overrides = parse_overrides(opt->overrides);
-    SimulationConfig config = load_simulation_config(opt->config, overrides);
+    SimulationConfig config = load_simulation_config(resolve_config_argument(opt->config), overrides);
     const auto ds_schedule = parse_schedule(opt->delta_s_after, "--delta-s-after");
     const auto dr_schedule = parse_schedule(opt->delta_r_after, "--delta-r-after");
 

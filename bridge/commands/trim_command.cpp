@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands/cli_checks.h"
+#include "config/data_paths.h"
 #include "config/simulation_config.h"
 #include "trim.h"
 
@@ -20,7 +21,7 @@ constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr int kExitNoEquilibrium = 3;
 
 struct TrimOptions {
-  std::string config = "config/lauv.yaml";
+  std::string config;  // empty: the shipped config/lauv.yaml (data_paths.h)
   std::vector<std::string> overrides;
   std::optional<double> delta_s_rad;
   std::optional<double> theta_deg;
@@ -78,7 +79,8 @@ int fit_thrust(const sim::TrimSolver& solver, const std::string& spec) {
 void add_trim_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<TrimOptions>();
   CLI::App* cmd = app.add_subcommand("trim", "Vertical-plane equilibrium and poles (the paper's Tables I and II)");
-  cmd->add_option("--config", opt->config, "vehicle config (YAML)")->capture_default_str();
+  cmd->add_option("--config", opt->config,
+                  "vehicle config (YAML): " "FILE, or NAME for config/NAME.yaml; default config/lauv.yaml, searched in the checkout, $LAUV_HIL_DATA, PREFIX/share/lauv-hil");
   cmd->add_option("--set", opt->overrides, "override a config value, KEY=VALUE (repeatable)");
   auto* ds = cmd->add_option("--delta-s", opt->delta_s_rad, "horizontal-fin (dive) angle [rad], positive dives")
                  ->check(finite_in(-std::numbers::pi / 2, std::numbers::pi / 2, "rad"));
@@ -92,7 +94,7 @@ void add_trim_command(CLI::App& app, int& exit_code) {
                   "fit the thrust curve through RPM1:U1,RPM2:U2 steady straight-flight points and print it");
   cmd->callback([opt, &exit_code] {
     const std::vector<ConfigOverride> overrides = parse_overrides(opt->overrides);
-    SimulationConfig config = load_simulation_config(opt->config, overrides);
+    SimulationConfig config = load_simulation_config(resolve_config_argument(opt->config), overrides);
     if (opt->z_G_m) config.vehicle.rigid_body.z_G_m = *opt->z_G_m;
     const sim::TrimSolver solver(config.vehicle, config.environment);
     if (!opt->fit_thrust.empty()) {

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "config/data_paths.h"
+
 namespace lauv::bridge {
 
 namespace {
@@ -175,7 +177,7 @@ BridgeConfig load_bridge_config(const std::string& file, const std::vector<Confi
   const YAML::Node& read = root;
   const bool dbc_named = read["can"] && read["can"].IsMap() && read["can"]["dbc"];
   if (!dbc_named) {
-    c.can.dbc_path = LAUV_DEFAULT_DBC_PATH;
+    c.can.dbc_path = require_data_file("can-defs/lauv.dbc");  // the shipped bus (data_paths.h)
   } else if (!c.can.dbc_path.empty() && fs::path(c.can.dbc_path).is_relative()) {
     c.can.dbc_path = fs::absolute(c.can.dbc_path).lexically_normal().string();  // --set: from where the user is
   }

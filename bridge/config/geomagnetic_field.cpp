@@ -5,12 +5,11 @@
 #include <GeographicLib/MagneticModel.hpp>
 #include <fmt/format.h>
 
+#include "config/data_paths.h"
+
 namespace lauv::bridge {
 
-std::string magnetic_model_dir() {
-  if (const char* env = std::getenv("LAUV_HIL_MAGNETIC_PATH"); env != nullptr && *env != '\0') return env;
-  return LAUV_MAGNETIC_MODEL_DIR;
-}
+std::string magnetic_model_dir() { return magnetic_model_search_dir(); }
 
 MagneticSample magnetic_field(const std::string& model_name, double latitude_deg, double longitude_deg,
                               double height_m, double year, const std::string& model_dir) {

@@ -23,7 +23,7 @@ class GeomagneticError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The folder with the model files: $LAUV_HIL_MAGNETIC_PATH, else the build's share/magnetic.
+// The folder with the model files: $LAUV_HIL_MAGNETIC_PATH, else the search of data_paths.h.
 std::string magnetic_model_dir();
 
 // height_m above the WGS84 ellipsoid; year as a decimal year (2026.5 = early July 2026).

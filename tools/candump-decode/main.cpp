@@ -15,6 +15,7 @@
 #include "candump_line.h"
 #include "dbc.h"
 #include "frame_reporter.h"
+#include "lauv_version.h"
 
 namespace {
 
@@ -86,6 +87,7 @@ int main(int argc, char** argv) {
   std::string dbc_path;
   bool json = false;
   std::vector<std::string> logs;
+  app.set_version_flag("--version", lauv::version_line("lauv-candump-decode"));
   app.add_option("--dbc", dbc_path, "the bus definition, e.g. can-defs/lauv.dbc")->required();
   app.add_flag("--json", json, "one JSON object per frame instead of text");
   app.add_option("logs", logs, "candump -l log files; none or '-': standard input");

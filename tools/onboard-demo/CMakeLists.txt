@@ -5,6 +5,5 @@ add_library(lauv_onboard_controller STATIC controller.cpp)
 target_include_directories(lauv_onboard_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(lauv-onboard-demo main.cpp can_link.cpp)
-target_compile_definitions(lauv-onboard-demo PRIVATE LAUV_DEFAULT_DBC="${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc")
-target_link_libraries(lauv-onboard-demo PRIVATE lauv_onboard_controller lauv_can_defs CLI11::CLI11 fmt::fmt
+target_link_libraries(lauv-onboard-demo PRIVATE lauv_onboard_controller lauv_can_defs lauv_version lauv_data_paths CLI11::CLI11 fmt::fmt
   nlohmann_json::nlohmann_json)

@@ -43,10 +43,8 @@
 #include "controller.h"
 #include "dbc.h"
 #include "e2e.h"
-
-#ifndef LAUV_DEFAULT_DBC
-#define LAUV_DEFAULT_DBC "can-defs/lauv.dbc"
-#endif
+#include "config/data_paths.h"
+#include "lauv_version.h"
 
 namespace {
 
@@ -72,7 +70,7 @@ extern "C" void on_stop_signal(int signal_number) { g_stop_signal = signal_numbe
 
 struct Options {
   std::string can_interface = "vcan0";
-  std::string dbc_path = "can-defs/lauv.dbc";
+  std::string dbc_path;  // empty: the shipped can-defs/lauv.dbc, searched as lauv-hil does
   double boot_timeout_s = 20.0;
   MissionPlan plan;
   std::optional<double> duration_s;
@@ -460,8 +458,11 @@ int parse_options(int argc, char** argv, Options& o) {
       "operational, 4 sensor data lost > 2 s, 5 --duration reached first, 128+N on signal N.",
       "lauv-onboard-demo"};
   app.get_formatter()->column_width(40);
+  app.set_version_flag("--version", lauv::version_line("lauv-onboard-demo"));
   app.add_option("--can", o.can_interface, "SocketCAN interface")->capture_default_str();
-  app.add_option("--dbc", o.dbc_path, "bus definition (messages and signals are used by name)")->capture_default_str();
+  app.add_option("--dbc", o.dbc_path,
+                 "bus definition (messages and signals are used by name; default can-defs/lauv.dbc searched in the "
+                 "checkout, $LAUV_HIL_DATA, PREFIX/share/lauv-hil)");
   app.add_option("--boot-timeout", o.boot_timeout_s, "seconds to wait for every device to be Operational (else exit 3)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -735,10 +736,13 @@ int main(int argc, char** argv) {
   };
   if (options.plan.depth_m <= options.plan.surfaced_depth_m)
     return error(fmt::format("--depth must be deeper than {} m", options.plan.surfaced_depth_m), kExitBadArguments);
-  // The default DBC is found from the repository root or, failing that, where it was built from.
-  std::error_code ignored;
-  if (options.dbc_path == "can-defs/lauv.dbc" && !std::filesystem::exists(options.dbc_path, ignored))
-    options.dbc_path = LAUV_DEFAULT_DBC;
+  if (options.dbc_path.empty()) {
+    try {
+      options.dbc_path = lauv::bridge::require_data_file("can-defs/lauv.dbc");
+    } catch (const lauv::bridge::DataFileError& e) {
+      return error(e.what(), kExitBadArguments);
+    }
+  }
 
   std::optional<lauv::can::Database> db;
   std::optional<Bus> bus;

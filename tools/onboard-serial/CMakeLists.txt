@@ -18,4 +18,4 @@ target_include_directories(lauv_onboard_serial_clients PUBLIC ${CMAKE_CURRENT_SO
 target_link_libraries(lauv_onboard_serial_clients PUBLIC fmt::fmt nlohmann_json::nlohmann_json)
 
 add_executable(lauv-onboard-serial main.cpp)
-target_link_libraries(lauv-onboard-serial PRIVATE lauv_onboard_serial_clients lauv_onboard_controller CLI11::CLI11)
+target_link_libraries(lauv-onboard-serial PRIVATE lauv_onboard_serial_clients lauv_onboard_controller lauv_version CLI11::CLI11)

@@ -39,6 +39,7 @@
 #include "controller.h"
 #include "gx3_client.h"
 #include "keller_client.h"
+#include "lauv_version.h"
 #include "run_log.h"
 #include "scrtv4_client.h"
 #include "serial_port.h"
@@ -294,6 +295,7 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"lauv-onboard-serial: the LAUV's on-board software on its serial lines (BROOM, SCRTv4, Keller, "
                "3DM-GX3, Micro-Modem): dive, hold depth and heading"};
+  app.set_version_flag("--version", lauv::version_line("lauv-onboard-serial"));
   app.add_option("--tty-dir", o.tty_dir, "folder of the device nodes (lauv-hil's serial.tty_dir)");
   app.add_option("--broom", o.broom_path, "BROOM motor controller line (default TTY_DIR/broom)");
   app.add_option("--scrtv4", o.scrtv4_path, "SCRTv4 servo controller line (default TTY_DIR/scrtv4)");

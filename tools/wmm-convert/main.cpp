@@ -14,6 +14,8 @@
 
 #include <fmt/format.h>
 
+#include "lauv_version.h"
+
 namespace {
 
 constexpr int kDegree = 12;
@@ -84,11 +86,18 @@ void write_set(std::ofstream& out, const std::vector<double>& cos_terms, const s
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 4 || std::string(argv[1]) == "--help") {
-    std::fprintf(argc == 2 ? stdout : stderr,
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (argc == 2 && first == "--version") {
+    std::printf("%s\n", lauv::version_line("wmm-convert").c_str());
+    return 0;
+  }
+  const bool help = argc == 2 && (first == "--help" || first == "-h");
+  if (argc != 4 || help) {
+    std::fprintf(help ? stdout : stderr,
                  "usage: wmm-convert WMM.COF OUT_DIR NAME\n"
-                 "Writes OUT_DIR/NAME.wmm and OUT_DIR/NAME.wmm.cof for GeographicLib's MagneticModel.\n");
-    return argc == 2 ? 0 : 2;
+                 "Writes OUT_DIR/NAME.wmm and OUT_DIR/NAME.wmm.cof for GeographicLib's MagneticModel.\n"
+                 "  -h, --help  this text;  --version  the version\n");
+    return help ? 0 : 2;
   }
   try {
     const Coefficients c = read_cof(argv[1]);

@@ -1,0 +1,111 @@
+#include "data_paths.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <system_error>
+
+#include <fmt/format.h>
+
+namespace lauv::bridge {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kDefaultConfig = "config/lauv.yaml";
+constexpr const char* kMagneticModelFile = "wmm2025.wmm";
+
+std::string env_or_empty(const char* name) {
+  const char* value = std::getenv(name);
+  return value != nullptr ? value : "";
+}
+
+bool is_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
+bool same_folder(const fs::path& a, const fs::path& b) {
+  std::error_code ec_a, ec_b;
+  const fs::path ca = fs::weakly_canonical(a, ec_a);
+  const fs::path cb = fs::weakly_canonical(b, ec_b);
+  return !ec_a && !ec_b && ca == cb;
+}
+
+// Step 3's PREFIX/share/lauv-hil ("" when the executable's folder is unknown).
+std::string install_data_dir() {
+  const std::string exe = executable_dir();
+  if (exe.empty()) return "";
+  return (fs::path(exe).parent_path() / "share" / "lauv-hil").string();
+}
+
+// Step 4 applies only to the build's own executables: an installed copy never falls back to the
+// source tree (which would hide a file missing from the install).
+bool running_from_build_tree() {
+  const std::string exe = executable_dir();
+  return !exe.empty() && same_folder(exe, LAUV_BUILD_BIN_DIR);
+}
+
+}  // namespace
+
+std::string executable_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? "" : exe.parent_path().string();
+}
+
+std::vector<std::string> data_file_candidates(const std::string& relative) {
+  std::vector<std::string> out;
+  out.push_back((fs::current_path() / relative).lexically_normal().string());
+  if (const std::string data = env_or_empty("LAUV_HIL_DATA"); !data.empty())
+    out.push_back((fs::path(data) / relative).lexically_normal().string());
+  if (const std::string share = install_data_dir(); !share.empty())
+    out.push_back((fs::path(share) / relative).lexically_normal().string());
+  if (running_from_build_tree()) out.push_back((fs::path(LAUV_SOURCE_TREE_DIR) / relative).lexically_normal().string());
+  return out;
+}
+
+std::optional<std::string> find_data_file(const std::string& relative) {
+  for (const std::string& candidate : data_file_candidates(relative)) {
+    if (is_file(candidate)) return candidate;
+  }
+  return std::nullopt;
+}
+
+std::string require_data_file(const std::string& relative) {
+  if (auto found = find_data_file(relative)) return *found;
+  std::string searched;
+  for (const std::string& candidate : data_file_candidates(relative)) searched += (searched.empty() ? "" : ", ") + candidate;
+  const std::string data = env_or_empty("LAUV_HIL_DATA");
+  throw DataFileError(fmt::format("{} not found (searched {}; LAUV_HIL_DATA is {}): run from a checkout, install lauv-hil, "
+                                "set LAUV_HIL_DATA to a folder holding {} or name the file",
+                                relative, searched, data.empty() ? "unset" : "'" + data + "'", relative));
+}
+
+std::string resolve_config_argument(const std::string& given) {
+  if (given.empty()) return require_data_file(kDefaultConfig);
+  if (is_file(given)) return given;
+  const bool bare_name = given.find('/') == std::string::npos && given != "." && given != "..";
+  if (!bare_name) return given;
+  const bool has_extension = fs::path(given).extension() == ".yaml" || fs::path(given).extension() == ".yml";
+  if (auto found = find_data_file("config/" + given)) return *found;
+  if (!has_extension) {
+    if (auto found = find_data_file("config/" + given + ".yaml")) return *found;
+  }
+  return given;  // the loader's "cannot open" names it
+}
+
+std::string magnetic_model_search_dir() {
+  if (const std::string env = env_or_empty("LAUV_HIL_MAGNETIC_PATH"); !env.empty()) return env;
+  std::vector<std::string> dirs;
+  if (const std::string data = env_or_empty("LAUV_HIL_DATA"); !data.empty()) dirs.push_back((fs::path(data) / "magnetic").string());
+  const std::string share = install_data_dir();
+  if (!share.empty()) dirs.push_back((fs::path(share) / "magnetic").string());
+  if (running_from_build_tree()) dirs.push_back(LAUV_BUILD_MAGNETIC_DIR);
+  for (const std::string& dir : dirs) {
+    if (is_file(fs::path(dir) / kMagneticModelFile)) return dir;
+  }
+  if (!share.empty()) return (fs::path(share) / "magnetic").string();
+  return LAUV_BUILD_MAGNETIC_DIR;
+}
+
+}  // namespace lauv::bridge
