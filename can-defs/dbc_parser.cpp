@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
@@ -109,6 +110,7 @@ class Parser {
     while (peek().kind != TokenKind::kEnd) parse_statement();
     if (out_.messages.empty() && skipped_message_ids_.empty())
       throw DbcError(source_name_, 0, "no message (BO_) defined: not a DBC file, or an empty one");
+    settle_bitrate();
     return std::move(out_);
   }
 
@@ -270,6 +272,7 @@ class Parser {
     const std::uint64_t bitrate = expect_unsigned("the bit rate");
     if (bitrate > std::numeric_limits<std::uint32_t>::max()) fail(at, fmt::format("bit rate {} out of range", bitrate));
     out_.bitrate_bit_s = static_cast<std::uint32_t>(bitrate);
+    bit_timing_line_ = at.line;
     if (peek_punct(':')) {
       take();
       expect_unsigned("BTR1");
@@ -515,7 +518,8 @@ class Parser {
     context_ = fmt::format("BA_ \"{}\"", name);
     MessageDef* message = nullptr;
     NodeDef* node = nullptr;
-    if (peek_identifier()) {
+    const bool object_given = peek_identifier();
+    if (object_given) {
       const Token& object_token = peek();
       const std::string object = take().text;
       if (object == "BU_") {
@@ -545,7 +549,22 @@ class Parser {
       message->send_type = value.kind == TokenKind::kString ? value.text : enum_label(name, value);
     } else if (name == "NodeNumber" && node != nullptr) {
       node->node_number = integral_value<int>(value, "a node number (an integer)");
+    } else if (name == "Baudrate" && !object_given) {
+      baudrate_attribute_ = integral_value<std::uint32_t>(value, "a bit rate in bit/s (a non-negative integer)");
+      baudrate_attribute_line_ = value.line;
     }
+  }
+
+  // The bit rate is `BS_: 500000` (this project's files, CANdb++) or the network attribute
+  // `BA_ "Baudrate" 500000;` (canmatrix, Vector's CAN templates), or both: then they must agree.
+  void settle_bitrate() {
+    if (!baudrate_attribute_) return;
+    if (bit_timing_line_ > 0 && out_.bitrate_bit_s != *baudrate_attribute_) {
+      throw DbcError(source_name_, baudrate_attribute_line_,
+                     fmt::format("BA_ \"Baudrate\" {} bit/s contradicts BS_: {} on line {}", *baudrate_attribute_,
+                                 out_.bitrate_bit_s, bit_timing_line_));
+    }
+    out_.bitrate_bit_s = *baudrate_attribute_;
   }
 
   template <typename T>
@@ -598,6 +617,9 @@ class Parser {
   std::vector<int> message_lines_;
   std::unordered_set<std::uint64_t> skipped_message_ids_;
   std::map<std::string, std::vector<std::string>> enum_labels_;
+  int bit_timing_line_ = 0;  // the BS_ with a bit rate (0: none)
+  std::optional<std::uint32_t> baudrate_attribute_;
+  int baudrate_attribute_line_ = 0;
 };
 
 }  // namespace

@@ -102,6 +102,41 @@ SIG_VALTYPE_ 100 Flag : 0;
   EXPECT_EQ(plain.signals.size(), 1u);
 }
 
+// The bit rate as the network attribute most readers know (canmatrix, Vector's templates), with or
+// without the BS_ line; when both are there they must say the same.
+TEST(DbcParser, BitRateFromTheBaudrateAttribute) {
+  const Database db = Database::parse("BS_:\nBU_: A\nBO_ 1 M: 8 A\nBA_DEF_ \"Baudrate\" INT 1000 1000000;\n"
+                                      "BA_DEF_DEF_ \"Baudrate\" 125000;\nBA_ \"Baudrate\" 250000;\n",
+                                      "baud.dbc");
+  EXPECT_EQ(db.bitrate_bit_s(), 250000u);
+}
+
+TEST(DbcParser, BitRateFromBothBsAndBaudrateWhenTheyAgree) {
+  const Database db = Database::parse("BS_: 500000\nBU_: A\nBO_ 1 M: 8 A\nBA_ \"Baudrate\" 500000;\n", "both.dbc");
+  EXPECT_EQ(db.bitrate_bit_s(), 500000u);
+}
+
+TEST(DbcParser, BitRateBsAndBaudrateThatDisagreeAreAnErrorNamingBothLines) {
+  try {
+    Database::parse("BS_: 500000\nBU_: A\nBO_ 1 M: 8 A\n\nBA_ \"Baudrate\" 250000;\n", "clash.dbc");
+    FAIL() << "accepted two bit rates";
+  } catch (const DbcError& e) {
+    EXPECT_EQ(e.line(), 5);
+    EXPECT_STREQ(e.what(), "clash.dbc:5: BA_ \"Baudrate\" 250000 bit/s contradicts BS_: 500000 on line 1");
+  }
+}
+
+TEST(DbcParser, BaudrateThatIsNotAWholeNumberIsAnError) {
+  EXPECT_THROW(Database::parse("BU_: A\nBO_ 1 M: 8 A\nBA_ \"Baudrate\" \"fast\";\n", "bad.dbc"), DbcError);
+  EXPECT_THROW(Database::parse("BU_: A\nBO_ 1 M: 8 A\nBA_ \"Baudrate\" 500000.5;\n", "bad.dbc"), DbcError);
+}
+
+// A Baudrate on a message or node is some other attribute that happens to share the name.
+TEST(DbcParser, BaudrateOnAnObjectIsNotTheBusBitRate) {
+  const Database db = Database::parse("BS_: 500000\nBU_: A\nBO_ 1 M: 8 A\nBA_ \"Baudrate\" BU_ A 9600;\n", "obj.dbc");
+  EXPECT_EQ(db.bitrate_bit_s(), 500000u);
+}
+
 TEST(DbcParser, BitTimingWithRegisters) {
   const Database db = Database::parse("BS_: 250000 : 12,34\nBU_: A\nBO_ 1 M: 8 A\n", "bs.dbc");
   EXPECT_EQ(db.bitrate_bit_s(), 250000u);

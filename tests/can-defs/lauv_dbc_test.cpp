@@ -1,9 +1,13 @@
 // Facts of the shipped bus definition, can-defs/lauv.dbc, as the parser reads them.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <regex>
 #include <set>
+#include <sstream>
 
 #include "dbc.h"
+#include "lauv_version.h"
 #include "test_paths.h"
 
 namespace lauv::can {
@@ -17,10 +21,35 @@ const Database& lauv_dbc() {
 TEST(DbcLauvFile, LoadsWithBitrateVersionAndBusComment) {
   const Database& db = lauv_dbc();
   EXPECT_EQ(db.bitrate_bit_s(), 500000u);
-  EXPECT_EQ(db.version(), "lauv-hil 1.0");
+  EXPECT_EQ(db.version(), "lauv-hil " LAUV_HIL_VERSION);  // the one version: project(VERSION) in CMakeLists.txt
   EXPECT_EQ(db.messages().size(), 20u);
   EXPECT_NE(db.comment().find("AUTOSAR CRC-8H2F; check value over '123456789' is 0xDF"), std::string::npos);
   EXPECT_EQ(db.source(), lauv::test::source_path("can-defs/lauv.dbc"));
+}
+
+// Portable notation (issue 14): some readers drop signals whose factor is written 1E-008, others
+// ignore BS_; the file says the bit rate in both ways and GenMsgSendType is the usual ENUM.
+TEST(DbcLauvFile, WritesNumbersInDecimalAndTheBitRateAsAnAttributeToo) {
+  std::ifstream in(lauv::test::source_path("can-defs/lauv.dbc"));
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::regex exponent(R"([0-9][eE][-+]?[0-9])");
+  std::string line;
+  int line_number = 0;
+  while (std::getline(text, line)) {
+    ++line_number;
+    if (line.rfind(" SG_ ", 0) == 0 || line.rfind("BA_", 0) == 0) {
+      EXPECT_FALSE(std::regex_search(line, exponent)) << "line " << line_number << ": " << line;
+    }
+  }
+  const std::string all = text.str();
+  EXPECT_NE(all.find("\nBS_: 500000\n"), std::string::npos);
+  EXPECT_NE(all.find("\nBA_ \"Baudrate\" 500000;\n"), std::string::npos);
+  EXPECT_NE(all.find("\nBA_DEF_ BO_ \"GenMsgSendType\" ENUM \"Cyclic\",\"Event\""), std::string::npos);
+  const Database& db = lauv_dbc();
+  EXPECT_EQ(db.message("AHRS_MagField").signal("MagX").factor, 1e-8);
+  EXPECT_EQ(db.message("LBL_Range").signal("TravelTime").factor, 1e-6);
+  EXPECT_EQ(db.message("GPS_FixLatitude").signal("Latitude").factor, 1e-7);
 }
 
 TEST(DbcLauvFile, EveryMessageHasCounterAndCrcInTheSamePlace) {
