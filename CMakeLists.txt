@@ -54,6 +54,7 @@ add_subdirectory(firmware-shim)
 add_subdirectory(tools/wmm-convert)
 add_subdirectory(bridge)
 add_subdirectory(tools)
+include(cmake/install.cmake)
 
 if(LAUV_BUILD_TESTS)
   find_package(GTest REQUIRED)

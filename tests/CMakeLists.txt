@@ -5,7 +5,7 @@ add_library(lauv_test_support STATIC support/run_command.cpp support/child_proce
 target_include_directories(lauv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(lauv_test_support PUBLIC
   LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LAUV_BINARY_DIR="${PROJECT_BINARY_DIR}")
-target_link_libraries(lauv_test_support PUBLIC GTest::gtest GTest::gtest_main lauv_bridge_config lauv_can_defs lauv_version fmt::fmt
+target_link_libraries(lauv_test_support PUBLIC GTest::gtest GTest::gtest_main lauv_bridge_config lauv_can_defs fmt::fmt
   nlohmann_json::nlohmann_json)
 
 function(lauv_test name)

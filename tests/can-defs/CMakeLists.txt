@@ -8,7 +8,7 @@ lauv_test(can_defs_tests
   candump_line_test.cpp
   candump_decode_test.cpp
 )
-target_link_libraries(can_defs_tests PRIVATE lauv_can_defs lauv_candump_decode GTest::gmock)
+target_link_libraries(can_defs_tests PRIVATE lauv_can_defs lauv_candump_decode lauv_version GTest::gmock)
 add_dependencies(can_defs_tests lauv-candump-decode)
 
 # The DBC read by canmatrix (Debian python3-canmatrix, the Debian interpreter) against the
