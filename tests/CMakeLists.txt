@@ -53,6 +53,7 @@ target_link_libraries(control_tests PRIVATE lauv_bridge_control)
 add_dependencies(control_tests lauv-hil)
 
 add_subdirectory(can-defs)
+add_subdirectory(package)
 add_subdirectory(vcan)
 add_subdirectory(onboard)
 add_subdirectory(serial)

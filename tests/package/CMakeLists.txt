@@ -1,0 +1,8 @@
+# tests/package: install, package, man page, completion and the tools' --help, as a user meets them.
+# They copy what the build made (no rebuild): seconds each.
+foreach(script install_test deb_test man_completion_test)
+  add_test(NAME package_${script} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script}.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(package_${script} PROPERTIES TIMEOUT 120)
+endforeach()
+add_test(NAME tools_answer_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools_help_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools_answer_help PROPERTIES TIMEOUT 120)

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# install_test.sh BUILD_DIR: `cmake --install` into a temporary prefix, then, from / with no checkout
+# around and LAUV_HIL_DATA unset, `lauv-hil trim` and a short `lauv-hil run --fast` find their
+# config, DBC and magnetic model under PREFIX/share/lauv-hil; a config named by instance is found in
+# $LAUV_HIL_DATA/config (what the service does); without share/lauv-hil the binaries say what they
+# searched (exit 2) instead of falling back to the source tree.
+set -uo pipefail
+build=$(cd "$1" && pwd)
+here=$(cd "$(dirname "$0")" && pwd)
+source "$here/check.sh"
+tmp=$(mktemp -d /tmp/lauv-install-test.XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+prefix=$tmp/prefix
+cmake --install "$build" --prefix "$prefix" >/dev/null || { echo "FAIL: cmake --install" >&2; exit 1; }
+for f in bin/lauv-hil bin/lauv-onboard-demo bin/lauv-onboard-serial bin/lauv-candump-decode \
+  share/lauv-hil/config/lauv.yaml share/lauv-hil/config/lauv-serial.yaml share/lauv-hil/config/dune-lauv-hil.ini \
+  share/lauv-hil/config/scenarios/fin-jam.yaml share/lauv-hil/can-defs/lauv.dbc share/lauv-hil/magnetic/wmm2025.wmm \
+  share/lauv-hil/magnetic/wmm2025.wmm.cof share/man/man1/lauv-hil.1.gz share/bash-completion/completions/lauv-hil \
+  lib/systemd/system/lauv-hil@.service; do
+  [[ -s $prefix/$f ]] || fail "installed $f missing or empty"
+done
+
+cd /
+unset LAUV_HIL_DATA LAUV_HIL_MAGNETIC_PATH
+hil=$prefix/bin/lauv-hil
+expect_status "installed --version" 0 "$hil" --version
+expect_eq "installed --version" "$("$build/bin/lauv-hil" --version)" "$out"
+
+# trim from /: the same equilibrium as the build's binary on the checkout's config.
+expect_status "trim from /" 0 "$hil" trim --delta-s 0 --json
+installed_trim=$out
+reference_trim=$("$build/bin/lauv-hil" trim --delta-s 0 --json --config "$here/../../config/lauv.yaml")
+expect_eq "trim from / against the checkout's" "$reference_trim" "$installed_trim"
+expect_contains "trim result" '"u":1.55' "$installed_trim"
+
+# run --fast from /: the serial twins on ptys (no CAN here), 2 s of virtual time, the logs written.
+run_dir=$tmp/run
+expect_status "run --fast from /" 0 "$hil" run --fast --duration 2 --quiet --control none \
+  --set devices_on=serial --set "serial.tty_dir=$tmp/tty" --log-dir "$run_dir"
+for f in summary.json truth.csv events.jsonl; do [[ -s $run_dir/$f ]] || fail "run: $f missing or empty"; done
+[[ -e $run_dir/can.log ]] || fail "run: can.log missing"
+expect_contains "summary.json" '"t_sim_s": 2.0' "$(cat "$run_dir/summary.json" 2>/dev/null)"
+expect_contains "summary.json" '"steps": 200' "$(cat "$run_dir/summary.json" 2>/dev/null)"
+expect_eq "truth.csv's last time" "2.000" "$(tail -1 "$run_dir/truth.csv" 2>/dev/null | cut -d, -f1)"
+expect_eq "truth.csv's rows" "200" "$(($(wc -l <"$run_dir/truth.csv") - 1))"
+
+# A config by name from $LAUV_HIL_DATA/config, as the service's instance name (lauv-hil@slow).
+mkdir -p "$tmp/etc/config"
+printf 'extends: %s\nsimulation:\n  seed: 4242\n' "$prefix/share/lauv-hil/config/lauv.yaml" >"$tmp/etc/config/slow.yaml"
+expect_status "run --config NAME from \$LAUV_HIL_DATA" 0 env LAUV_HIL_DATA="$tmp/etc" "$hil" run --config slow --fast \
+  --duration 0.5 --quiet --control none --set devices_on=serial --set "serial.tty_dir=$tmp/tty2" --log-dir "$tmp/run2"
+expect_contains "the named config was the one loaded" '4242' "$(cat "$tmp/run2/summary.json" "$tmp/run2/events.jsonl" 2>/dev/null)"
+
+# The installed on-board demo finds the installed DBC (it then fails on the missing CAN interface).
+expect_status "onboard demo from /" 1 "$prefix/bin/lauv-onboard-demo" --can lauvnone0 --quiet
+expect_contains "onboard demo got past the DBC" "lauvnone0" "$out"
+
+# No share/lauv-hil: a clear error naming what was searched, never the source tree.
+mv "$prefix/share/lauv-hil" "$prefix/share/lauv-hil.away"
+expect_status "trim without share/lauv-hil" 2 "$hil" trim --delta-s 0
+expect_contains "trim's error" "config/lauv.yaml not found (searched /config/lauv.yaml, $prefix/share/lauv-hil/config/lauv.yaml" "$out"
+# The magnetic model and the run's default DBC (a config naming none) are the installed ones, not the build's.
+away_config=$prefix/share/lauv-hil.away/config/lauv.yaml
+expect_status "sim without share/lauv-hil/magnetic" 2 "$hil" sim --config "$away_config" --duration 1
+expect_contains "sim's error" "magnetic model 'wmm2025' in $prefix/share/lauv-hil/magnetic" "$out"
+expect_status "run without share/lauv-hil/can-defs" 2 "$hil" run --config "$away_config" --set environment.magnetic_model=fixed \
+  --fast --duration 0.5 --quiet --control none --set devices_on=serial --set "serial.tty_dir=$tmp/tty3" --log-dir "$tmp/run3"
+expect_contains "run's error" "can-defs/lauv.dbc not found" "$out"
+expect_status "onboard demo without share/lauv-hil" 2 "$prefix/bin/lauv-onboard-demo" --can lauvnone0 --quiet
+expect_contains "onboard demo's error" "can-defs/lauv.dbc not found" "$out"
+finish

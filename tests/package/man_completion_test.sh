@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# man_completion_test.sh BUILD_DIR: the installed man page and bash completion stay true to the
+# binary: every subcommand and every option of `lauv-hil SUB --help` is in lauv-hil(1), which
+# renders without groff warnings and carries the binary's version; the completion offers the
+# subcommands, their options, ctl's commands and the installed config names.
+set -uo pipefail
+build=$(cd "$1" && pwd)
+here=$(cd "$(dirname "$0")" && pwd)
+source "$here/check.sh"
+tmp=$(mktemp -d /tmp/lauv-man-test.XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+prefix=$tmp/prefix
+cmake --install "$build" --prefix "$prefix" >/dev/null || { echo "FAIL: cmake --install" >&2; exit 1; }
+hil=$prefix/bin/lauv-hil
+cd /
+
+page=$(zcat "$prefix/share/man/man1/lauv-hil.1.gz")
+warnings=$(groff -man -Tutf8 -ww -z <<<"$page" 2>&1)
+expect_eq "groff warnings" "" "$warnings"
+expect_contains "man page version" ".TH LAUV-HIL 1 \"2026-12\" \"$("$hil" --version)\"" "$page"
+text=${page//\\-/-}  # roff's \- is a plain hyphen-minus
+subcommands=$("$hil" --help | awk '/^Subcommands:/ { on = 1; next } on && /^  [a-z]/ { print $1 }')
+[[ -n $subcommands ]] || fail "no subcommands in lauv-hil --help"
+for sub in $subcommands; do
+  grep -qxF ".SS $sub" <<<"$page" || fail "lauv-hil(1) has no section for '$sub'"
+  options=$("$hil" "$sub" --help | awk '/^Options:/ { on = 1; next } on && /^  -/ { n = split($1, a, ","); for (i = 1; i <= n; i++) print a[i] }')
+  [[ -n $options ]] || fail "no options in lauv-hil $sub --help"
+  for opt in $options; do
+    [[ $text == *"$opt"* ]] || fail "lauv-hil(1) does not mention '$sub $opt'"
+  done
+done
+
+source "$prefix/share/bash-completion/completions/lauv-hil"
+complete_line() { COMP_WORDS=("$@"); COMP_CWORD=$(($# - 1)); COMPREPLY=(); _lauv_hil; echo "${COMPREPLY[*]}"; }
+expect_eq "complete 'lauv-hil '" "trim sim config run ctl jitter --help --version" "$(complete_line "$hil" "")"
+expect_eq "complete 'lauv-hil ru'" "run" "$(complete_line "$hil" ru)"
+expect_eq "complete 'lauv-hil run --fa'" "--fast" "$(complete_line "$hil" run --fa)"
+expect_eq "complete 'lauv-hil run --rt'" "--rt --rt-priority" "$(complete_line "$hil" run --rt)"
+expect_eq "complete 'lauv-hil trim --theta'" "--theta-deg" "$(complete_line "$hil" trim --theta)"
+expect_eq "complete 'lauv-hil ctl st'" "status" "$(complete_line "$hil" ctl st)"
+expect_eq "complete 'lauv-hil ctl '" "add-fault clear-fault devices faults help links pause raw resume set status timing" \
+  "$(complete_line "$hil" ctl "")"
+expect_eq "complete 'lauv-hil run --config lauv-'" "lauv-3fin lauv-bench lauv-serial" "$(complete_line "$hil" run --config lauv-)"
+finish
