@@ -5,6 +5,11 @@
 
 #include <signal.h>
 
+#include <algorithm>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 #include "child_process.h"
@@ -52,6 +57,35 @@ TEST(MissionEndToEnd, DivesHoldsDepthAndHeadingTurnsAndSurfaces) {
   // The truth agrees with what the controller saw: it ended near the surface.
   const std::string truth = read_file(dir + "/run/truth.csv");
   EXPECT_GT(truth.size(), 100000u);
+
+  // onboard.csv's t_wall_s is truth.csv's clock (CLOCK_REALTIME): every controller row lies within
+  // the bridge's run, in order, so the two logs align.
+  const auto wall_column = [](const std::string& csv) {
+    std::istringstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> names;
+    for (std::istringstream header(line); std::getline(header, line, ',');) names.push_back(line);
+    const auto column = std::find(names.begin(), names.end(), "t_wall_s") - names.begin();
+    std::vector<double> values;
+    while (std::getline(in, line)) {
+      std::istringstream row(line);
+      std::string cell;
+      for (long i = 0; i <= column && std::getline(row, cell, ','); ++i) {
+      }
+      values.push_back(std::stod(cell));
+    }
+    return values;
+  };
+  const std::string onboard = read_file(dir + "/onboard.csv");
+  ASSERT_EQ(onboard.rfind("t_s,t_wall_s,", 0), 0u) << onboard.substr(0, 200);
+  const std::vector<double> onboard_wall = wall_column(onboard);
+  const std::vector<double> truth_wall = wall_column(truth);
+  ASSERT_GT(onboard_wall.size(), 1000u);
+  ASSERT_GT(truth_wall.size(), 1000u);
+  EXPECT_TRUE(std::is_sorted(onboard_wall.begin(), onboard_wall.end()));
+  EXPECT_GE(onboard_wall.front(), truth_wall.front());
+  EXPECT_LE(onboard_wall.back(), truth_wall.back());
 }
 
 }  // namespace

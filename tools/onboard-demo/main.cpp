@@ -373,7 +373,9 @@ class CsvLog {
  public:
   explicit CsvLog(const std::string& path) : file_(path.empty() ? nullptr : open_for_writing(path, "log")) {
     if (file_ == nullptr) return;
-    std::fputs("t_s,phase,depth_m,depth_ref_m,pitch_deg,pitch_ref_deg,heading_deg,heading_ref_deg,roll_deg,"
+    // t_s: the controller's own clock (CLOCK_MONOTONIC since it started); t_wall_s: CLOCK_REALTIME,
+    // the clock of truth.csv's t_wall_s, so the two logs line up row by row.
+    std::fputs("t_s,t_wall_s,phase,depth_m,depth_ref_m,pitch_deg,pitch_ref_deg,heading_deg,heading_ref_deg,roll_deg,"
                "rpm_cmd,rpm_actual,delta_s_rad,delta_r_rad,delta_roll_rad,"
                "fin0_cmd_rad,fin1_cmd_rad,fin2_cmd_rad,fin3_cmd_rad\n",
                file_);
@@ -388,8 +390,11 @@ class CsvLog {
   void row(double t_s, const Measurements& m, const ControlOutput& out, const std::optional<double>& actual_rpm) {
     if (file_ == nullptr) return;
     const std::string rpm_actual = actual_rpm ? fmt::format("{:.0f}", *actual_rpm) : "";
-    fmt::print(file_, "{:.3f},{},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.2f},{:.2f},{:.0f},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
-               t_s, to_string(out.phase), m.depth_m, out.depth_ref_m, rad_to_deg(m.pitch_rad),
+    timespec wall{};
+    clock_gettime(CLOCK_REALTIME, &wall);
+    const double wall_s = static_cast<double>(wall.tv_sec) + static_cast<double>(wall.tv_nsec) * 1e-9;
+    fmt::print(file_, "{:.3f},{:.6f},{},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.2f},{:.2f},{:.0f},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+               t_s, wall_s, to_string(out.phase), m.depth_m, out.depth_ref_m, rad_to_deg(m.pitch_rad),
                rad_to_deg(out.pitch_ref_rad), heading_deg_0_360(m.heading_rad), heading_deg_0_360(out.heading_ref_rad),
                rad_to_deg(m.roll_rad), out.thruster_enabled ? out.rpm : 0.0, rpm_actual, out.delta_s_rad,
                out.delta_r_rad, out.delta_roll_rad, out.fin_angles_rad[0], out.fin_angles_rad[1],
