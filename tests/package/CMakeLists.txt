@@ -6,3 +6,6 @@ foreach(script install_test deb_test man_completion_test)
 endforeach()
 add_test(NAME tools_answer_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools_help_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(tools_answer_help PROPERTIES TIMEOUT 120)
+add_test(NAME binaries_report_one_version
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/version_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${PROJECT_VERSION})
+set_tests_properties(binaries_report_one_version PROPERTIES TIMEOUT 60)
