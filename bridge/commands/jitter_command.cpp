@@ -120,7 +120,8 @@ void add_jitter_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--dbc", opt->dbc, "DBC for message names and nominal cycle times (GenMsgCycleTime)");
   cmd->add_option("--png", opt->png_dir, "write per-message period histogram and period-over-time PNGs here (gnuplot)");
   cmd->add_flag("--json", opt->json, "one JSON document on stdout instead of the table");
-  cmd->add_option("--bitrate", opt->bitrate_bit_s, "bus bitrate for the load estimate [bit/s] (default: the DBC's BS_ or BA_ \"Baudrate\", else 500000)")
+  cmd->add_option("--bitrate", opt->bitrate_bit_s,
+                  "bus bitrate for the load estimate [bit/s] (default: the DBC's BS_ or BA_ \"Baudrate\", else 500000)")
       ->check(CLI::Range(1u, 10'000'000u));
   cmd->add_option("--pair", opt->pairs, "REQUEST:REPLY message names (with --dbc) or hex IDs: request->reply latency (repeatable)");
   cmd->add_flag("--skip-bad", opt->skip_bad, "count and skip malformed lines instead of stopping at the first");
