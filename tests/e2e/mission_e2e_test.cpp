@@ -77,9 +77,9 @@ TEST(MissionEndToEnd, DivesHoldsDepthAndHeadingTurnsAndSurfaces) {
     }
     return values;
   };
-  const std::string onboard = read_file(dir + "/onboard.csv");
-  ASSERT_EQ(onboard.rfind("t_s,t_wall_s,", 0), 0u) << onboard.substr(0, 200);
-  const std::vector<double> onboard_wall = wall_column(onboard);
+  const std::string onboard_csv = read_file(dir + "/onboard.csv");
+  ASSERT_EQ(onboard_csv.rfind("t_s,t_wall_s,", 0), 0u) << onboard_csv.substr(0, 200);
+  const std::vector<double> onboard_wall = wall_column(onboard_csv);
   const std::vector<double> truth_wall = wall_column(truth);
   ASSERT_GT(onboard_wall.size(), 1000u);
   ASSERT_GT(truth_wall.size(), 1000u);

@@ -15,7 +15,12 @@ done
 expect_eq "the DBC's VERSION" "VERSION \"lauv-hil $version\"" "$(grep '^VERSION ' "$source_dir/can-defs/lauv.dbc")"
 expect_contains "the man page's version" "\"lauv-hil $version\"" "$(head -5 "$build/share/man/lauv-hil.1")"
 # Hand-written copies of the version (the DBC's line is checked above; tests/package reads it).
-copies=$(cd "$source_dir" && git grep -n -F "\"$version\"" -- ':!CMakeLists.txt' ':!can-defs/lauv.dbc' 2>/dev/null;
-  cd "$source_dir" && git grep -n -F "lauv-hil $version" -- ':!can-defs/lauv.dbc' 2>/dev/null)
+if git -C "$source_dir" rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+  copies=$(cd "$source_dir" && { git grep -n -F "\"$version\"" -- ':!CMakeLists.txt' ':!can-defs/lauv.dbc';
+    git grep -n -F "lauv-hil $version" -- ':!can-defs/lauv.dbc'; })
+else  # a source tarball: the same over the files, the build folders left out
+  copies=$(cd "$source_dir" && { grep -rn -F "\"$version\"" --exclude-dir='build*' --exclude=CMakeLists.txt --exclude=lauv.dbc .;
+    grep -rn -F "lauv-hil $version" --exclude-dir='build*' --exclude=lauv.dbc .; })
+fi
 expect_eq "hand-written copies of the version" "" "$copies"
 finish
