@@ -51,6 +51,16 @@ expect_status "run --config NAME from \$LAUV_HIL_DATA" 0 env LAUV_HIL_DATA="$tmp
   --duration 0.5 --quiet --control none --set devices_on=serial --set "serial.tty_dir=$tmp/tty2" --log-dir "$tmp/run2"
 expect_contains "the named config was the one loaded" '4242' "$(cat "$tmp/run2/summary.json" "$tmp/run2/events.jsonl" 2>/dev/null)"
 
+# The search order: the current folder (a checkout) before $LAUV_HIL_DATA before the prefix.
+zg_config() { mkdir -p "$1/config" && printf 'extends: %s\nvehicle:\n  rigid_body:\n    z_G_m: %s\n' \
+  "$prefix/share/lauv-hil/config/lauv.yaml" "$2" >"$1/config/lauv.yaml"; }
+zg_config "$tmp/data" 0.02
+zg_config "$tmp/checkout" 0.03
+expect_status "trim with \$LAUV_HIL_DATA" 0 env LAUV_HIL_DATA="$tmp/data" "$hil" trim --delta-s 0 --json
+expect_contains "\$LAUV_HIL_DATA/config/lauv.yaml before the prefix's" '"zg":0.02' "$out"
+expect_status "trim in a checkout" 0 bash -c 'cd "$1" && LAUV_HIL_DATA="$2" "$3" trim --delta-s 0 --json' _ "$tmp/checkout" "$tmp/data" "$hil"
+expect_contains "./config/lauv.yaml before \$LAUV_HIL_DATA's" '"zg":0.03' "$out"
+
 # The installed on-board demo finds the installed DBC (it then fails on the missing CAN interface).
 expect_status "onboard demo from /" 1 "$prefix/bin/lauv-onboard-demo" --can lauvnone0 --quiet
 expect_contains "onboard demo got past the DBC" "lauvnone0" "$out"
