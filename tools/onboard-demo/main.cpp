@@ -43,10 +43,8 @@
 #include "controller.h"
 #include "dbc.h"
 #include "e2e.h"
-
-#ifndef LAUV_DEFAULT_DBC
-#define LAUV_DEFAULT_DBC "can-defs/lauv.dbc"
-#endif
+#include "config/data_paths.h"
+#include "lauv_version.h"
 
 namespace {
 
@@ -72,7 +70,7 @@ extern "C" void on_stop_signal(int signal_number) { g_stop_signal = signal_numbe
 
 struct Options {
   std::string can_interface = "vcan0";
-  std::string dbc_path = "can-defs/lauv.dbc";
+  std::string dbc_path;  // empty: the shipped can-defs/lauv.dbc, searched as lauv-hil does
   double boot_timeout_s = 20.0;
   MissionPlan plan;
   std::optional<double> duration_s;
@@ -375,7 +373,9 @@ class CsvLog {
  public:
   explicit CsvLog(const std::string& path) : file_(path.empty() ? nullptr : open_for_writing(path, "log")) {
     if (file_ == nullptr) return;
-    std::fputs("t_s,phase,depth_m,depth_ref_m,pitch_deg,pitch_ref_deg,heading_deg,heading_ref_deg,roll_deg,"
+    // t_s: the controller's own clock (CLOCK_MONOTONIC since it started); t_wall_s: CLOCK_REALTIME,
+    // the clock of truth.csv's t_wall_s, so the two logs line up row by row.
+    std::fputs("t_s,t_wall_s,phase,depth_m,depth_ref_m,pitch_deg,pitch_ref_deg,heading_deg,heading_ref_deg,roll_deg,"
                "rpm_cmd,rpm_actual,delta_s_rad,delta_r_rad,delta_roll_rad,"
                "fin0_cmd_rad,fin1_cmd_rad,fin2_cmd_rad,fin3_cmd_rad\n",
                file_);
@@ -390,8 +390,11 @@ class CsvLog {
   void row(double t_s, const Measurements& m, const ControlOutput& out, const std::optional<double>& actual_rpm) {
     if (file_ == nullptr) return;
     const std::string rpm_actual = actual_rpm ? fmt::format("{:.0f}", *actual_rpm) : "";
-    fmt::print(file_, "{:.3f},{},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.2f},{:.2f},{:.0f},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
-               t_s, to_string(out.phase), m.depth_m, out.depth_ref_m, rad_to_deg(m.pitch_rad),
+    timespec wall{};
+    clock_gettime(CLOCK_REALTIME, &wall);
+    const double wall_s = static_cast<double>(wall.tv_sec) + static_cast<double>(wall.tv_nsec) * 1e-9;
+    fmt::print(file_, "{:.3f},{:.6f},{},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.2f},{:.2f},{:.0f},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+               t_s, wall_s, to_string(out.phase), m.depth_m, out.depth_ref_m, rad_to_deg(m.pitch_rad),
                rad_to_deg(out.pitch_ref_rad), heading_deg_0_360(m.heading_rad), heading_deg_0_360(out.heading_ref_rad),
                rad_to_deg(m.roll_rad), out.thruster_enabled ? out.rpm : 0.0, rpm_actual, out.delta_s_rad,
                out.delta_r_rad, out.delta_roll_rad, out.fin_angles_rad[0], out.fin_angles_rad[1],
@@ -460,8 +463,11 @@ int parse_options(int argc, char** argv, Options& o) {
       "operational, 4 sensor data lost > 2 s, 5 --duration reached first, 128+N on signal N.",
       "lauv-onboard-demo"};
   app.get_formatter()->column_width(40);
+  app.set_version_flag("--version", lauv::version_line("lauv-onboard-demo"));
   app.add_option("--can", o.can_interface, "SocketCAN interface")->capture_default_str();
-  app.add_option("--dbc", o.dbc_path, "bus definition (messages and signals are used by name)")->capture_default_str();
+  app.add_option("--dbc", o.dbc_path,
+                 "bus definition (messages and signals are used by name; default can-defs/lauv.dbc searched in the "
+                 "checkout, $LAUV_HIL_DATA, PREFIX/share/lauv-hil)");
   app.add_option("--boot-timeout", o.boot_timeout_s, "seconds to wait for every device to be Operational (else exit 3)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -735,10 +741,13 @@ int main(int argc, char** argv) {
   };
   if (options.plan.depth_m <= options.plan.surfaced_depth_m)
     return error(fmt::format("--depth must be deeper than {} m", options.plan.surfaced_depth_m), kExitBadArguments);
-  // The default DBC is found from the repository root or, failing that, where it was built from.
-  std::error_code ignored;
-  if (options.dbc_path == "can-defs/lauv.dbc" && !std::filesystem::exists(options.dbc_path, ignored))
-    options.dbc_path = LAUV_DEFAULT_DBC;
+  if (options.dbc_path.empty()) {
+    try {
+      options.dbc_path = lauv::bridge::require_data_file("can-defs/lauv.dbc");
+    } catch (const lauv::bridge::DataFileError& e) {
+      return error(e.what(), kExitBadArguments);
+    }
+  }
 
   std::optional<lauv::can::Database> db;
   std::optional<Bus> bus;
