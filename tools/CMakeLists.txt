@@ -27,3 +27,7 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/onboard-serial/CMakeLists.txt AND TARGET lauv_onboard_controller)
   add_subdirectory(onboard-serial)
 endif()
+# The driver-side probe of tools/rt-report (needs the serial clients and the config loader).
+if(TARGET lauv_onboard_serial_clients)
+  add_subdirectory(rt-probe)
+endif()
