@@ -4,16 +4,22 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <atomic>
+#include <functional>
+#include <optional>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_facts.h"
 #include "child_process.h"
 #include "dbc.h"
 #include "e2e.h"
@@ -49,6 +55,7 @@ struct Bridge {
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   }
+  std::string run_dir() const { return dir + "/run"; }
   nlohmann::json stop_and_summary() {
     EXPECT_EQ(process.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
     return nlohmann::json::parse(read_file(dir + "/run/summary.json"));
@@ -68,6 +75,60 @@ double decode(const can::CanFrame& f, const std::string& message, const std::str
   return can::decode(dbc().message(message).signal(signal), f.data.data());
 }
 
+// The fact a test waits for instead of sleeping through the boot: the node's heartbeat says
+// Operational (boot_time_s is virtual time; a loaded host may take longer to get there).
+void expect_operational(TestCanSocket& bus, const std::string& heartbeat, const Bridge& bridge) {
+  ASSERT_TRUE(wait_for_operational(bus, dbc().message(heartbeat).id)) << heartbeat << " never said Operational\n"
+                                                                      << read_file(bridge.dir + "/bridge.out");
+}
+
+// The on-board computer's command loop: OBC_ThrusterCmd at 10 Hz from its own thread until
+// stopped, so the test can wait for facts (a status, a settled speed) while commands flow,
+// however late this process gets to read.
+class CommandLoop {
+ public:
+  CommandLoop(double rpm, std::uint8_t first_counter) : bus_("vcan0"), thread_([this, rpm, first_counter] {
+    for (std::uint8_t counter = first_counter; !stop_; ++counter) {
+      bus_.send(thruster_command(rpm, true, counter));
+      ++sent_;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }) {}
+  ~CommandLoop() { stop(); }
+  // Stops the loop; returns how many commands it sent.
+  int stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+    return sent_;
+  }
+
+ private:
+  TestCanSocket bus_;
+  std::atomic<bool> stop_{false};
+  std::atomic<int> sent_{0};
+  std::thread thread_;
+};
+
+// Receives MCU_ThrusterStatus frames until one satisfies pred (or the generous timeout); how
+// many status frames came before it (those that did not) goes to *skipped.
+std::optional<can::CanFrame> status_where(TestCanSocket& bus, const std::function<bool(const can::CanFrame&)>& pred,
+                                          int* skipped = nullptr, double timeout_s = kFactTimeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  const std::uint32_t id = dbc().message("MCU_ThrusterStatus").id;
+  int n = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    const auto f = bus.receive_id(id, std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count());
+    if (!f) break;
+    if (pred(*f)) {
+      if (skipped) *skipped = n;
+      return f;
+    }
+    ++n;
+  }
+  if (skipped) *skipped = n;
+  return std::nullopt;
+}
+
 // Parses a candump -l log into (time, id) pairs.
 std::vector<std::pair<double, std::uint32_t>> read_candump(const std::string& path) {
   std::vector<std::pair<double, std::uint32_t>> out;
@@ -83,9 +144,20 @@ std::vector<std::pair<double, std::uint32_t>> read_candump(const std::string& pa
   return out;
 }
 
+// Frames with this ID in the run's can.log: what the bridge has taken in so far (it never
+// sends an OBC ID itself).
+std::size_t frames_logged(const Bridge& bridge, std::uint32_t id) {
+  const auto lines = read_candump(bridge.run_dir() + "/can.log");
+  return static_cast<std::size_t>(std::count_if(lines.begin(), lines.end(), [&](const auto& l) { return l.second == id; }));
+}
+
 TEST(BusEndToEnd, EveryPeriodicMessageAtItsDbcCycleTime) {
   Bridge bridge("periods");
-  sleep_s(2.0);  // boot phase over
+  {
+    TestCanSocket bus("vcan0");
+    for (const char* hb : {"MCU_Heartbeat", "SCU_Heartbeat", "AHRS_Heartbeat", "DEPTH_Heartbeat", "LBL_Heartbeat", "GPS_Heartbeat"})
+      expect_operational(bus, hb, bridge);  // every node past its boot phase
+  }
   const std::string capture = bridge.dir + "/candump.log";
   // candump from can-utils, a real peer: 10 s of traffic.
   const auto r = run_command(fmt::format("timeout 10 candump -L vcan0 > {}; true", capture));
@@ -108,37 +180,44 @@ TEST(BusEndToEnd, EveryPeriodicMessageAtItsDbcCycleTime) {
 TEST(BusEndToEnd, ThrusterCommandChangesTheReportedRpmWithinOneStatusPeriod) {
   Bridge bridge("thruster");
   TestCanSocket bus("vcan0");
-  sleep_s(1.5);
+  expect_operational(bus, "MCU_Heartbeat", bridge);
   const auto& status = dbc().message("MCU_ThrusterStatus");
   bus.drain();
-  auto before = bus.receive_id(status.id, 0.5);
+  auto before = bus.receive_id(status.id, kFactTimeout_s);
   ASSERT_TRUE(before);
   EXPECT_EQ(decode(*before, status.name, "ActualRpm"), 0.0);
   bus.drain();
   bus.send(thruster_command(1000, true, 0));
-  const auto sent = std::chrono::steady_clock::now();
-  // The first status after the command already shows the motor spinning up (0.3 s lag).
-  auto after = bus.receive_id(status.id, 0.2);
-  ASSERT_TRUE(after);
-  EXPECT_LE(std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count(), 0.1 + 0.02);
-  EXPECT_GT(decode(*after, status.name, "ActualRpm"), 0.0);
-  // With commands at 10 Hz it settles at the set-point.
-  for (std::uint8_t i = 1; i < 20; ++i) {
-    bus.send(thruster_command(1000, true, i));
-    sleep_s(0.1);
-  }
-  bus.drain();
-  after = bus.receive_id(status.id, 0.2);
-  ASSERT_TRUE(after);
-  EXPECT_NEAR(decode(*after, status.name, "ActualRpm"), 1000.0, 30.0);
+  // Within one status period: the first status the motor controller reports after taking the
+  // command in already shows the motor spinning up (0.3 s lag). Judged by frames, not by this
+  // process's wall clock: one status may already have been on its way (queued in an earlier
+  // step, sent when due) when the command arrived, so the spin-up shows in the first or the
+  // second status after the command. A loaded host delays both alike.
+  int zero_rpm_statuses = -1;
+  auto after = status_where(
+      bus, [&](const can::CanFrame& f) { return decode(f, status.name, "ActualRpm") > 0.0; }, &zero_rpm_statuses);
+  ASSERT_TRUE(after) << "no status with the motor spinning";
+  EXPECT_LE(zero_rpm_statuses, 1) << "statuses still at 0 rpm after the command";
+  // With commands at 10 Hz it settles at the set-point (the fact waited for while they flow),
+  // and the watchdog stays quiet.
+  CommandLoop commands(1000, 1);
+  after = status_where(bus, [&](const can::CanFrame& f) { return std::abs(decode(f, status.name, "ActualRpm") - 1000.0) <= 30.0; });
+  ASSERT_TRUE(after) << "never settled at 1000 rpm";
   EXPECT_EQ(decode(*after, status.name, "FaultWatchdog"), 0.0);
+  const int sent = 1 + commands.stop();
+  // Every command was taken in before the stop (the last may still be in the kernel's queue).
+  EXPECT_TRUE(wait_until([&] { return frames_logged(bridge, 0x010) >= static_cast<std::size_t>(sent); }))
+      << frames_logged(bridge, 0x010) << " of " << sent;
   const auto summary = bridge.stop_and_summary();
-  EXPECT_EQ(summary["devices"]["motor_controller"]["frames_in"].get<int>(), 20);
+  EXPECT_EQ(summary["devices"]["motor_controller"]["frames_in"].get<int>(), sent);
 }
 
 TEST(BusEndToEnd, MalformedFramesFromCansendAreCountedAndIgnored) {
   Bridge bridge("malformed");
-  sleep_s(1.5);
+  {
+    TestCanSocket boot("vcan0");
+    expect_operational(boot, "MCU_Heartbeat", bridge);
+  }
   can::CanFrame good = thruster_command(700, true, 3);
   can::CanFrame bad_crc = thruster_command(1500, true, 4);
   bad_crc.data[7] ^= 0xFF;
@@ -150,12 +229,12 @@ TEST(BusEndToEnd, MalformedFramesFromCansendAreCountedAndIgnored) {
   // cansend from can-utils: a good command, a bad CRC, a short frame, an unknown OBC ID.
   for (const std::string& frame : {as_cansend(good, 8), as_cansend(bad_crc, 8), as_cansend(bad_crc, 5), std::string("01F#0102")}) {
     ASSERT_EQ(run_command("cansend vcan0 " + frame).exit_code, 0);
-    sleep_s(0.05);
   }
-  sleep_s(0.2);
+  // The fact: all four frames taken in (each is logged as it is received).
+  EXPECT_TRUE(wait_until([&] { return frames_logged(bridge, 0x010) + frames_logged(bridge, 0x01F) >= 4; }));
   TestCanSocket bus("vcan0");
   bus.drain();
-  const auto status = bus.receive_id(dbc().message("MCU_ThrusterStatus").id, 0.5);
+  const auto status = bus.receive_id(dbc().message("MCU_ThrusterStatus").id, kFactTimeout_s);
   const auto summary = bridge.stop_and_summary();
   const auto& mcu = summary["devices"]["motor_controller"];
   EXPECT_EQ(mcu["frames_in"].get<int>(), 1);
@@ -173,42 +252,41 @@ TEST(BusEndToEnd, MalformedFramesFromCansendAreCountedAndIgnored) {
 TEST(BusEndToEnd, StoppingTheCommandsTripsTheThrusterWatchdog) {
   Bridge bridge("watchdog");
   TestCanSocket bus("vcan0");
-  sleep_s(1.5);
-  for (std::uint8_t i = 0; i < 10; ++i) {
-    bus.send(thruster_command(1200, true, i));
-    sleep_s(0.1);
-  }
+  expect_operational(bus, "MCU_Heartbeat", bridge);
   const auto& status = dbc().message("MCU_ThrusterStatus");
-  bus.drain();
-  auto s = bus.receive_id(status.id, 0.2);
-  ASSERT_TRUE(s);
+  auto commands = std::make_unique<CommandLoop>(1200, 0);
+  // While commands arrive at 10 Hz: spinning up, no watchdog.
+  auto s = status_where(bus, [&](const can::CanFrame& f) { return decode(f, status.name, "ActualRpm") > 300.0; });
+  ASSERT_TRUE(s) << "the motor never spun up";
   EXPECT_EQ(decode(*s, status.name, "FaultWatchdog"), 0.0);
-  sleep_s(0.8);  // silence > 0.5 s
-  bus.drain();
-  s = bus.receive_id(status.id, 0.2);
-  ASSERT_TRUE(s);
-  EXPECT_EQ(decode(*s, status.name, "FaultWatchdog"), 1.0);
+  commands.reset();
+  // Silence: the watchdog trips (0.5 s of virtual time without a command) ...
+  s = status_where(bus, [&](const can::CanFrame& f) { return decode(f, status.name, "FaultWatchdog") == 1.0; });
+  ASSERT_TRUE(s) << "the watchdog never tripped";
   const double rpm_then = decode(*s, status.name, "ActualRpm");
-  sleep_s(1.0);
-  bus.drain();
-  s = bus.receive_id(status.id, 0.2);
-  ASSERT_TRUE(s);
-  EXPECT_LT(decode(*s, status.name, "ActualRpm"), 0.2 * rpm_then);  // ramping to zero (0.3 s lag)
+  // ... and the motor ramps to zero (0.3 s lag).
+  EXPECT_TRUE(status_where(bus, [&](const can::CanFrame& f) { return decode(f, status.name, "ActualRpm") < 0.2 * rpm_then; }))
+      << "the motor kept turning at " << rpm_then << " rpm";
   bridge.stop_and_summary();
-  EXPECT_NE(read_file(bridge.dir + "/run/events.jsonl").find("\"watchdog\""), std::string::npos);
+  const std::string events = read_file(bridge.run_dir() + "/events.jsonl");
+  EXPECT_NE(events.find("\"watchdog\""), std::string::npos);
 }
 
 TEST(BusEndToEnd, SurvivesTheInterfaceGoingDownAndUp) {
   Bridge bridge("linkdown");
-  sleep_s(1.5);
+  {
+    TestCanSocket boot("vcan0");
+    ASSERT_TRUE(boot.receive_id(dbc().message("AHRS_Euler").id, kFactTimeout_s)) << read_file(bridge.dir + "/bridge.out");
+  }
   ASSERT_EQ(run_command("ip link set vcan0 down").exit_code, 0);
-  sleep_s(1.0);
+  const std::string events_path = bridge.run_dir() + "/events.jsonl";
+  EXPECT_TRUE(wait_for_text(events_path, "link_down")) << read_file(events_path);
   ASSERT_EQ(run_command("ip link set vcan0 up").exit_code, 0);
-  sleep_s(1.5);
+  EXPECT_TRUE(wait_for_text(events_path, "link_up")) << read_file(events_path);
   ASSERT_TRUE(bridge.process.running()) << read_file(bridge.dir + "/bridge.out");
   TestCanSocket bus("vcan0");
   bus.drain();
-  EXPECT_TRUE(bus.receive_id(dbc().message("AHRS_Euler").id, 0.5));  // frames flow again
+  EXPECT_TRUE(bus.receive_id(dbc().message("AHRS_Euler").id, kFactTimeout_s));  // frames flow again
   const auto summary = bridge.stop_and_summary();
   EXPECT_GE(summary["bus"]["link_losses"].get<int>(), 1);
   EXPECT_GE(summary["bus"]["reopens"].get<int>(), 1);
@@ -220,15 +298,16 @@ TEST(BusEndToEnd, SurvivesTheInterfaceGoingDownAndUp) {
 TEST(BusEndToEnd, NoCommandLostWhileCangenFloodsTheBus) {
   Bridge bridge("flood");
   TestCanSocket bus("vcan0");
-  sleep_s(1.5);
+  expect_operational(bus, "MCU_Heartbeat", bridge);
   // cangen with no gap: tens of thousands of unrelated frames per second.
   ChildProcess flood({"cangen", "vcan0", "-g", "0", "-I", "5A5", "-L", "8", "-D", "i"}, bridge.dir + "/cangen.out");
-  sleep_s(0.3);
+  ASSERT_TRUE(bus.receive_id(0x5A5, kFactTimeout_s)) << "cangen never flooded";  // the flood is on
   for (int i = 0; i < 100; ++i) {
     bus.send(thruster_command(900, true, static_cast<std::uint8_t>(i % 16)));
-    sleep_s(0.02);
+    sleep_s(0.02);  // the driver's command rate (50 Hz)
   }
-  sleep_s(0.2);
+  // Every command taken in (logged on receipt) while the flood still runs.
+  EXPECT_TRUE(wait_until([&] { return frames_logged(bridge, 0x010) >= 100; })) << frames_logged(bridge, 0x010);
   flood.stop(SIGINT);
   const auto summary = bridge.stop_and_summary();
   EXPECT_EQ(summary["devices"]["motor_controller"]["frames_in"].get<int>(), 100);
@@ -242,12 +321,14 @@ TEST(BusEndToEnd, OneRunMixesCanAndSerialDevices) {
                           "serial.tty_dir=" + tty, "--set", "serial.devices.broom.enabled=false", "--set",
                           "serial.devices.scrtv4.enabled=false", "--set", "serial.devices.keller.enabled=false", "--set",
                           "serial.devices.ahrs.enabled=false", "--set", "serial.devices.umodem.enabled=false"});
-  sleep_s(2.5);
   TestCanSocket bus("vcan0");
+  expect_operational(bus, "AHRS_Heartbeat", bridge);
   bus.drain();
-  EXPECT_TRUE(bus.receive_id(dbc().message("AHRS_Euler").id, 0.5));
-  EXPECT_FALSE(bus.receive_id(dbc().message("GPS_Heartbeat").id, 1.5));  // not on CAN any more
-  const auto nmea = run_command("timeout 2 cat " + tty + "/gps; true");
+  EXPECT_TRUE(bus.receive_id(dbc().message("AHRS_Euler").id, kFactTimeout_s));
+  // Not on CAN any more: no GPS heartbeat among 1.5 s of the other nodes' (1 s period).
+  EXPECT_FALSE(bus.receive_id(dbc().message("GPS_Heartbeat").id, 1.5));
+  // The epochs come every second (the first fix after 3 s); give a loaded host time.
+  const auto nmea = run_command("timeout 10 sh -c 'grep -m1 -a GPZDA " + tty + "/gps'; true");
   EXPECT_NE(nmea.out.find("$GPZDA,"), std::string::npos) << nmea.out << nmea.err;
   const auto summary = bridge.stop_and_summary();
   EXPECT_TRUE(summary["serial"].contains("gps"));

@@ -26,11 +26,13 @@
 
 #include <fmt/format.h>
 
+#include "bridge_facts.h"
 #include "child_process.h"
 #include "driver_protocols.h"
 #include "config/bridge_config.h"
 #include "pty_driver.h"
 #include "run_command.h"
+#include "serial_traffic_log.h"
 #include "test_paths.h"
 #include "truth_log.h"
 
@@ -40,8 +42,14 @@ namespace {
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 // The bridge takes the driver's bytes in at its next 10 ms physics step.
 constexpr double kBridgeStep_s = 0.01;
-// A shared 2-core host: generous, but far below any of the drivers' own timeouts.
+// A shared 2-core host: generous, but far below any of the drivers' own timeouts. Judged on
+// the median over all replies (expect_latency()), never on a single reply: how late the
+// slowest replies are on a loaded host is tools/rt-report's business, not a test verdict.
 constexpr double kSchedulingTolerance_s = 0.030;
+// How long the test waits for a reply before calling it missing (far above any latency).
+constexpr double kReplyTimeout_s = 2.0;
+// Latencies in the daemon's virtual time (serial-<device>.log t_sim): its step quantises them.
+constexpr double kVirtualTimeSlack_s = kBridgeStep_s + 1e-6;
 // A stamp of this process can be late by a scheduling slice: a reply may look this much shorter.
 constexpr double kReaderSlack_s = 0.001;
 // A reply whose bytes take at least this long on the wire has its pacing checked.
@@ -77,6 +85,12 @@ class BridgeRun {
   std::string tty(const std::string& name) const { return tty_ + "/" + name; }
   std::string output() const { return read_file(dir_ + "/bridge.out"); }
   std::string run_file(const std::string& name) const { return read_file(dir_ + "/run/" + name); }
+  std::string run_dir() const { return dir_ + "/run"; }
+  // The fact a driver waits for instead of sleeping through the device's boot: the daemon's
+  // virtual time is past it (the twins boot in virtual time; a loaded host takes longer).
+  void wait_past_boot(double boot_s) const {
+    ASSERT_TRUE(wait_for_sim_time(run_dir(), boot_s + 0.05)) << "the bridge never reached t = " << boot_s << " s\n" << output();
+  }
   // Stops the bridge (SIGTERM) and reads its truth.
   TruthLog stop() {
     EXPECT_EQ(bridge_->stop(SIGTERM), 0) << output();
@@ -113,12 +127,23 @@ class TimingStats {
   TimingStats(std::string device, int baud, double device_latency_s)
       : device_(std::move(device)), byte_time_s_(byte_time_s(baud)), device_latency_s_(device_latency_s) {}
 
-  // The whole reply is in within the device's latency + its time on the wire (+ tolerance).
+  // The whole reply is in within the device's latency + its time on the wire (+ tolerance):
+  // recorded here, judged over all replies by expect_latency().
   void check_latency(const ReplyTiming& t, const std::string& what) {
     const double latency_s = t.last_byte_s - t.request_s;
     const double limit_s = device_latency_s_ + kBridgeStep_s + static_cast<double>(t.bytes) * byte_time_s_ + kSchedulingTolerance_s;
-    EXPECT_LE(latency_s, limit_s) << device_ << " " << what << ": " << t.bytes << " bytes";
     latencies_s_.push_back(latency_s);
+    excess_s_.push_back(latency_s - limit_s);
+    if (latency_s > limit_s) late_.push_back(fmt::format("{}: {:.1f} ms (limit {:.1f} ms)", what, latency_s * 1e3, limit_s * 1e3));
+  }
+  // The median reply is within its limit: a twin that answered a step or more too late every
+  // time fails; a loaded host delaying some replies (this process's reads included) does not.
+  void expect_latency(std::size_t at_least) const {
+    ASSERT_GE(excess_s_.size(), std::max<std::size_t>(at_least, 1)) << device_ << ": too few replies to judge the latency";
+    std::vector<double> sorted = excess_s_;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_LE(sorted[sorted.size() / 2], 0.0) << device_ << ": the median reply is late; late replies:\n"
+                                              << fmt::format("{}", fmt::join(late_, "\n"));
   }
   // A long reply's bytes arrive no faster than the baud rate: first to last byte at least
   // 0.8 x bytes x 10 / baud (- 1 ms for this process's stamps). On a shared host a descheduled reader (or a late bridge wake)
@@ -150,17 +175,17 @@ class TimingStats {
       return fmt::format("median {:.2f} p95 {:.2f} max {:.2f}", v[v.size() / 2] * scale,
                          v[std::min(v.size() - 1, v.size() * 95 / 100)] * scale, v.back() * scale);
     };
-    return fmt::format("{}: {} replies; latency [ms] {}; pacing span/wire {} ({} of {} under 0.8); |value error| {}", device_,
-                       latencies_s_.size(), stats(latencies_s_, 1e3), stats(pacing_ratio_, 1.0), too_fast_.size(),
-                       pacing_ratio_.size(), stats(value_errors_, 1.0));
+    return fmt::format("{}: {} replies; latency [ms] {} ({} over the limit); pacing span/wire {} ({} of {} under 0.8); |value error| {}",
+                       device_, latencies_s_.size(), stats(latencies_s_, 1e3), late_.size(), stats(pacing_ratio_, 1.0),
+                       too_fast_.size(), pacing_ratio_.size(), stats(value_errors_, 1.0));
   }
 
  private:
   std::string device_;
   double byte_time_s_;
   double device_latency_s_;
-  std::vector<double> latencies_s_, pacing_ratio_, value_errors_;
-  std::vector<std::string> too_fast_;
+  std::vector<double> latencies_s_, excess_s_, pacing_ratio_, value_errors_;
+  std::vector<std::string> too_fast_, late_;
 };
 
 // The envelope of a truth quantity over the rows around a receive time: the device sampled
@@ -215,6 +240,50 @@ struct StampedStream {
   }
 };
 
+// The twin's (or the driver's) bytes as the daemon logged them, stamped with its t_sim.
+StampedStream logged_stream(const BridgeRun& run, const std::string& log, bool from_device) {
+  const SimStampedBytes b = serial_stream(load_serial_log(run.run_dir() + "/" + log), from_device);
+  StampedStream s;
+  s.bytes = b.bytes;
+  s.t = b.t_sim_s;
+  return s;
+}
+
+// A periodic stream judged in the daemon's virtual time (its log's t_sim, where a reply's
+// bytes left), over all of it: frame k falls in slot k of the period's grid from the first
+// (round((t_k - t_0) / period) = k: none missing, none extra, each within half a period of its
+// slot) and the mean period over the whole span is the nominal one within 1 %.
+void expect_periodic(const std::vector<double>& starts_sim_s, double period_s, const std::string& what) {
+  ASSERT_GE(starts_sim_s.size(), 3u) << what;
+  for (std::size_t k = 1; k < starts_sim_s.size(); ++k) {
+    const double slots = (starts_sim_s[k] - starts_sim_s[0]) / period_s;
+    EXPECT_EQ(std::lround(slots), static_cast<long>(k)) << what << " " << k << " at t_sim " << starts_sim_s[k];
+  }
+  const double mean_s = (starts_sim_s.back() - starts_sim_s.front()) / static_cast<double>(starts_sim_s.size() - 1);
+  EXPECT_NEAR(mean_s, period_s, 0.01 * period_s) << what << " mean period";
+}
+
+// Where each line of a text stream that starts with `prefix` begins (NMEA devices).
+std::vector<std::size_t> line_positions(const StampedStream& s, const std::string& prefix) {
+  std::vector<std::size_t> out;
+  for (std::size_t at = s.bytes.find(prefix); at != std::string::npos; at = s.bytes.find(prefix, at + 1))
+    if (at == 0 || s.bytes[at - 1] == '\n') out.push_back(at);
+  return out;
+}
+// Their stamps (t_sim for a logged stream).
+std::vector<double> logged_line_starts(const StampedStream& s, const std::string& prefix) {
+  std::vector<double> out;
+  for (std::size_t at : line_positions(s, prefix)) out.push_back(s.t[at]);
+  return out;
+}
+
+// The first of `times` after t (or -1).
+double first_after(const std::vector<double>& times, double t) {
+  for (double x : times)
+    if (x > t) return x;
+  return -1.0;
+}
+
 std::vector<LuclFrame> lucl_frames(const StampedStream& s, std::string& problem) {
   std::vector<LuclFrame> out;
   std::size_t i = 0;
@@ -258,7 +327,7 @@ int le16(const std::string& p, std::size_t i) {
 
 // One request/reply exchange with a LUCL device: the reply must be exactly one frame.
 LuclFrame lucl_exchange(int fd, const std::vector<std::uint8_t>& request, std::size_t reply_bytes, TimingStats& stats,
-                        const std::string& what, double timeout_s = 0.5) {
+                        const std::string& what, double timeout_s = kReplyTimeout_s) {
   const double t_request = write_all(fd, request);
   const auto chunks = read_exactly_timed(fd, reply_bytes, timeout_s);
   StampedStream s;
@@ -286,23 +355,25 @@ TEST(SerialDevicesEndToEnd, BroomStartupThenActuateAt10HzMatchesTruthRpm) {
   // discard; one 0x00, wait 100 ms, read one byte, which must be 0x2A.
   int fd = open_like_a_driver(path, B115200);
   ASSERT_GE(fd, 0) << run.output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the MCU boots (0.2 s)
+  run.wait_past_boot(0.2);  // the MCU boots (0.2 s)
   const std::vector<std::uint8_t> ten_zeros(10, 0x00);
   write_all(fd, ten_zeros);
-  const std::string probe_answers = joined(read_chunks_for(fd, 0.1));
+  const std::string probe_answers = read_exactly(fd, 40, kReplyTimeout_s);
   // Every stray byte gets "lost synchronization" (vector 2).
   std::string ten_e1;
   for (int i = 0; i < 10; ++i) ten_e1 += as_string({0x2A, 0x01, 0xE1, 0xCA});
   EXPECT_EQ(probe_answers, ten_e1) << hex(probe_answers);
-  const double t_probe = write_all(fd, std::vector<std::uint8_t>{0x00});
-  const auto first = read_exactly_timed(fd, 1, 0.1);
-  ASSERT_EQ(joined(first), "\x2A") << "baud probe not answered within 100 ms";
-  EXPECT_LE(first.front().t_wall_s - t_probe, 0.050 + kSchedulingTolerance_s);  // "within about 50 ms"
+  write_all(fd, std::vector<std::uint8_t>{0x00});
+  const auto first = read_exactly_timed(fd, 1, kReplyTimeout_s);
+  ASSERT_EQ(joined(first), "\x2A") << "baud probe not answered";
+  // "Within about 50 ms": judged after the run on the daemon's own clock (serial-broom.log).
+  // The rest of the probe's E1 frame: DUNE flushes it after its reopen; the test waits for
+  // it first, so that no late byte of it can land in the VERSION reply.
+  EXPECT_EQ(hex(read_exactly(fd, 3, kReplyTimeout_s)), "01 e1 ca");
   ::close(fd);  // DUNE reopens the port after the probe
   fd = open_like_a_driver(path, B115200);
   ASSERT_GE(fd, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  flush_input(fd);  // the rest of the probe's E1 frame
+  flush_input(fd);
 
   // 1. VERSION -> 1.2.0 (vector 3).
   const LuclFrame version = lucl_exchange(fd, lucl_frame(0x00), 7, stats, "VERSION");
@@ -368,6 +439,25 @@ TEST(SerialDevicesEndToEnd, BroomStartupThenActuateAt10HzMatchesTruthRpm) {
   ASSERT_FALSE(truth.empty());
   EXPECT_EQ(actuate.size(), 100u);
   EXPECT_EQ(states, 5);
+  {
+    // The baud probe's answer in the daemon's time: the single 0x00 taken in -> the first
+    // byte of the twin's answer, within about 50 ms (broom.md).
+    const auto blocks = load_serial_log(run.run_dir() + "/serial-broom.log");
+    double t_single_zero = -1, t_answer = -1;
+    std::size_t zeros = 0;  // the eleventh 0x00 the driver wrote is the probe
+    for (const auto& b : blocks) {
+      if (t_single_zero < 0 && !b.from_device) {
+        zeros += static_cast<std::size_t>(std::count(b.bytes.begin(), b.bytes.end(), '\0'));
+        if (zeros >= 11) t_single_zero = b.t_sim_s;
+      } else if (t_single_zero >= 0 && b.from_device) {
+        t_answer = b.t_sim_s;
+        break;
+      }
+    }
+    ASSERT_GE(t_single_zero, 0.0) << "no eleventh 0x00 in serial-broom.log";
+    ASSERT_GE(t_answer, 0.0);
+    EXPECT_LE(t_answer - t_single_zero, 0.050) << "the probe's answer in virtual time";
+  }
 
   for (const auto& a : actuate) {
     // The motor's speed when the twin answered, in DUNE's rpm (truncation loses < 1 rpm,
@@ -385,6 +475,7 @@ TEST(SerialDevicesEndToEnd, BroomStartupThenActuateAt10HzMatchesTruthRpm) {
   ASSERT_EQ(actuate.size(), 100u);
   EXPECT_NEAR(static_cast<double>(actuate[49].rpm), 1250.0, 2.0);
   EXPECT_NEAR(static_cast<double>(actuate[99].rpm), -625.0, 2.0);
+  stats.expect_latency(100);
   std::printf("%s\n", stats.summary().c_str());
   // The decoded log understood the same frames.
   const std::string decoded = run.run_file("serial-broom.decoded.log");
@@ -401,7 +492,7 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
   TimingStats stats("scrtv4", 115200, 0.001);
   const int fd = open_like_a_driver(run.tty("scrtv4"), B115200);
   ASSERT_GE(fd, 0) << run.output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // boot (0.2 s)
+  run.wait_past_boot(0.2);
 
   // 1. STATE [0], then CHECK_FUSES: a 0x0C frame, fuses OK (vectors 1-3; no reply to rate 0).
   write_all(fd, lucl_frame(0x01, {0x00}));
@@ -434,10 +525,10 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
   EXPECT_EQ(demand_for(0, 0.0), 100);  // vector 8
   // 4. STATE [10]: a 0x01 frame within 1 s.
   const double t_rate = write_all(fd, lucl_frame(0x01, {10}));
-  const auto first = read_exactly_timed(fd, 52, 1.0);
+  const auto first = read_exactly_timed(fd, 52, 1.0 + kReplyTimeout_s);
   ASSERT_EQ(total_bytes(first), 52u);
   EXPECT_EQ(static_cast<std::uint8_t>(joined(first)[2]), 0x01);
-  EXPECT_LE(first.back().t_wall_s - t_rate, 1.0);
+  EXPECT_LE(first.back().t_wall_s - t_rate, 1.0 + kReplyTimeout_s);  // "within 1 s": in virtual time below
 
   // Periodic: the allocator commands all four fins at 20 Hz (80 SERVO_SET/s) for 10 s, a
   // slow sine of 10 deg amplitude, a quarter period apart; the device streams STATE.
@@ -477,19 +568,14 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
   const auto frames = lucl_frames(stream, problem);
   EXPECT_TRUE(problem.empty()) << problem;
   ASSERT_GE(frames.size(), 95u);  // 10 s at 10 Hz
-  double previous_s = 0;
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const LuclFrame& f = frames[k];
     ASSERT_EQ(f.cmd, 0x01) << "only STATE frames: SERVO_SET has no reply";
     ASSERT_EQ(f.payload.size(), 48u);
-    // Pacing of the 52-byte frame, and the 10 Hz stream's period.
+    // Pacing of the 52-byte frame (the 10 Hz period: below, on the daemon's clock).
     ReplyTiming t;
     t.first_byte_s = f.first_byte_s, t.last_byte_s = f.last_byte_s, t.bytes = f.length;
     stats.check_pacing(t, fmt::format("STATE {}", k));
-    if (k > 0) {
-      EXPECT_NEAR(f.first_byte_s - previous_s, 0.1, kSchedulingTolerance_s) << "STATE " << k;
-    }
-    previous_s = f.first_byte_s;
     for (int i = 0; i < 4; ++i) {
       const std::size_t b = 12 * static_cast<std::size_t>(i);
       // DUNE: theta = rad(P - E-) x dir; current mA / 1000.
@@ -514,6 +600,25 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
       worst_deg = std::max(worst_deg, std::abs(r.fin_rad[static_cast<std::size_t>(i)] - commands[k].angle_rad[i]) * kDegPerRad);
   }
   EXPECT_LT(worst_deg, 1.5) << "fins do not follow SERVO_SET";
+  {
+    // The stream's 10 Hz and the start-up's "within 1 s", in the daemon's virtual time
+    // (serial-scrtv4.log): every STATE frame the twin sent, from the first.
+    const StampedStream logged = logged_stream(run, "serial-scrtv4.log", true);
+    std::string log_problem;
+    const auto logged_frames = lucl_frames(logged, log_problem);
+    EXPECT_TRUE(log_problem.empty()) << log_problem;
+    std::vector<double> state_starts;
+    for (const auto& f : logged_frames)
+      if (f.cmd == 0x01 && f.payload.size() == 48u) state_starts.push_back(f.first_byte_s);
+    ASSERT_GE(state_starts.size(), frames.size()) << "the test read more STATE frames than the daemon logged";
+    expect_periodic(state_starts, 0.1, "STATE");
+    const StampedStream requests = logged_stream(run, "serial-scrtv4.log", false);
+    const std::string rate_10 = as_string(lucl_frame(0x01, {10}));
+    const auto at = requests.bytes.find(rate_10);
+    ASSERT_NE(at, std::string::npos) << "no STATE [10] in serial-scrtv4.log";
+    EXPECT_LE(state_starts.front() - requests.t[at], 1.0) << "first STATE after STATE [10], virtual time";
+  }
+  stats.expect_latency(3);
   stats.expect_paced(90);
   std::printf("%s; fin tracking 50 ms after a command: max %.2f deg\n", stats.summary().c_str(), worst_deg);
   const std::string decoded = run.run_file("serial-scrtv4.decoded.log");
@@ -529,7 +634,7 @@ TEST(SerialDevicesEndToEnd, KellerStartupZeroingThenP1AndTob1At10HzMatchTruthDep
   TimingStats stats("keller", 9600, 0.050);
   const int fd = open_like_a_driver(run.tty("keller"), B9600);
   ASSERT_GE(fd, 0) << run.output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // boot (0.1 s)
+  run.wait_past_boot(0.1);
   // One exchange: flush, write, 5-byte echo identical, then exactly reply_n bytes with a CRC.
   struct KellerReply {
     std::string frame;
@@ -538,7 +643,7 @@ TEST(SerialDevicesEndToEnd, KellerStartupZeroingThenP1AndTob1At10HzMatchTruthDep
   const auto exchange = [&](const std::string& request, std::size_t reply_n, const std::string& what) {
     flush_input(fd);
     const double t_request = write_all(fd, request);
-    const auto chunks = read_exactly_timed(fd, request.size() + reply_n, 1.0);
+    const auto chunks = read_exactly_timed(fd, request.size() + reply_n, kReplyTimeout_s);
     const std::string got = joined(chunks);
     EXPECT_EQ(got.size(), request.size() + reply_n) << what << ": " << hex(got);
     EXPECT_EQ(got.substr(0, request.size()), request) << what << ": echo";
@@ -609,6 +714,7 @@ TEST(SerialDevicesEndToEnd, KellerStartupZeroingThenP1AndTob1At10HzMatchTruthDep
     const double water_degC = env.surface_temperature_degC + env.temperature_gradient_degC_per_m * 0.5 * (z.lo + z.hi);
     EXPECT_NEAR(be_float(r.frame, 2), water_degC, 5 * 0.01 + 0.01);  // noise 0.01, quantum 0.01
   }
+  stats.expect_latency(200);
   stats.expect_paced(200);
   std::printf("%s (depth error in m)\n", stats.summary().c_str());
   const std::string decoded = run.run_file("serial-keller.decoded.log");
@@ -626,7 +732,7 @@ TEST(SerialDevicesEndToEnd, Gx3StartupThenCcPollsAt50HzMatchTruthAttitudeAndRate
   TimingStats stats("3dm-gx3", 115200, 0.0);
   const int fd = open_like_a_driver(run.tty("ahrs"), B115200);
   ASSERT_GE(fd, 0) << run.output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // boot (0.5 s)
+  run.wait_past_boot(0.5);
   const auto exchange = [&](const std::string& command, std::size_t reply_n, const std::string& what, double timeout_s) {
     const double t_request = write_all(fd, command);
     const auto chunks = read_exactly_timed(fd, reply_n, timeout_s);
@@ -654,7 +760,7 @@ TEST(SerialDevicesEndToEnd, Gx3StartupThenCcPollsAt50HzMatchTruthAttitudeAndRate
   const double t_start = wall_now_s();
   for (int k = 0; k < 500; ++k) {
     while (wall_now_s() < t_start + 0.02 * k) std::this_thread::sleep_for(std::chrono::microseconds(300));
-    auto [frame, t] = exchange("\xCC", 79, fmt::format("CC {}", k), 0.25);
+    auto [frame, t] = exchange("\xCC", 79, fmt::format("CC {}", k), kReplyTimeout_s);
     samples.push_back({frame, t});
   }
   // Exactly one frame per poll: nothing left over.
@@ -714,6 +820,7 @@ TEST(SerialDevicesEndToEnd, Gx3StartupThenCcPollsAt50HzMatchTruthAttitudeAndRate
                                       (static_cast<std::uint8_t>(f[75]) << 8) | static_cast<std::uint8_t>(f[76]));
   }();
   EXPECT_NEAR(span_ticks / 62500.0, samples.back().t.request_s - samples.front().t.request_s, 0.1);
+  stats.expect_latency(500);
   stats.expect_paced(500);
   std::printf("%s; worst Euler %.3f deg, worst rate %.5f rad/s\n", stats.summary().c_str(), worst_euler_deg, worst_rate);
   const std::string decoded = run.run_file("serial-ahrs.decoded.log");
@@ -777,7 +884,7 @@ TEST(SerialDevicesEndToEnd, MicroModemConfigurationThenTransponderPingsMatchGeom
   TimingStats stats("umodem", 19200, 0.100);
   const int fd = open_like_a_driver(run.tty("umodem"), B19200);
   ASSERT_GE(fd, 0) << run.output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(600));  // boot (0.5 s)
+  run.wait_past_boot(0.5);
   flush_input(fd);  // 1. DUNE flushes at open
   StampedStream stream;
   struct Sent {
@@ -799,12 +906,23 @@ TEST(SerialDevicesEndToEnd, MicroModemConfigurationThenTransponderPingsMatchGeom
   // Ping cycle: benthos1 and benthos2 (25000 and 27000 Hz replies) every 3 s + 0.5 s of
   // blocking; a range report for beacon 0 after the first ping.
   const auto& cfg = shipped_config();
+  // The fact a driver waits for: the line it expects has come in whole (not a fixed window).
+  const auto read_until_heard = [&](const std::string& prefix, std::size_t from, double timeout_s) {
+    const double give_up = wall_now_s() + timeout_s;
+    const auto heard = [&] {
+      const auto at = stream.bytes.find(prefix, from);
+      return at != std::string::npos && stream.bytes.find("\r\n", at) != std::string::npos;
+    };
+    while (!heard() && wall_now_s() < give_up) stream.add(read_chunks_for(fd, 0.05));
+    EXPECT_TRUE(heard()) << "no " << prefix << " line";
+  };
   const double t_pings = wall_now_s();
   std::string report;
   for (int ping = 0; ping < 3; ++ping) {
     while (wall_now_s() < t_pings + 3.5 * ping) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const std::size_t from = stream.bytes.size();
     send("$CCPNT,26000,5,5,2000,25000,27000,0,0,1\r\n");
-    stream.add(read_chunks_for(fd, 2.5));
+    read_until_heard("$SNTTA", from, 2.3 + kReplyTimeout_s);
     if (ping == 0) {
       // The range of beacon 0 from the $SNTTA just heard, as DUNE reports it (integer metres).
       std::vector<std::string> problems;
@@ -814,8 +932,9 @@ TEST(SerialDevicesEndToEnd, MicroModemConfigurationThenTransponderPingsMatchGeom
           report = with_checksum(fmt::format("CCMUC,1,15,{:04X}", 0x1000 | static_cast<int>(std::strtod(f[1].c_str(), nullptr) * 1500.0)));
       }
       ASSERT_FALSE(report.empty());
+      const std::size_t report_from = stream.bytes.size();
       send(report);
-      stream.add(read_chunks_for(fd, 1.4));
+      read_until_heard("$CATXF", report_from, 1.4 + kReplyTimeout_s);
     }
   }
   stream.add(read_chunks_for(fd, 0.2));
@@ -867,7 +986,7 @@ TEST(SerialDevicesEndToEnd, MicroModemConfigurationThenTransponderPingsMatchGeom
       EXPECT_EQ(r[0].text.substr(0, r[0].text.find('*')), "$CAMUC" + report.substr(6, report.find('*') - 6));
       EXPECT_EQ(fields_of(r[1].text)[0], "CATXP");
       EXPECT_EQ(fields_of(r[2].text)[0], "CATXF");
-      EXPECT_LE(r[2].last_byte_s - sent[k].t_wall_s, 1.4);
+      // "All within 1.4 s": in virtual time below.
       stats.check_latency({sent[k].t_wall_s, r[0].first_byte_s, r[0].last_byte_s, r[0].bytes}, "CAMUC");
       continue;
     }
@@ -880,7 +999,7 @@ TEST(SerialDevicesEndToEnd, MicroModemConfigurationThenTransponderPingsMatchGeom
     ASSERT_EQ(f.size(), 6u) << r[1].text;
     ASSERT_EQ(f[0], "SNTTA");
     EXPECT_GE(r[1].first_byte_s - sent[k].t_wall_s, 2.0);
-    EXPECT_LE(r[1].first_byte_s - sent[k].t_wall_s, 2.3 + kSchedulingTolerance_s);
+    // At most 2.3 s: in virtual time below.
     EXPECT_TRUE(f[3].empty() && f[4].empty()) << "channels C and D have no transponder";
     for (int beacon = 0; beacon < 2; ++beacon) {
       ASSERT_FALSE(f[1 + static_cast<std::size_t>(beacon)].empty()) << r[1].text;
@@ -901,7 +1020,31 @@ TEST(SerialDevicesEndToEnd, MicroModemConfigurationThenTransponderPingsMatchGeom
   for (const auto& l : lines)
     if (l.text.rfind("$CAREV,", 0) == 0) revs.push_back(l.first_byte_s);
   ASSERT_GE(revs.size(), 5u);
-  for (std::size_t i = 1; i < revs.size(); ++i) EXPECT_LE(revs[i] - revs[i - 1], 10.0 + kSchedulingTolerance_s);
+  {
+    // The daemon's virtual time (serial-umodem.log): $SNTTA 2.0-2.3 s after each $CCPNT was
+    // taken in, the range report's $CATXF within 1.4 s, $CAREV at least every 10 s.
+    const StampedStream modem = logged_stream(run, "serial-umodem.log", true);
+    const StampedStream driver = logged_stream(run, "serial-umodem.log", false);
+    const auto pings = logged_line_starts(driver, "$CCPNT,");
+    const auto sntta = logged_line_starts(modem, "$SNTTA,");
+    ASSERT_EQ(pings.size(), 3u);
+    for (double t_ping : pings) {
+      const double t_reply = first_after(sntta, t_ping);
+      ASSERT_GE(t_reply, 0.0) << "no $SNTTA after the $CCPNT at t_sim " << t_ping;
+      EXPECT_GE(t_reply - t_ping, 2.0) << "t_sim " << t_ping;
+      EXPECT_LE(t_reply - t_ping, 2.3 + kVirtualTimeSlack_s) << "t_sim " << t_ping;
+    }
+    const auto mucs = logged_line_starts(driver, "$CCMUC,");
+    ASSERT_EQ(mucs.size(), 1u);
+    const double t_txf = first_after(logged_line_starts(modem, "$CATXF,"), mucs.front());
+    ASSERT_GE(t_txf, 0.0);
+    EXPECT_LE(t_txf - mucs.front(), 1.4 + kVirtualTimeSlack_s);
+    const auto logged_revs = logged_line_starts(modem, "$CAREV,");
+    ASSERT_GE(logged_revs.size(), revs.size());
+    for (std::size_t i = 1; i < logged_revs.size(); ++i)
+      EXPECT_LE(logged_revs[i] - logged_revs[i - 1], 10.0 + kVirtualTimeSlack_s) << "$CAREV " << i;
+  }
+  stats.expect_latency(8);
   stats.expect_paced(8);
   std::printf("%s (range error in m)\n", stats.summary().c_str());
   const std::string decoded = run.run_file("serial-umodem.decoded.log");
@@ -944,7 +1087,7 @@ TEST(SerialDevicesEndToEnd, GpsRateCommandsThenEpochsAt1HzWithTheFixAtTheSurface
   const auto& env = cfg.simulation.environment;
   const double utc_at_t0_s = cfg.serial.gps_params.utc_at_t0_s;
   int fixes = 0;
-  double first_fix_t_sim = -1, previous_vtg_s = 0, worst_horizontal_m = 0, worst_height_m = 0;
+  double first_fix_t_sim = -1, worst_horizontal_m = 0, worst_height_m = 0;
   for (std::size_t e = 0; e < epochs; ++e) {
     const NmeaLine& vtg = lines[first + 3 * e];
     const NmeaLine& zda = lines[first + 3 * e + 1];
@@ -952,14 +1095,10 @@ TEST(SerialDevicesEndToEnd, GpsRateCommandsThenEpochsAt1HzWithTheFixAtTheSurface
     ASSERT_EQ(vtg.text.rfind("$GPVTG,", 0), 0u) << vtg.text;
     ASSERT_EQ(zda.text.rfind("$GPZDA,", 0), 0u) << zda.text;
     ASSERT_EQ(pubx.text.rfind("$PUBX,00,", 0), 0u) << pubx.text;
-    // One epoch per second, back to back on the wire at 57600 baud.
-    if (e > 0) {
-      EXPECT_NEAR(vtg.first_byte_s - previous_vtg_s, 1.0, kSchedulingTolerance_s) << "epoch " << e;
-    }
-    previous_vtg_s = vtg.first_byte_s;
+    // One epoch per second, back to back on the wire at 57600 baud: judged below on the
+    // daemon's clock (serial-gps.log); the pacing here, over all epochs.
     const ReplyTiming burst{vtg.first_byte_s, vtg.first_byte_s, pubx.last_byte_s, vtg.bytes + zda.bytes + pubx.bytes};
     stats.check_pacing(burst, fmt::format("epoch {}", e));
-    EXPECT_LE(pubx.last_byte_s - vtg.first_byte_s, static_cast<double>(burst.bytes) * byte_time_s(baud) + kSchedulingTolerance_s);
     // The epoch's UTC is whole seconds of the virtual clock; its sentences leave 50 ms later.
     const auto z = fields_of(zda.text);
     ASSERT_EQ(z.size(), 7u);
@@ -1013,6 +1152,22 @@ TEST(SerialDevicesEndToEnd, GpsRateCommandsThenEpochsAt1HzWithTheFixAtTheSurface
   EXPECT_GE(fixes, 9);
   EXPECT_GE(first_fix_t_sim, gps.reacquire_time_s - 1e-9);
   EXPECT_LE(first_fix_t_sim, gps.reacquire_time_s + 1.0 + 1e-9);
+  {
+    // On the daemon's clock (serial-gps.log): an epoch every second, and each epoch's three
+    // sentences back to back (the last byte leaves within the burst's wire time + a step).
+    const StampedStream logged = logged_stream(run, "serial-gps.log", true);
+    const auto vtg_starts = logged_line_starts(logged, "$GPVTG,");
+    ASSERT_GE(vtg_starts.size(), epochs);
+    expect_periodic(vtg_starts, 1.0, "epoch");
+    const auto vtg_at = line_positions(logged, "$GPVTG,");
+    for (std::size_t e = 0; e < vtg_at.size(); ++e) {
+      const auto pubx_at = logged.bytes.find("$PUBX,00,", vtg_at[e]);
+      const auto end = pubx_at == std::string::npos ? pubx_at : logged.bytes.find("\r\n", pubx_at);
+      if (end == std::string::npos) break;  // the run stopped mid-epoch
+      const double wire_s = static_cast<double>(end + 2 - vtg_at[e]) * byte_time_s(baud);
+      EXPECT_LE(logged.t[end + 1] - logged.t[vtg_at[e]], wire_s + kVirtualTimeSlack_s) << "epoch " << e;
+    }
+  }
   stats.expect_paced(13);
   std::printf("%s (epoch: latency vs truth wall time of the epoch + 50 ms; horizontal error in m); worst height error %.4f m, "
               "worst axis %.2f m, first fix at t_sim %.1f s\n",
