@@ -156,16 +156,20 @@ class TimingStats {
     if (span_s < 0.8 * wire_s - kReaderSlack_s)
       too_fast_.push_back(fmt::format("{}: {} bytes in {:.2f} ms (line: {:.2f} ms)", what, t.bytes, span_s * 1e3, wire_s * 1e3));
   }
-  // At least 75 % of the long replies paced (all but 2 of a few), and the median at the line's rate: a bridge
-  // that stopped pacing (whole replies at once) fails both. (Measured at load 12 on the two
-  // shared cores: up to 10 % of the replies were read in one gulp by this process.)
+  // As this process saw it: the median long reply at the line's rate (a bridge that stopped
+  // pacing, whole replies at once, fails). The share of replies read in one gulp is not a
+  // verdict: a descheduled reader on a loaded host takes many (39 % measured at load 6); the
+  // bridge's own pacing is judged on its log (expect_paced_in_log).
   void expect_paced(std::size_t at_least) const {
     ASSERT_GE(pacing_ratio_.size(), at_least) << device_ << ": too few long replies to judge the pacing";
     std::vector<double> sorted = pacing_ratio_;
     std::sort(sorted.begin(), sorted.end());
-    EXPECT_GE(sorted[sorted.size() / 2], 0.9) << device_ << ": median span/wire";
-    EXPECT_LE(static_cast<double>(too_fast_.size()), std::max(2.0, 0.25 * static_cast<double>(pacing_ratio_.size())))
-        << device_ << ": replies faster than the baud rate:\n" << fmt::format("{}", fmt::join(too_fast_, "\n"));
+    EXPECT_GE(sorted[sorted.size() / 2], 0.9) << device_ << ": median span/wire; replies faster than the baud rate:\n"
+                                               << fmt::format("{}", fmt::join(too_fast_, "\n"));
+  }
+  // Only counts the long replies (their pacing is judged on the bridge's log).
+  void expect_long_replies(std::size_t at_least) const {
+    EXPECT_GE(pacing_ratio_.size(), at_least) << device_ << ": too few long replies";
   }
   void value_error(double e) { value_errors_.push_back(std::abs(e)); }
   std::string summary() const {
@@ -261,6 +265,38 @@ void expect_periodic(const std::vector<double>& starts_sim_s, double period_s, c
   }
   const double mean_s = (starts_sim_s.back() - starts_sim_s.front()) / static_cast<double>(starts_sim_s.size() - 1);
   EXPECT_NEAR(mean_s, period_s, 0.01 * period_s) << what << " mean period";
+}
+
+// The bridge paces what it writes, judged on its own clock (serial-<device>.log): no block of
+// the twin's bytes carries more than the line could have carried since the previous block,
+// or, for a request/reply device whose line was idle when a request was taken in, since that
+// request (its reply cannot start earlier). Load only makes blocks later, never fuller. A
+// bridge that wrote a long reply at once fails.
+void expect_paced_in_log(const BridgeRun& run, const std::string& log, int baud, bool replies_follow_requests,
+                         std::size_t at_least_blocks) {
+  const double bt = byte_time_s(baud);
+  double t_prev = -1, line_idle_at = -1, t_request = -1;
+  std::size_t blocks = 0;
+  std::vector<std::string> too_full;
+  for (const auto& b : load_serial_log(run.run_dir() + "/" + log)) {
+    if (!b.from_device) {
+      t_request = b.t_sim_s;
+      continue;
+    }
+    double since = t_prev;
+    if (replies_follow_requests && t_request >= line_idle_at && t_request <= b.t_sim_s + 1e-9 && t_request > since) since = t_request;
+    if (since >= 0) {
+      const double allowed = std::floor((b.t_sim_s - since + 2e-6) / bt) + 1;  // + the log's 1-us rounding
+      if (static_cast<double>(b.bytes.size()) > allowed && too_full.size() < 5)
+        too_full.push_back(fmt::format("t_sim {:.6f}: {} bytes, the line carries {} since {:.6f}", b.t_sim_s, b.bytes.size(), allowed, since));
+    }
+    t_prev = b.t_sim_s;
+    line_idle_at = b.t_sim_s + static_cast<double>(b.bytes.size()) * bt;
+    ++blocks;
+  }
+  EXPECT_GE(blocks, at_least_blocks) << log;
+  EXPECT_TRUE(too_full.empty()) << log << ": blocks faster than " << baud << " baud (first 5):\n"
+                                << fmt::format("{}", fmt::join(too_full, "\n"));
 }
 
 // Where each line of a text stream that starts with `prefix` begins (NMEA devices).
@@ -476,6 +512,7 @@ TEST(SerialDevicesEndToEnd, BroomStartupThenActuateAt10HzMatchesTruthRpm) {
   EXPECT_NEAR(static_cast<double>(actuate[49].rpm), 1250.0, 2.0);
   EXPECT_NEAR(static_cast<double>(actuate[99].rpm), -625.0, 2.0);
   stats.expect_latency(100);
+  expect_paced_in_log(run, "serial-broom.log", 115200, true, 100);
   std::printf("%s\n", stats.summary().c_str());
   // The decoded log understood the same frames.
   const std::string decoded = run.run_file("serial-broom.decoded.log");
@@ -620,6 +657,7 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
   }
   stats.expect_latency(3);
   stats.expect_paced(90);
+  expect_paced_in_log(run, "serial-scrtv4.log", 115200, false, 90);
   std::printf("%s; fin tracking 50 ms after a command: max %.2f deg\n", stats.summary().c_str(), worst_deg);
   const std::string decoded = run.run_file("serial-scrtv4.decoded.log");
   EXPECT_NE(decoded.find("D>dev SERVO_SET servo 0 demand 100 -> device +0.0 deg, fin +0.0 deg"), std::string::npos);
@@ -715,7 +753,8 @@ TEST(SerialDevicesEndToEnd, KellerStartupZeroingThenP1AndTob1At10HzMatchTruthDep
     EXPECT_NEAR(be_float(r.frame, 2), water_degC, 5 * 0.01 + 0.01);  // noise 0.01, quantum 0.01
   }
   stats.expect_latency(200);
-  stats.expect_paced(200);
+  stats.expect_long_replies(200);
+  expect_paced_in_log(run, "serial-keller.log", 9600, true, 200);
   std::printf("%s (depth error in m)\n", stats.summary().c_str());
   const std::string decoded = run.run_file("serial-keller.decoded.log");
   EXPECT_NE(decoded.find("D>dev F73 ch1 P1 read"), std::string::npos);
@@ -821,7 +860,8 @@ TEST(SerialDevicesEndToEnd, Gx3StartupThenCcPollsAt50HzMatchTruthAttitudeAndRate
   }();
   EXPECT_NEAR(span_ticks / 62500.0, samples.back().t.request_s - samples.front().t.request_s, 0.1);
   stats.expect_latency(500);
-  stats.expect_paced(500);
+  stats.expect_long_replies(500);
+  expect_paced_in_log(run, "serial-ahrs.log", 115200, true, 500);
   std::printf("%s; worst Euler %.3f deg, worst rate %.5f rad/s\n", stats.summary().c_str(), worst_euler_deg, worst_rate);
   const std::string decoded = run.run_file("serial-ahrs.decoded.log");
   EXPECT_NE(decoded.find("D>dev CC poll"), std::string::npos);
@@ -1046,6 +1086,7 @@ TEST(SerialDevicesEndToEnd, MicroModemConfigurationThenTransponderPingsMatchGeom
   }
   stats.expect_latency(8);
   stats.expect_paced(8);
+  expect_paced_in_log(run, "serial-umodem.log", 19200, false, 8);
   std::printf("%s (range error in m)\n", stats.summary().c_str());
   const std::string decoded = run.run_file("serial-umodem.decoded.log");
   EXPECT_NE(decoded.find("D>dev $CCCFG,SRC,1*31 config SRC=1"), std::string::npos);
@@ -1169,6 +1210,7 @@ TEST(SerialDevicesEndToEnd, GpsRateCommandsThenEpochsAt1HzWithTheFixAtTheSurface
     }
   }
   stats.expect_paced(13);
+  expect_paced_in_log(run, "serial-gps.log", baud, false, 13);
   std::printf("%s (epoch: latency vs truth wall time of the epoch + 50 ms; horizontal error in m); worst height error %.4f m, "
               "worst axis %.2f m, first fix at t_sim %.1f s\n",
               stats.summary().c_str(), worst_height_m, worst_horizontal_m, first_fix_t_sim);
