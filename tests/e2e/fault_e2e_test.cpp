@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_facts.h"
 #include "child_process.h"
 #include "dbc.h"
 #include "e2e.h"
@@ -231,10 +232,11 @@ nlohmann::json command_run(const std::string& name, const std::string& scenario_
   }
   TestCanSocket bus("vcan0");
   ChildProcess bridge(args, dir + "/bridge.out");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // The motor controller is past its boot (its heartbeat says Operational): commands count.
+  EXPECT_TRUE(wait_for_operational(bus, dbc().message("MCU_Heartbeat").id)) << read_file(dir + "/bridge.out");
   for (int i = 0; i < 80; ++i) {
     bus.send(thruster_command(800, static_cast<std::uint8_t>(i % 16)));
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the driver's command rate (20 Hz)
   }
   EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
   return nlohmann::json::parse(read_file(dir + "/run/summary.json"));
@@ -303,7 +305,8 @@ TEST(FaultEndToEnd, FinJamBreaksTheMissionAndClearingItRestoresControl) {
                        dir + "/onboard.out");
   // Leg 1 runs from the end of the boot (~2 s) to ~47 s: clear the jam a little before its end.
   const std::string socket = dir + "/run/control.sock";
-  std::this_thread::sleep_for(std::chrono::seconds(40));
+  // In the daemon's virtual time (a loaded host may lag the wall clock).
+  ASSERT_TRUE(wait_for_sim_time(dir + "/run", 40.0, 120.0)) << read_file(dir + "/bridge.out");
   const auto faults = run_command(fmt::format("{} ctl --socket {} --json faults", binary_path("lauv-hil"), socket));
   ASSERT_EQ(faults.exit_code, 0) << faults.err;
   EXPECT_NE(faults.out.find("\"state\":\"active\""), std::string::npos) << faults.out;

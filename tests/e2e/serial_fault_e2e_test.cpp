@@ -34,6 +34,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_facts.h"
 #include "child_process.h"
 #include "driver_protocols.h"
 #include "config/bridge_config.h"
@@ -332,7 +333,7 @@ TEST(SerialFaultEndToEnd, KellerLinkAndDeviceFaultsAsTheDriverSeesThem) {
   BridgeRun run("keller", {"keller"}, kKellerScenario, {}, 5.0);
   const int fd = open_like_a_driver(run.tty("keller"), B9600);
   ASSERT_GE(fd, 0) << run.output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(250));  // boot (0.1 s)
+  ASSERT_TRUE(wait_for_sim_time(run.run_path(""), 0.15)) << run.output();  // boot (0.1 s), in virtual time
   flush_input(fd);
 
   std::vector<Sent> sent;
@@ -678,7 +679,7 @@ TEST(SerialFaultEndToEnd, Gx3HeadingBiasRollSpikesAndPitchNoiseInTheOrientationM
   BridgeRun run("ahrs", {"ahrs"}, kGx3Scenario, {"simulation.initial.heading_deg=30"});
   const int fd = open_like_a_driver(run.tty("ahrs"), B115200);
   ASSERT_GE(fd, 0) << run.output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // boot (0.5 s)
+  ASSERT_TRUE(wait_for_sim_time(run.run_path(""), 0.55)) << run.output();  // boot (0.5 s), in virtual time
   flush_input(fd);
   struct Sample {
     double request_s, reply_s;
@@ -689,7 +690,7 @@ TEST(SerialFaultEndToEnd, Gx3HeadingBiasRollSpikesAndPitchNoiseInTheOrientationM
   for (int k = 0; k < 450; ++k) {  // CC at 50 Hz for 9 s
     while (wall_now_s() < t_start + 0.02 * k) std::this_thread::sleep_for(std::chrono::microseconds(300));
     const double t_request = write_all(fd, std::string("\xCC"));
-    const auto chunks = read_exactly_timed(fd, 79, 0.25);
+    const auto chunks = read_exactly_timed(fd, 79, 2.0);
     const std::string f = joined(chunks);
     ASSERT_EQ(f.size(), 79u) << "CC " << k;
     ASSERT_EQ(u8(f, 0), 0xCC);
@@ -814,7 +815,7 @@ TEST(SerialFaultEndToEnd, LiveControlAddsListsAndClearsASerialFaultPausesAndReje
   const int gps = open_like_a_driver(run.tty("gps"), B57600);
   ASSERT_GE(broom, 0) << run.output();
   ASSERT_GE(gps, 0) << run.output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the BROOM boots (0.2 s)
+  ASSERT_TRUE(wait_for_sim_time(run.run_path(""), 0.25)) << run.output();  // the BROOM boots (0.2 s)
   flush_input(broom);
 
   // The driver: ACTUATE every 100 ms (DUNE's rate), the reply read until the next tick.
@@ -1067,11 +1068,11 @@ TEST(SerialFaultEndToEnd, ErrorReplyFaultGivesTheProtocolsExceptionUntilCleared)
   const std::string socket = run.run_path("control.sock");
   const int keller = open_like_a_driver(run.tty("keller"), B9600);
   ASSERT_GE(keller, 0) << run.output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the cell powers up
+  ASSERT_TRUE(wait_for_sim_time(run.run_path(""), 0.5)) << run.output();  // the cell powers up
   const std::vector<std::uint8_t> f48{0xFA, 0x30, 0x04, 0x43}, p1{0xFA, 0x49, 0x01, 0xA1, 0xA7};
   auto exchange = [&](const std::vector<std::uint8_t>& request, std::size_t reply_bytes) {
     write_all(keller, request);
-    return read_exactly(keller, request.size() + reply_bytes, 1.0);
+    return read_exactly(keller, request.size() + reply_bytes, 2.0);
   };
   ASSERT_EQ(exchange(f48, 10).size(), 14u);
   const std::string normal = exchange(p1, 9);
@@ -1080,14 +1081,14 @@ TEST(SerialFaultEndToEnd, ErrorReplyFaultGivesTheProtocolsExceptionUntilCleared)
 
   const CtlResult added = ctl(socket, R"(--json add-fault --json '{"kind": "error_reply", "target": {"device": "keller"}}')");
   ASSERT_EQ(added.exit_code, 0) << added.err << added.out;
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // takes effect at the next step
+  ASSERT_TRUE(wait_for_sim_time_to_advance(run.run_path(""), 0.02));  // takes effect at the next step
   const std::string refused = exchange(p1, 5);
   const std::string expected = std::string("\xFA\x49\x01\xA1\xA7", 5) + std::string("\xFA\xC9\x02\x60\x86", 5);
   EXPECT_EQ(refused, expected);
 
   const CtlResult cleared = ctl(socket, "--json clear-fault 1");
   ASSERT_EQ(cleared.exit_code, 0) << cleared.err;
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(wait_for_sim_time_to_advance(run.run_path(""), 0.02));
   const std::string back = exchange(p1, 9);
   ASSERT_EQ(back.size(), 14u);
   EXPECT_EQ(static_cast<std::uint8_t>(back[6]), 0x49);

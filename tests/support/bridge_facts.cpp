@@ -36,6 +36,12 @@ bool wait_for_sim_time(const std::string& run_dir, double t_sim_s, double timeou
       timeout_s);
 }
 
+bool wait_for_sim_time_to_advance(const std::string& run_dir, double dt_s, double timeout_s) {
+  const auto now = ctl_result(run_dir, "status");
+  if (!now.is_object() || !now.contains("t_sim_s")) return false;
+  return wait_for_sim_time(run_dir, now["t_sim_s"].get<double>() + dt_s, timeout_s);
+}
+
 bool wait_for_text(const std::string& path, const std::string& text, double timeout_s) {
   return wait_until([&] { return read_file(path).find(text) != std::string::npos; }, timeout_s, 0.02);
 }

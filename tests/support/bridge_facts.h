@@ -26,6 +26,9 @@ bool wait_until(const std::function<bool()>& pred, double timeout_s = kFactTimeo
 bool wait_for_sim_time(const std::string& run_dir, double t_sim_s, double timeout_s = kFactTimeout_s);
 // Until the file holds `text` (a log line, an event).
 bool wait_for_text(const std::string& path, const std::string& text, double timeout_s = kFactTimeout_s);
+// Until the daemon's virtual time has advanced by at least dt_s from now (e.g. two steps: a
+// change made through the control socket has taken effect in a step).
+bool wait_for_sim_time_to_advance(const std::string& run_dir, double dt_s, double timeout_s = kFactTimeout_s);
 // Until a heartbeat frame with this ID says State = Operational (byte 0 == 1, can-defs/lauv.dbc).
 bool wait_for_operational(TestCanSocket& bus, std::uint32_t heartbeat_id, double timeout_s = kFactTimeout_s);
 
