@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <functional>
 #include <cstdio>
 #include <sstream>
 #include <thread>
@@ -53,6 +54,18 @@ std::string read_for(int fd, double seconds) {
   return out;
 }
 
+// Reads until `done(bytes so far)` holds or timeout_s passes (a generous wait for a fact: a
+// loaded host delays the bridge, never the test's verdict).
+std::string read_until(int fd, const std::function<bool(const std::string&)>& done, double timeout_s = 20.0) {
+  std::string out;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!done(out) && std::chrono::steady_clock::now() < end) out += read_for(fd, 0.02);
+  return out;
+}
+std::string read_bytes(int fd, std::size_t n) {
+  return read_until(fd, [n](const std::string& s) { return s.size() >= n; });
+}
+
 TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   const std::string dir = ::testing::TempDir() + "/lauv-e2e-serial";
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
@@ -64,7 +77,12 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   // GPS (57600 on the vehicle): the NMEA cycle every second, $GPVTG, $GPZDA, $PUBX,00.
   const int gps = open_like_a_driver(tty + "/gps", B57600);
   ASSERT_GE(gps, 0) << read_file(dir + "/bridge.out");
-  const std::string nmea = read_for(gps, 3.0);
+  // One whole cycle, from a $GPVTG to the $PUBX,00 after it.
+  const std::string nmea = read_until(gps, [](const std::string& s) {
+    const auto vtg = s.find("$GPVTG,");
+    const auto pubx = vtg == std::string::npos ? vtg : s.find("$PUBX,00,", vtg);
+    return pubx != std::string::npos && s.find("\r\n", pubx) != std::string::npos;
+  });
   EXPECT_NE(nmea.find("$GPVTG,"), std::string::npos) << nmea;
   EXPECT_NE(nmea.find("$GPZDA,"), std::string::npos) << nmea;
   EXPECT_NE(nmea.find("$PUBX,00,"), std::string::npos) << nmea;
@@ -76,7 +94,7 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   ASSERT_GE(broom, 0);
   const std::uint8_t zeros[4] = {0, 0, 0, 0};
   ASSERT_EQ(::write(broom, zeros, sizeof zeros), 4);
-  const std::string probe_reply = read_for(broom, 0.5);
+  const std::string probe_reply = read_bytes(broom, 16);  // "lost synchronization" (4 bytes) for each zero
   ASSERT_FALSE(probe_reply.empty());
   EXPECT_EQ(static_cast<std::uint8_t>(probe_reply[0]), 0x2A);
   ::close(broom);
@@ -85,7 +103,7 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   // broom.md vector 11: ACTUATE u = +0.5 (1250 rpm, inverted) -> a 6-byte ACTUATE reply frame.
   const std::uint8_t actuate[] = {0x2A, 0x03, 0x02, 0xC3, 0x6A, 0x82};
   ASSERT_EQ(::write(broom, actuate, sizeof actuate), 6);
-  const std::string actuate_reply = read_for(broom, 0.5);
+  const std::string actuate_reply = read_bytes(broom, 10);
   ASSERT_GE(actuate_reply.size(), 10u);
   EXPECT_EQ(static_cast<std::uint8_t>(actuate_reply[0]), 0x2A);
   EXPECT_EQ(static_cast<std::uint8_t>(actuate_reply[1]), 0x07);
@@ -99,7 +117,8 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   ASSERT_GE(keller, 0);
   const std::uint8_t f48[] = {0xFA, 0x30, 0x04, 0x43};
   ASSERT_EQ(::write(keller, f48, sizeof f48), 4);
-  const std::string keller_reply = read_for(keller, 0.5);
+  std::string keller_reply = read_bytes(keller, 14);
+  keller_reply += read_for(keller, 0.05);  // and nothing after it (sequenced: + has no order)
   ASSERT_EQ(keller_reply.size(), 14u);
   EXPECT_EQ(keller_reply.substr(0, 4), std::string(reinterpret_cast<const char*>(f48), 4));
   EXPECT_EQ(static_cast<std::uint8_t>(keller_reply[4]), 0xFA);
@@ -111,7 +130,8 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   ASSERT_GE(ahrs, 0);
   const std::uint8_t cc = 0xCC;
   ASSERT_EQ(::write(ahrs, &cc, 1), 1);
-  const std::string gx3_reply = read_for(ahrs, 0.5);
+  std::string gx3_reply = read_bytes(ahrs, 79);
+  gx3_reply += read_for(ahrs, 0.05);  // and nothing after it
   EXPECT_EQ(gx3_reply.size(), 79u);
   ASSERT_FALSE(gx3_reply.empty());
   EXPECT_EQ(static_cast<std::uint8_t>(gx3_reply[0]), 0xCC);
@@ -120,7 +140,9 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
   const auto summary = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
   EXPECT_GE(summary["serial"]["broom"]["requests"].get<int>(), 1);
-  EXPECT_GT(summary["serial"]["gps"]["bytes_out"].get<int>(), 200);
+  // At least what the test read from the GPS (a whole epoch, ~180 bytes; the run may have sent more).
+  EXPECT_GE(summary["serial"]["gps"]["bytes_out"].get<std::size_t>(), nmea.size());
+  EXPECT_GT(nmea.size(), 150u);
   // Traffic logged as timestamped hex, both directions.
   const std::string broom_log = read_file(dir + "/run/serial-broom.log");
   EXPECT_NE(broom_log.find("D>dev    6 2a 03 02 c3 6a 82"), std::string::npos) << broom_log;
