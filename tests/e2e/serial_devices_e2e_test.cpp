@@ -147,7 +147,7 @@ class TimingStats {
   }
   // A long reply's bytes arrive no faster than the baud rate: first to last byte at least
   // 0.8 x bytes x 10 / baud (- 1 ms for this process's stamps). On a shared host a descheduled reader (or a late bridge wake)
-  // sometimes takes a reply in one gulp, so the verdict is on all replies (expect_paced()).
+  // sometimes takes a reply in one gulp: printed in summary(), not judged (see expect_long_replies()).
   void check_pacing(const ReplyTiming& t, const std::string& what) {
     const double wire_s = static_cast<double>(t.bytes) * byte_time_s_;
     if (wire_s < kMinPacedSpan_s) return;
@@ -156,18 +156,10 @@ class TimingStats {
     if (span_s < 0.8 * wire_s - kReaderSlack_s)
       too_fast_.push_back(fmt::format("{}: {} bytes in {:.2f} ms (line: {:.2f} ms)", what, t.bytes, span_s * 1e3, wire_s * 1e3));
   }
-  // As this process saw it: the median long reply at the line's rate (a bridge that stopped
-  // pacing, whole replies at once, fails). The share of replies read in one gulp is not a
-  // verdict: a descheduled reader on a loaded host takes many (39 % measured at load 6); the
-  // bridge's own pacing is judged on its log (expect_paced_in_log).
-  void expect_paced(std::size_t at_least) const {
-    ASSERT_GE(pacing_ratio_.size(), at_least) << device_ << ": too few long replies to judge the pacing";
-    std::vector<double> sorted = pacing_ratio_;
-    std::sort(sorted.begin(), sorted.end());
-    EXPECT_GE(sorted[sorted.size() / 2], 0.9) << device_ << ": median span/wire; replies faster than the baud rate:\n"
-                                               << fmt::format("{}", fmt::join(too_fast_, "\n"));
-  }
-  // Only counts the long replies (their pacing is judged on the bridge's log).
+  // Only counts the long replies: their pacing is judged on the bridge's log
+  // (expect_paced_in_log). As this process saw them is printed, not judged: a descheduled
+  // reader on a loaded host takes whole frames in one read (39 % of the Keller's at load 6,
+  // nearly all SCRTv4 STATE frames at load 11), however well the bridge paced them.
   void expect_long_replies(std::size_t at_least) const {
     EXPECT_GE(pacing_ratio_.size(), at_least) << device_ << ": too few long replies";
   }
@@ -253,17 +245,26 @@ StampedStream logged_stream(const BridgeRun& run, const std::string& log, bool f
   return s;
 }
 
-// A periodic stream judged in the daemon's virtual time (its log's t_sim, where a reply's
-// bytes left), over all of it: frame k falls in slot k of the period's grid from the first
-// (round((t_k - t_0) / period) = k: none missing, none extra, each within half a period of its
-// slot) and the mean period over the whole span is the nominal one within 1 %.
+// A periodic stream judged in the daemon's virtual time (its log's t_sim, where a frame's
+// bytes left), over all of it: every frame falls within half a period of a slot of the
+// period's grid from the first, one frame per slot and never two (slots strictly
+// increasing), at most 5 % of the slots empty (a twin whose stream was stalled resumes on its
+// grid instead of bursting the missed frames out), and the mean period over the whole span
+// is the nominal one within 1 %.
 void expect_periodic(const std::vector<double>& starts_sim_s, double period_s, const std::string& what) {
   ASSERT_GE(starts_sim_s.size(), 3u) << what;
+  long previous_slot = 0, empty_slots = 0;
   for (std::size_t k = 1; k < starts_sim_s.size(); ++k) {
     const double slots = (starts_sim_s[k] - starts_sim_s[0]) / period_s;
-    EXPECT_EQ(std::lround(slots), static_cast<long>(k)) << what << " " << k << " at t_sim " << starts_sim_s[k];
+    const long slot = std::lround(slots);
+    EXPECT_LE(std::abs(slots - static_cast<double>(slot)), 0.5) << what << " " << k;
+    EXPECT_GT(slot, previous_slot) << what << " " << k << " at t_sim " << starts_sim_s[k] << ": two frames in one slot";
+    empty_slots += std::max(0L, slot - previous_slot - 1);
+    previous_slot = slot;
   }
-  const double mean_s = (starts_sim_s.back() - starts_sim_s.front()) / static_cast<double>(starts_sim_s.size() - 1);
+  EXPECT_LE(static_cast<double>(empty_slots), std::max(1.0, 0.05 * static_cast<double>(previous_slot)))
+      << what << ": " << empty_slots << " of " << previous_slot << " slots without a frame";
+  const double mean_s = (starts_sim_s.back() - starts_sim_s.front()) / static_cast<double>(previous_slot);
   EXPECT_NEAR(mean_s, period_s, 0.01 * period_s) << what << " mean period";
 }
 
@@ -605,10 +606,38 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
   const auto frames = lucl_frames(stream, problem);
   EXPECT_TRUE(problem.empty()) << problem;
   ASSERT_GE(frames.size(), 95u);  // 10 s at 10 Hz
+  // The same frames as the daemon logged them, with its virtual time: the k-th STATE the
+  // driver read is the k-th the twin sent. The twin computed each in the step holding its
+  // nominal time on the stream's grid (the least late frame marks the grid; a loaded host
+  // only makes frames later).
+  std::string log_problem;
+  std::vector<LuclFrame> logged_states;
+  for (const auto& f : lucl_frames(logged_stream(run, "serial-scrtv4.log", true), log_problem))
+    if (f.cmd == 0x01 && f.payload.size() == 48u) logged_states.push_back(f);
+  EXPECT_TRUE(log_problem.empty()) << log_problem;
+  ASSERT_GE(logged_states.size(), frames.size()) << "the test read more STATE frames than the daemon logged";
+  double grid_offset_s = 1e300;
+  std::vector<long> slot_of(logged_states.size());
+  for (std::size_t k = 0; k < logged_states.size(); ++k) {
+    slot_of[k] = std::lround((logged_states[k].first_byte_s - logged_states[0].first_byte_s) / 0.1);
+    grid_offset_s = std::min(grid_offset_s, logged_states[k].first_byte_s - 0.1 * static_cast<double>(slot_of[k]));
+  }
+  const auto truth_envelope_sim = [&](double t0_sim_s, double t1_sim_s, int i) {
+    Envelope e{1e300, -1e300};
+    for (const auto& r : truth.rows())
+      if (r.t_sim_s >= t0_sim_s && r.t_sim_s <= t1_sim_s) {
+        e.lo = std::min(e.lo, r.fin_rad[static_cast<std::size_t>(i)]);
+        e.hi = std::max(e.hi, r.fin_rad[static_cast<std::size_t>(i)]);
+      }
+    if (e.lo > e.hi) e.lo = e.hi = truth.nearest_sim(0.5 * (t0_sim_s + t1_sim_s)).fin_rad[static_cast<std::size_t>(i)];
+    return e;
+  };
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const LuclFrame& f = frames[k];
     ASSERT_EQ(f.cmd, 0x01) << "only STATE frames: SERVO_SET has no reply";
     ASSERT_EQ(f.payload.size(), 48u);
+    ASSERT_EQ(hex(f.payload), hex(logged_states[k].payload)) << "STATE " << k << ": what the driver read is what the twin sent";
+    const double nominal_sim_s = grid_offset_s + 0.1 * static_cast<double>(slot_of[k]);
     // Pacing of the 52-byte frame (the 10 Hz period: below, on the daemon's clock).
     ReplyTiming t;
     t.first_byte_s = f.first_byte_s, t.last_byte_s = f.last_byte_s, t.bytes = f.length;
@@ -617,8 +646,8 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
       const std::size_t b = 12 * static_cast<std::size_t>(i);
       // DUNE: theta = rad(P - E-) x dir; current mA / 1000.
       const double reported_rad = (le16(f.payload, b + 4) - e_minus[i]) / kDegPerRad * direction[i];
-      const Envelope fin = envelope(truth, f.first_byte_s - kSampleWindowBefore_s, f.last_byte_s + 0.005,
-                                    [i](const TruthRow& r) { return r.fin_rad[static_cast<std::size_t>(i)]; });
+      // The truth rows of the step that computed it (+- one step and the timer's jitter).
+      const Envelope fin = truth_envelope_sim(nominal_sim_s - 2 * kBridgeStep_s, nominal_sim_s + kBridgeStep_s, i);
       EXPECT_LE(fin.distance(reported_rad) * kDegPerRad, 0.5 + 0.05)  // P is whole degrees
           << "servo " << i << " STATE " << k << ": " << reported_rad * kDegPerRad << " deg vs truth ["
           << fin.lo * kDegPerRad << ", " << fin.hi * kDegPerRad << "]";
@@ -629,24 +658,51 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
     }
   }
   // The fins follow the commands (the vehicle's 12 deg position-fault check): the truth fin
-  // angle 50 ms after a command is within the demand's 0.4 deg step and the slew of the sine.
+  // angle 50 ms after a SERVO_SET took effect is within the demand's 0.4 deg step and the slew
+  // of the sine, in the daemon's virtual time (serial-scrtv4.log's intake, truth.csv's t_sim).
   double worst_deg = 0;
-  for (std::size_t k = 10; k < commands.size(); ++k) {
-    const TruthRow& r = truth.nearest_wall(commands[k].t_wall_s + 0.05);
-    for (int i = 0; i < 4; ++i)
-      worst_deg = std::max(worst_deg, std::abs(r.fin_rad[static_cast<std::size_t>(i)] - commands[k].angle_rad[i]) * kDegPerRad);
+  std::size_t servo_sets = 0;
+  {
+    std::string driver_problem;
+    const auto requests = lucl_frames(logged_stream(run, "serial-scrtv4.log", false), driver_problem);
+    EXPECT_TRUE(driver_problem.empty()) << driver_problem;
+    std::vector<const LuclFrame*> sets;
+    for (const auto& f : requests)
+      if (f.cmd == 0x09 && f.payload.size() == 2) sets.push_back(&f);
+    servo_sets = sets.size();
+    // A burst judged needs its servo's previous command 40-60 ms before and the next one no
+    // sooner than 45 ms after it (the driver's cadence; a driver delayed by its host sends a
+    // bigger step, or several at once, and the servo's slew shows, not the bridge).
+    std::size_t judged = 0;
+    for (std::size_t n = 4 + 4 * 10; n < sets.size(); ++n) {  // after the centring and the first 10 bursts
+      const LuclFrame& f = *sets[n];
+      const int i = static_cast<std::uint8_t>(f.payload[0]);
+      ASSERT_LT(i, 4);
+      const auto same_servo = [&](std::size_t m) { return static_cast<std::uint8_t>(sets[m]->payload[0]) == i; };
+      std::size_t prev = n, next = n;
+      while (prev > 0 && !same_servo(--prev)) {
+      }
+      while (next + 1 < sets.size() && !same_servo(++next)) {
+      }
+      const double before_s = f.first_byte_s - sets[prev]->first_byte_s;
+      const double after_s = next == n ? 1.0 : sets[next]->first_byte_s - f.first_byte_s;
+      if (before_s < 0.04 || before_s > 0.06 || after_s < 0.045) continue;
+      ++judged;
+      const double demand = static_cast<std::uint8_t>(f.payload[1]);
+      const double device_deg = demand * (e_minus[i] + e_plus[i]) / resolution - e_minus[i];
+      const double commanded_rad = direction[i] * device_deg / kDegPerRad;
+      const TruthRow& r = truth.nearest_sim(f.first_byte_s + 0.05);
+      worst_deg = std::max(worst_deg, std::abs(r.fin_rad[static_cast<std::size_t>(i)] - commanded_rad) * kDegPerRad);
+    }
+    EXPECT_GE(judged, 100u) << "commands on the driver's 20 Hz cadence";
   }
+  EXPECT_GE(servo_sets, 4u + 4u * 190u) << "SERVO_SET frames in serial-scrtv4.log";
   EXPECT_LT(worst_deg, 1.5) << "fins do not follow SERVO_SET";
   {
     // The stream's 10 Hz and the start-up's "within 1 s", in the daemon's virtual time
     // (serial-scrtv4.log): every STATE frame the twin sent, from the first.
-    const StampedStream logged = logged_stream(run, "serial-scrtv4.log", true);
-    std::string log_problem;
-    const auto logged_frames = lucl_frames(logged, log_problem);
-    EXPECT_TRUE(log_problem.empty()) << log_problem;
     std::vector<double> state_starts;
-    for (const auto& f : logged_frames)
-      if (f.cmd == 0x01 && f.payload.size() == 48u) state_starts.push_back(f.first_byte_s);
+    for (const auto& f : logged_states) state_starts.push_back(f.first_byte_s);
     ASSERT_GE(state_starts.size(), frames.size()) << "the test read more STATE frames than the daemon logged";
     expect_periodic(state_starts, 0.1, "STATE");
     const StampedStream requests = logged_stream(run, "serial-scrtv4.log", false);
@@ -656,7 +712,7 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
     EXPECT_LE(state_starts.front() - requests.t[at], 1.0) << "first STATE after STATE [10], virtual time";
   }
   stats.expect_latency(3);
-  stats.expect_paced(90);
+  stats.expect_long_replies(90);
   expect_paced_in_log(run, "serial-scrtv4.log", 115200, false, 90);
   std::printf("%s; fin tracking 50 ms after a command: max %.2f deg\n", stats.summary().c_str(), worst_deg);
   const std::string decoded = run.run_file("serial-scrtv4.decoded.log");
@@ -1085,7 +1141,7 @@ TEST(SerialDevicesEndToEnd, MicroModemConfigurationThenTransponderPingsMatchGeom
       EXPECT_LE(logged_revs[i] - logged_revs[i - 1], 10.0 + kVirtualTimeSlack_s) << "$CAREV " << i;
   }
   stats.expect_latency(8);
-  stats.expect_paced(8);
+  stats.expect_long_replies(8);
   expect_paced_in_log(run, "serial-umodem.log", 19200, false, 8);
   std::printf("%s (range error in m)\n", stats.summary().c_str());
   const std::string decoded = run.run_file("serial-umodem.decoded.log");
@@ -1209,7 +1265,7 @@ TEST(SerialDevicesEndToEnd, GpsRateCommandsThenEpochsAt1HzWithTheFixAtTheSurface
       EXPECT_LE(logged.t[end + 1] - logged.t[vtg_at[e]], wire_s + kVirtualTimeSlack_s) << "epoch " << e;
     }
   }
-  stats.expect_paced(13);
+  stats.expect_long_replies(13);
   expect_paced_in_log(run, "serial-gps.log", baud, false, 13);
   std::printf("%s (epoch: latency vs truth wall time of the epoch + 50 ms; horizontal error in m); worst height error %.4f m, "
               "worst axis %.2f m, first fix at t_sim %.1f s\n",
