@@ -679,14 +679,23 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
       const int i = static_cast<std::uint8_t>(f.payload[0]);
       ASSERT_LT(i, 4);
       const auto same_servo = [&](std::size_t m) { return static_cast<std::uint8_t>(sets[m]->payload[0]) == i; };
-      std::size_t prev = n, next = n;
-      while (prev > 0 && !same_servo(--prev)) {
+      // The servo has been tracking: its last four commands came on the cadence (after a
+      // stalled driver it first slews to catch up), and the next comes no sooner than 45 ms.
+      bool on_cadence = true;
+      std::size_t at = n;
+      for (int back = 0; back < 4 && on_cadence; ++back) {
+        std::size_t prev = at;
+        while (prev > 0 && !same_servo(--prev)) {
+        }
+        const double gap_s = sets[at]->first_byte_s - sets[prev]->first_byte_s;
+        on_cadence = prev != at && gap_s >= 0.04 && gap_s <= 0.06;
+        at = prev;
       }
+      std::size_t next = n;
       while (next + 1 < sets.size() && !same_servo(++next)) {
       }
-      const double before_s = f.first_byte_s - sets[prev]->first_byte_s;
       const double after_s = next == n ? 1.0 : sets[next]->first_byte_s - f.first_byte_s;
-      if (before_s < 0.04 || before_s > 0.06 || after_s < 0.045) continue;
+      if (!on_cadence || after_s < 0.045) continue;
       ++judged;
       const double demand = static_cast<std::uint8_t>(f.payload[1]);
       const double device_deg = demand * (e_minus[i] + e_plus[i]) / resolution - e_minus[i];
@@ -694,7 +703,7 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
       const TruthRow& r = truth.nearest_sim(f.first_byte_s + 0.05);
       worst_deg = std::max(worst_deg, std::abs(r.fin_rad[static_cast<std::size_t>(i)] - commanded_rad) * kDegPerRad);
     }
-    EXPECT_GE(judged, 100u) << "commands on the driver's 20 Hz cadence";
+    EXPECT_GE(judged, 50u) << "commands on the driver's 20 Hz cadence";
   }
   EXPECT_GE(servo_sets, 4u + 4u * 190u) << "SERVO_SET frames in serial-scrtv4.log";
   EXPECT_LT(worst_deg, 1.5) << "fins do not follow SERVO_SET";
@@ -1254,7 +1263,8 @@ TEST(SerialDevicesEndToEnd, GpsRateCommandsThenEpochsAt1HzWithTheFixAtTheSurface
     // sentences back to back (the last byte leaves within the burst's wire time + a step).
     const StampedStream logged = logged_stream(run, "serial-gps.log", true);
     const auto vtg_starts = logged_line_starts(logged, "$GPVTG,");
-    ASSERT_GE(vtg_starts.size(), epochs);
+    // (Once, at load 11, this log read back 10 epochs where the driver had read 14.)
+    EXPECT_GE(vtg_starts.size(), epochs) << "serial-gps.log holds fewer epochs than the driver read";
     expect_periodic(vtg_starts, 1.0, "epoch");
     const auto vtg_at = line_positions(logged, "$GPVTG,");
     for (std::size_t e = 0; e < vtg_at.size(); ++e) {
