@@ -170,13 +170,15 @@ TEST(BusEndToEnd, EveryPeriodicMessageAtItsDbcCycleTime) {
     if (!m.cycle_time_ms || m.transmitter == "OBC") continue;
     const auto& ts = times[m.id];
     ASSERT_GE(ts.size(), 5u) << m.name;
-    // The mean period over the 10-s capture (candump's receive times), within 10 % or the
-    // 1.5 periods one frame at an edge may be late on a loaded host, whichever is wider (the
-    // 1-s messages have only ten frames in the capture).
+    // The period over the 10-s capture from candump's receive times, robust to a loaded
+    // host's late frames and catch-up bursts: the median over i of (t[i+h] - t[i]) / h with
+    // h half the frames (each pair spans half the capture; bursts at an edge touch few pairs).
     const double nominal_s = *m.cycle_time_ms / 1000.0;
-    const double intervals = static_cast<double>(ts.size() - 1);
-    const double mean_period_s = (ts.back() - ts.front()) / intervals;
-    EXPECT_NEAR(mean_period_s, nominal_s, std::max(0.1 * nominal_s, 1.5 * nominal_s / intervals)) << m.name;
+    const std::size_t h = (ts.size() - 1) / 2;
+    std::vector<double> spans;
+    for (std::size_t i = 0; i + h < ts.size(); ++i) spans.push_back((ts[i + h] - ts[i]) / static_cast<double>(h));
+    std::nth_element(spans.begin(), spans.begin() + static_cast<std::ptrdiff_t>(spans.size() / 2), spans.end());
+    EXPECT_NEAR(spans[spans.size() / 2], nominal_s, 0.1 * nominal_s) << m.name;
     ++checked;
   }
   EXPECT_EQ(checked, 15);  // AHRS 4, MCU 1, SCU 1, DEPTH 1, GPS 2, six heartbeats

@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <sstream>
@@ -602,20 +603,25 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
   ASSERT_GE(frames.size(), 95u);  // 10 s at 10 Hz
   // The same frames as the daemon logged them, with its virtual time: the k-th STATE the
   // driver read is the k-th the twin sent. The twin computed each in the step holding its
-  // nominal time on the stream's grid (the least late frame marks the grid; a loaded host
-  // only makes frames later).
+  // nominal time on the stream's 100 ms grid. Frames leave on time or late (a loaded host),
+  // never early: the grid's phase is the most common phase of the send times (to 1 ms), and
+  // a frame's nominal time is the last grid point at or before it (less the timer's jitter).
   std::string log_problem;
   std::vector<LuclFrame> logged_states;
   for (const auto& f : lucl_frames(logged_stream(run, "serial-scrtv4.log", true), log_problem))
     if (f.cmd == 0x01 && f.payload.size() == 48u) logged_states.push_back(f);
   EXPECT_TRUE(log_problem.empty()) << log_problem;
   ASSERT_GE(logged_states.size(), frames.size()) << "the test read more STATE frames than the daemon logged";
-  double grid_offset_s = 1e300;
-  std::vector<long> slot_of(logged_states.size());
-  for (std::size_t k = 0; k < logged_states.size(); ++k) {
-    slot_of[k] = std::lround((logged_states[k].first_byte_s - logged_states[0].first_byte_s) / 0.1);
-    grid_offset_s = std::min(grid_offset_s, logged_states[k].first_byte_s - 0.1 * static_cast<double>(slot_of[k]));
+  // When the twin sent each STATE in its own time (serial-scrtv4.decoded.log: the scheduled
+  // departure, never moved by a late wake), the k-th line for the k-th frame.
+  std::vector<double> state_sim_s;
+  {
+    std::istringstream decoded(run.run_file("serial-scrtv4.decoded.log"));
+    std::string line;
+    while (std::getline(decoded, line))
+      if (line.find(" dev>D STATE P=") != std::string::npos) state_sim_s.push_back(std::strtod(line.c_str(), nullptr));
   }
+  ASSERT_EQ(state_sim_s.size(), logged_states.size()) << "STATE lines in the decoded log vs frames in the traffic log";
   const auto truth_envelope_sim = [&](double t0_sim_s, double t1_sim_s, int i) {
     Envelope e{1e300, -1e300};
     for (const auto& r : truth.rows())
@@ -631,7 +637,7 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
     ASSERT_EQ(f.cmd, 0x01) << "only STATE frames: SERVO_SET has no reply";
     ASSERT_EQ(f.payload.size(), 48u);
     ASSERT_EQ(hex(f.payload), hex(logged_states[k].payload)) << "STATE " << k << ": what the driver read is what the twin sent";
-    const double nominal_sim_s = grid_offset_s + 0.1 * static_cast<double>(slot_of[k]);
+    const double nominal_sim_s = state_sim_s[k];
     // Pacing of the 52-byte frame (the 10 Hz period: below, on the daemon's clock).
     ReplyTiming t;
     t.first_byte_s = f.first_byte_s, t.last_byte_s = f.last_byte_s, t.bytes = f.length;
@@ -640,8 +646,8 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
       const std::size_t b = 12 * static_cast<std::size_t>(i);
       // DUNE: theta = rad(P - E-) x dir; current mA / 1000.
       const double reported_rad = (le16(f.payload, b + 4) - e_minus[i]) / kDegPerRad * direction[i];
-      // The truth rows of the step that computed it (+- one step and the timer's jitter).
-      const Envelope fin = truth_envelope_sim(nominal_sim_s - 2 * kBridgeStep_s, nominal_sim_s + kBridgeStep_s, i);
+      // The truth rows around the step that computed it (the one holding its departure).
+      const Envelope fin = truth_envelope_sim(nominal_sim_s - 2 * kBridgeStep_s, nominal_sim_s + kBridgeStep_s + 0.001, i);
       EXPECT_LE(fin.distance(reported_rad) * kDegPerRad, 0.5 + 0.05)  // P is whole degrees
           << "servo " << i << " STATE " << k << ": " << reported_rad * kDegPerRad << " deg vs truth ["
           << fin.lo * kDegPerRad << ", " << fin.hi * kDegPerRad << "]";
@@ -704,8 +710,7 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
   {
     // The stream's 10 Hz and the start-up's "within 1 s", in the daemon's virtual time
     // (serial-scrtv4.log): every STATE frame the twin sent, from the first.
-    std::vector<double> state_starts;
-    for (const auto& f : logged_states) state_starts.push_back(f.first_byte_s);
+    const std::vector<double>& state_starts = state_sim_s;  // scheduled departures (decoded log)
     ASSERT_GE(state_starts.size(), frames.size()) << "the test read more STATE frames than the daemon logged";
     expect_periodic(state_starts, 0.1, "STATE");
     const StampedStream requests = logged_stream(run, "serial-scrtv4.log", false);
