@@ -61,12 +61,9 @@ void CanBusRuntime::start(bool) {
                [this](bool up, const std::string& why) {
                  context_.logs.event(context_.clock.now_s(), "bus", up ? "link_up" : "link_down", why);
                },
-               // After each received burst: handed to the log writer at once (nothing received
-               // is lost on a stop); its held frames or replies may be due sooner.
-               [this] {
-                 context_.logs.flush();
-                 context_.world.deadlines_changed();
-               });
+               // After each received burst: its held frames may be due sooner. (The lines go
+               // to the log writer at the wake's end, and at once on a stop.)
+               [this] { context_.world.deadlines_changed(); });
 }
 
 void CanBusRuntime::close() { link_->close(); }

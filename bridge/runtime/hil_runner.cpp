@@ -95,6 +95,7 @@ void HilRunner::step() {
   const double t_start = simulation_.state().time_s;
   const double dt = config_.simulation.step_s;
   const double t_end = next_step_end_s();
+  clock_.resync();
   // Faults: triggers fire or end; physics faults reach the simulation; reboots happen.
   faults_->update(t_start, clock_.wall_at_s(t_start), simulation_.state(), simulation_);
   for (const auto& device : faults_->take_reboots())

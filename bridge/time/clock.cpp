@@ -16,22 +16,19 @@ double Clock::realtime_now_s() {
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
-void Clock::start() { start_ns_ = monotonic_now_ns(); }
+void Clock::start() {
+  start_ns_ = monotonic_now_ns();
+  resync();
+}
+
+void Clock::resync() {
+  if (realtime_) realtime_minus_virtual_s_ = realtime_now_s() - wall_elapsed_s();
+}
 
 double Clock::wall_elapsed_s() const {
   // While paused virtual time stands at the pause.
   const std::int64_t now_ns = paused_ ? paused_at_ns_ : monotonic_now_ns();
   return static_cast<double>(now_ns - start_ns_) * 1e-9;
-}
-
-double Clock::wall_at_s(double t_s) const {
-  if (!realtime_) return kFastModeEpoch_s + t_s;
-  return realtime_now_s() + (t_s - wall_elapsed_s());
-}
-
-double Clock::virtual_of_wall_s(double wall_s) const {
-  if (!realtime_) return fast_now_s_;
-  return wall_elapsed_s() - (realtime_now_s() - wall_s);
 }
 
 void Clock::pause() {
@@ -44,6 +41,7 @@ void Clock::resume() {
   if (!paused_) return;
   paused_ = false;
   start_ns_ += monotonic_now_ns() - paused_at_ns_;
+  resync();
 }
 
 }  // namespace lauv::bridge

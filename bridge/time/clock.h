@@ -31,10 +31,15 @@ class Clock {
   // The wall stamp of now, and of a virtual time (real time: CLOCK_REALTIME of the instant
   // it is due; fast mode: the epoch + t).
   double wall_now_s() const { return realtime_ ? realtime_now_s() : kFastModeEpoch_s + fast_now_s_; }
-  double wall_at_s(double t_s) const;
+  // (No clock read: from the offset taken at the last resync().)
+  double wall_at_s(double t_s) const { return realtime_ ? t_s + realtime_minus_virtual_s_ : kFastModeEpoch_s + t_s; }
   // The virtual time of a CLOCK_REALTIME stamp (a kernel receive timestamp): real time only;
-  // fast mode answers virtual now.
-  double virtual_of_wall_s(double wall_s) const;
+  // fast mode answers virtual now. No clock read: a flood's frames cost none (on some
+  // kernels, User-Mode Linux's, a clock read is a system call).
+  double virtual_of_wall_s(double wall_s) const { return realtime_ ? wall_s - realtime_minus_virtual_s_ : fast_now_s_; }
+  // Takes CLOCK_REALTIME - virtual time anew (the runner does it once a step: the two
+  // clocks drift apart by NTP's slew at most, microseconds a step).
+  void resync();
 
   // CLOCK_MONOTONIC nanoseconds at which virtual time t_s is due.
   std::int64_t deadline_ns(double t_s) const { return start_ns_ + static_cast<std::int64_t>(t_s * 1e9); }
@@ -55,6 +60,7 @@ class Clock {
   bool realtime_;
   std::int64_t start_ns_ = 0;
   double fast_now_s_ = 0.0;
+  double realtime_minus_virtual_s_ = 0.0;
   bool paused_ = false;
   std::int64_t paused_at_ns_ = 0;
 };

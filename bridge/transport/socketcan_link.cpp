@@ -38,7 +38,7 @@ bool kernel_has_can() {
 }
 
 SocketCanLink::SocketCanLink(boost::asio::io_context& io, std::string interface, std::vector<can_filter> filters)
-    : io_(io), interface_(std::move(interface)), filters_(std::move(filters)), reopen_timer_(io) {}
+    : io_(io), interface_(std::move(interface)), filters_(std::move(filters)), reopen_timer_(io), holdoff_timer_(io) {}
 
 SocketCanLink::~SocketCanLink() {
   stopping_ = true;
@@ -95,6 +95,7 @@ void SocketCanLink::start(FrameHandler on_frame, LinkHandler on_link, BatchHandl
 
 void SocketCanLink::close() {
   reopen_timer_.cancel();
+  holdoff_timer_.cancel();
   ++generation_;
   watching_ = false;
   overflow_base_ += overflow_now_;
@@ -132,7 +133,19 @@ void SocketCanLink::watch() {
                               deferred_this_step_ = true;
                               ++counters_.rx_budget_deferrals;
                             }
-                            watch();
+                            // Moderation, as a NIC's: after a wake that took frames the socket is
+                            // watched again only after holdoff_s, so a flood costs a wake per
+                            // burst, not per frame. A frame's time is its kernel stamp, so the
+                            // wait moves nothing: it still acts at its arrival.
+                            if (holdoff_s <= 0.0) {
+                              watch();
+                              return;
+                            }
+                            holdoff_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                std::chrono::duration<double>(holdoff_s)));
+                            holdoff_timer_.async_wait([this, generation](const boost::system::error_code& e) {
+                              if (!e && generation == generation_) watch();
+                            });
                           });
 }
 

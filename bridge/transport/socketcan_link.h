@@ -68,6 +68,9 @@ class SocketCanLink {
   const std::string& interface() const { return interface_; }
   const CanLinkCounters& counters() const { return counters_; }
   double reopen_interval_s = 0.5;
+  // After a wake that received frames, the socket is watched again this much later (a
+  // flood's frames come in bursts of recvmmsg, not one wake each).
+  double holdoff_s = 0.001;
 
  private:
   // Receives up to the budget left; true when the queue is empty (EAGAIN), false when the
@@ -83,6 +86,7 @@ class SocketCanLink {
   std::vector<can_filter> filters_;
   std::optional<boost::asio::posix::stream_descriptor> descriptor_;
   boost::asio::steady_timer reopen_timer_;
+  boost::asio::steady_timer holdoff_timer_;
   FrameHandler on_frame_;
   LinkHandler on_link_;
   BatchHandler on_batch_;

@@ -263,36 +263,33 @@ void expect_periodic(const std::vector<double>& starts_sim_s, double period_s, c
   EXPECT_NEAR(span_s / static_cast<double>(slots), period_s, 0.01 * period_s) << what << " mean period";
 }
 
-// The bridge paces what it writes, judged on its own clock (serial-<device>.log): no block of
-// the twin's bytes carries more than the line could have carried since the previous block,
-// or, for a request/reply device whose line was idle when a request was taken in, since that
-// request (its reply cannot start earlier). Load only makes blocks later, never fuller. A
-// bridge that wrote a long reply at once fails.
+// The bridge paces what it writes, judged on its own clock (serial-<device>.log, whose virtual
+// time of a device block is when its first byte was due): no block starts before the line has
+// carried the previous one (start >= previous start + its bytes x the byte time), and for a
+// request/reply device no reply starts before its request arrived. Load only makes the writes
+// later, never the line faster. A bridge that wrote a long reply at once fails.
 void expect_paced_in_log(const BridgeRun& run, const std::string& log, int baud, bool replies_follow_requests,
                          std::size_t at_least_blocks) {
   const double bt = byte_time_s(baud);
-  double t_prev = -1, line_idle_at = -1, t_request = -1;
+  double line_idle_at = -1, t_request = -1;
   std::size_t blocks = 0;
-  std::vector<std::string> too_full;
+  std::vector<std::string> too_early;
   for (const auto& b : load_serial_log(run.run_dir() + "/" + log)) {
     if (!b.from_device) {
       t_request = b.t_sim_s;
       continue;
     }
-    double since = t_prev;
-    if (replies_follow_requests && t_request >= line_idle_at && t_request <= b.t_sim_s + 1e-9 && t_request > since) since = t_request;
-    if (since >= 0) {
-      const double allowed = std::floor((b.t_sim_s - since + 2e-6) / bt) + 1;  // + the log's 1-us rounding
-      if (static_cast<double>(b.bytes.size()) > allowed && too_full.size() < 5)
-        too_full.push_back(fmt::format("t_sim {:.6f}: {} bytes, the line carries {} since {:.6f}", b.t_sim_s, b.bytes.size(), allowed, since));
-    }
-    t_prev = b.t_sim_s;
-    line_idle_at = b.t_sim_s + static_cast<double>(b.bytes.size()) * bt;
+    if (b.t_sim_s < line_idle_at - 2e-6 && too_early.size() < 5)  // the log's 1-us rounding
+      too_early.push_back(fmt::format("t_sim {:.6f}: {} bytes while the line still carried the previous block (until {:.6f})",
+                                      b.t_sim_s, b.bytes.size(), line_idle_at));
+    if (replies_follow_requests && t_request >= line_idle_at && b.t_sim_s < t_request - 2e-6 && too_early.size() < 5)
+      too_early.push_back(fmt::format("t_sim {:.6f}: a reply before its request at {:.6f}", b.t_sim_s, t_request));
+    line_idle_at = std::max(line_idle_at, b.t_sim_s) + static_cast<double>(b.bytes.size()) * bt;
     ++blocks;
   }
   EXPECT_GE(blocks, at_least_blocks) << log;
-  EXPECT_TRUE(too_full.empty()) << log << ": blocks faster than " << baud << " baud (first 5):\n"
-                                << fmt::format("{}", fmt::join(too_full, "\n"));
+  EXPECT_TRUE(too_early.empty()) << log << ": blocks faster than " << baud << " baud (first 5):\n"
+                                 << fmt::format("{}", fmt::join(too_early, "\n"));
 }
 
 // Where each line of a text stream that starts with `prefix` begins (NMEA devices).
@@ -621,7 +618,10 @@ TEST(SerialDevicesEndToEnd, Scrtv4StartupThenFinCommandsAt80HzAndStateAt10Hz) {
     while (std::getline(decoded, line))
       if (line.find(" dev>D STATE P=") != std::string::npos) state_sim_s.push_back(std::strtod(line.c_str(), nullptr));
   }
-  ASSERT_EQ(state_sim_s.size(), logged_states.size()) << "STATE lines in the decoded log vs frames in the traffic log";
+  // The twin reports a STATE when it queues it for the line: at the stop, the last one or two
+  // may still have been waiting for the line (in the decoded log, not on the wire).
+  ASSERT_GE(state_sim_s.size(), logged_states.size()) << "STATE lines in the decoded log vs frames in the traffic log";
+  ASSERT_LE(state_sim_s.size(), logged_states.size() + 2) << "STATE lines in the decoded log vs frames in the traffic log";
   const auto truth_envelope_sim = [&](double t0_sim_s, double t1_sim_s, int i) {
     Envelope e{1e300, -1e300};
     for (const auto& r : truth.rows())

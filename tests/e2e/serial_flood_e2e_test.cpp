@@ -252,8 +252,11 @@ TEST(SerialFloodEndToEnd, GarbageBurstsAndNonReadingClientsNeitherStallNorKillTh
     EXPECT_LE(s["tx_queue_max_bytes"].get<std::uint64_t>(), 4096u) << l.name;
   }
   EXPECT_GT(summary["serial"]["gps"]["rx_overrun_bytes"].get<std::uint64_t>(), 0u);
-  // The Keller's echo of the garbage is capped at its transmit queue; the rest is counted.
-  EXPECT_GT(summary["serial"]["keller"]["tx_overflow_bytes"].get<std::uint64_t>(), 0u);
+  // The Keller takes the garbage no faster than its 9600-baud line carries it (the rest is
+  // the overrun above), so its RS-485 echo, sent on the same line, never fills its transmit
+  // queue: nothing lost on the way out.
+  EXPECT_EQ(summary["serial"]["keller"]["tx_overflow_bytes"].get<std::uint64_t>(), 0u);
+  EXPECT_LE(summary["serial"]["keller"]["tx_queue_max_bytes"].get<std::uint64_t>(), 256u);
 
   const auto timing = nlohmann::json::parse(read_file(run + "/timing.json"));
   const double lateness_max_s = timing["metrics"]["step_lateness"]["max_s"].get<double>();
