@@ -43,7 +43,7 @@ target_link_libraries(device_registry_tests PRIVATE lauv_bridge_runtime)
 lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp)
 target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
-  cli/daemon_inputs_test.cpp)
+  cli/daemon_inputs_test.cpp cli/speedup_test.cpp)
 add_dependencies(cli_tests lauv-hil)
 
 # Device names in fault targets and ctl with devices_on: both, through `lauv-hil run`/`ctl` on

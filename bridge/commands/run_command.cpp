@@ -8,6 +8,7 @@
 
 #include "commands/cli_checks.h"
 #include "config/data_paths.h"
+#include "devices/device_registry.h"
 #include "config/bridge_config.h"
 #include "control/loopback_address.h"
 #include "runtime/hil_runner.h"
@@ -21,6 +22,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
     std::string can;
     bool realtime = false;
     bool fast = false;
+    double speedup = 1.0;
     std::string log_dir;
     double duration_s = 0.0;
     bool quiet = false;
@@ -41,6 +43,11 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto* rt = cmd->add_flag("--realtime", opt->realtime, "pace virtual time to the wall clock (the default)");
   auto* fast = cmd->add_flag("--fast", opt->fast, "no pacing: as fast as the CPU goes (tests, Monte Carlo)");
   rt->excludes(fast);
+  cmd->add_option("--speedup", opt->speedup,
+                  "real time at F x the vehicle's pace, 0.1..100 (virtual time, twins' periods and byte pacing scale; "
+                  "the on-board software must run at the same factor)")
+      ->check(finite_in(0.1, 100.0, ""))
+      ->excludes(fast);
   cmd->add_option("--log-dir", opt->log_dir, "run folder for the logs (default runs/run-<UTC time>)");
   cmd->add_option("--duration", opt->duration_s,
                   "stop after this much virtual time [s] (default: until SIGINT/SIGTERM/SIGHUP)")
@@ -70,6 +77,16 @@ void add_run_command(CLI::App& app, int& exit_code) {
     if (opt->seed) config.simulation.seed = *opt->seed;
     RunOptions run;
     run.realtime = !opt->fast;
+    run.speedup = opt->speedup;
+    // A real UART carries its baud rate in wall time: F times the device's bytes do not fit.
+    if (opt->speedup > 1.0)
+      for (const DeviceEntry* e : wired_devices(config))
+        if (e->bus == DeviceBus::kSerial && e->serial_wiring(config).link == "serial")
+          throw CLI::ValidationError("--speedup",
+                                     fmt::format("{} needs every serial line to run {} x faster, but {} is a real UART "
+                                        "(serial.devices.{}.link: serial, {}) at its baud rate; use a pty or tcp link, or "
+                                                 "--speedup <= 1",
+                                                 opt->speedup, opt->speedup, e->id, e->key, e->serial_wiring(config).path));
     run.duration_s = opt->duration_s;
     run.quiet = opt->quiet;
     run.log_dir = opt->log_dir;

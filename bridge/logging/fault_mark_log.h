@@ -23,6 +23,7 @@ class FaultMarkLog {
   void serial(double wall_s, double t_sim_s, const std::string& device, const std::uint8_t* data, std::size_t n, bool to_onboard,
               std::string_view action, int fault_id, const std::string& fault_name);
   void flush() { file_.flush(); }
+  void sync() { file_.sync(); }  // flush() and wait until the writer thread has written it
   std::uint64_t lines() const { return lines_; }
 
  private:

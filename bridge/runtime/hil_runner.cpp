@@ -18,7 +18,7 @@ namespace lauv::bridge {
 HilRunner::HilRunner(BridgeConfig config, RunOptions options)
     : config_(std::move(config)),
       options_(std::move(options)),
-      clock_(options_.realtime),
+      clock_(options_.realtime, options_.speedup),
       timer_(io_, clock_, [this] { wake(); }),
       signals_(io_, SIGINT, SIGTERM, SIGHUP),  // each a clean stop: logs flushed, summary written, exit 0
       dbc_(can::Database::load_file(config_.can.dbc_path)),

@@ -33,6 +33,7 @@ namespace lauv::bridge {
 
 struct RunOptions {
   bool realtime = true;
+  double speedup = 1.0;     // real time: virtual seconds per wall second (--speedup)
   double duration_s = 0.0;  // 0: until SIGINT/SIGTERM
   bool quiet = false;
   std::string log_dir;      // empty: runs/run-<time>

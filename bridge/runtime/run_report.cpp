@@ -32,7 +32,7 @@ void HilRunner::print_status(bool final_line) {
   if (options_.quiet && !final_line) return;
   const auto& s = simulation_.state();
   const StatusTotals t = totals();
-  const double wall = clock_.wall_elapsed_s();
+  const double wall = clock_.real_elapsed_s();
   const std::string line = fmt::format(
       "t {:7.2f} s  rtf {:5.2f}  depth {:6.2f} m  speed {:4.2f} m/s  heading {:6.1f} deg  pitch {:6.1f} deg  "
       "rx {} tx {}  bad {}  link {}  late p99 {:.2f} ms  overruns {}{}",
@@ -54,9 +54,10 @@ nlohmann::ordered_json HilRunner::status_json() const {
   const StatusTotals t = totals();
   int active = 0;
   for (const auto& f : faults_->faults()) active += f.state == FaultState::kActive ? 1 : 0;
-  const double wall = clock_.wall_elapsed_s();
+  const double wall = clock_.real_elapsed_s();
   return {{"t_sim_s", s.time_s},
           {"mode", options_.realtime ? "realtime" : "fast"},
+          {"speedup", clock_.speedup()},
           {"paused", paused_},
           {"real_time_factor", wall > 0 ? s.time_s / wall : 0.0},
           {"seed", config_.simulation.seed},
@@ -96,6 +97,8 @@ void HilRunner::write_summary() {
   nlohmann::ordered_json j;
   const auto& s = simulation_.state();
   j["t_sim_s"] = s.time_s;
+  j["mode"] = options_.realtime ? "realtime" : "fast";
+  j["speedup"] = clock_.speedup();
   j["steps"] = steps_done_;
   j["max_step_lateness_s"] = max_lateness_s_;
   j["timing"] = nlohmann::ordered_json::object();

@@ -18,17 +18,18 @@ double Clock::realtime_now_s() {
 
 void Clock::start() {
   start_ns_ = monotonic_now_ns();
+  first_start_ns_ = start_ns_;
   resync();
 }
 
 void Clock::resync() {
-  if (realtime_) realtime_minus_virtual_s_ = realtime_now_s() - wall_elapsed_s();
+  if (realtime_) wall_at_zero_s_ = realtime_now_s() - wall_elapsed_s() / speedup_;
 }
 
 double Clock::wall_elapsed_s() const {
   // While paused virtual time stands at the pause.
   const std::int64_t now_ns = paused_ ? paused_at_ns_ : monotonic_now_ns();
-  return static_cast<double>(now_ns - start_ns_) * 1e-9;
+  return static_cast<double>(now_ns - start_ns_) * 1e-9 * speedup_;
 }
 
 void Clock::pause() {

@@ -18,10 +18,12 @@ inline constexpr double kFastModeEpoch_s = 1700000000.0;
 
 class Clock {
  public:
-  explicit Clock(bool realtime) : realtime_(realtime) {}
+  // speedup: virtual seconds per wall second in real time (--speedup; 1: the vehicle's pace).
+  explicit Clock(bool realtime, double speedup = 1.0) : realtime_(realtime), speedup_(speedup) {}
   void start();
 
   bool realtime() const { return realtime_; }
+  double speedup() const { return speedup_; }
   // Virtual now: the wall's virtual time (real time) or the scheduler's (fast mode).
   double now_s() const { return realtime_ ? wall_elapsed_s() : fast_now_s_; }
   // Fast mode: the scheduler moves virtual time forward (never back).
@@ -32,21 +34,23 @@ class Clock {
   // it is due; fast mode: the epoch + t).
   double wall_now_s() const { return realtime_ ? realtime_now_s() : kFastModeEpoch_s + fast_now_s_; }
   // (No clock read: from the offset taken at the last resync().)
-  double wall_at_s(double t_s) const { return realtime_ ? t_s + realtime_minus_virtual_s_ : kFastModeEpoch_s + t_s; }
+  double wall_at_s(double t_s) const { return realtime_ ? wall_at_zero_s_ + t_s / speedup_ : kFastModeEpoch_s + t_s; }
   // The virtual time of a CLOCK_REALTIME stamp (a kernel receive timestamp): real time only;
   // fast mode answers virtual now. No clock read: a flood's frames cost none (on some
   // kernels, User-Mode Linux's, a clock read is a system call).
-  double virtual_of_wall_s(double wall_s) const { return realtime_ ? wall_s - realtime_minus_virtual_s_ : fast_now_s_; }
-  // Takes CLOCK_REALTIME - virtual time anew (the runner does it once a step: the two
+  double virtual_of_wall_s(double wall_s) const { return realtime_ ? (wall_s - wall_at_zero_s_) * speedup_ : fast_now_s_; }
+  // Takes the CLOCK_REALTIME of virtual time 0 anew (the runner does it once a step: the two
   // clocks drift apart by NTP's slew at most, microseconds a step).
   void resync();
 
   // CLOCK_MONOTONIC nanoseconds at which virtual time t_s is due.
-  std::int64_t deadline_ns(double t_s) const { return start_ns_ + static_cast<std::int64_t>(t_s * 1e9); }
+  std::int64_t deadline_ns(double t_s) const { return start_ns_ + static_cast<std::int64_t>(t_s / speedup_ * 1e9); }
   // How late now is for virtual time t_s (negative: early).
   double lateness_s(double t_s) const { return static_cast<double>(monotonic_now_ns() - deadline_ns(t_s)) * 1e-9; }
-  // Virtual time elapsed on the wall since start (for the real-time factor).
+  // Virtual time elapsed on the wall since start (paused time excluded; x speedup).
   double wall_elapsed_s() const;
+  // Wall seconds since start (for the real-time factor).
+  double real_elapsed_s() const { return static_cast<double>(monotonic_now_ns() - first_start_ns_) * 1e-9; }
 
   // Pause: virtual time stands still; on resume every later deadline moves by the pause.
   void pause();
@@ -58,9 +62,11 @@ class Clock {
 
  private:
   bool realtime_;
+  double speedup_;
   std::int64_t start_ns_ = 0;
+  std::int64_t first_start_ns_ = 0;
   double fast_now_s_ = 0.0;
-  double realtime_minus_virtual_s_ = 0.0;
+  double wall_at_zero_s_ = 0.0;
   bool paused_ = false;
   std::int64_t paused_at_ns_ = 0;
 };

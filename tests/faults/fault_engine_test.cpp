@@ -86,7 +86,7 @@ TEST(FaultEngine, DropProbabilityAndEveryNth) {
   EXPECT_NEAR(kept / 10000.0, 0.7, 0.015);  // 3.3 sigma of a binomial(10000, 0.3)
   EXPECT_EQ(depth_kept, 75);
   EXPECT_EQ(others, 100);
-  b.marks.flush();
+  b.marks.sync();  // on disk: the log writer thread has written it
   std::stringstream text;
   text << std::ifstream(b.folder / "faults.log").rdbuf();
   EXPECT_NE(text.str().find("vcan0 050#"), std::string::npos);
