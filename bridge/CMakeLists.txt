@@ -50,6 +50,7 @@ add_library(lauv_bridge_runtime STATIC
   timing/timing_report.cpp
   timing/step_timing_recorder.cpp
   transport/socketcan_link.cpp
+  transport/can_interface_info.cpp
   transport/serial_link.cpp
   transport/byte_pacer.cpp
   logging/run_folder.cpp

@@ -11,6 +11,7 @@
 #include "logging/run_logs.h"
 #include "time/clock.h"
 #include "timing/step_timing_recorder.h"
+#include "transport/can_interface_info.h"
 
 namespace lauv::bridge {
 
@@ -57,6 +58,17 @@ std::vector<can_filter> CanBusRuntime::receive_filters() const {
 std::optional<std::string> CanBusRuntime::open() { return link_->open(); }
 
 void CanBusRuntime::start(bool) {
+  // A bench's can0: its bit rate against the DBC's, its controller's state (vcan: nothing to check).
+  if (const auto info = read_can_interface_info(link_->interface())) {
+    context_.logs.event(0.0, "bus", "can_interface",
+                        fmt::format("{}: kind {}, bitrate {} bit/s, state {}, restart-ms {}", link_->interface(),
+                                    info->kind.empty() ? "?" : info->kind, info->bitrate_bit_s,
+                                    info->state.empty() ? "-" : info->state, info->restart_ms));
+    for (const auto& warning : can_interface_warnings(*info, static_cast<long>(dbc_.bitrate_bit_s()), link_->interface())) {
+      fmt::print(stderr, "lauv-hil: warning: {}\n", warning);
+      context_.logs.event(0.0, "bus", "can_interface_warning", warning);
+    }
+  }
   link_->start([this](const ReceivedCanFrame& rx) { on_frame(rx); },
                [this](bool up, const std::string& why) {
                  context_.logs.event(context_.clock.now_s(), "bus", up ? "link_up" : "link_down", why);
