@@ -217,8 +217,11 @@ std::size_t default_queue_cap_bytes() {
 }
 
 LogWriter& default_log_writer() {
-  static LogWriter writer(default_queue_cap_bytes());
-  return writer;
+  // Never destroyed: a log file in another static object (a fuzz harness's, a test's) may
+  // still close after the static destructors ran, and closing hands it to this writer. Every
+  // close waits until its lines are written, so nothing is left in it at exit.
+  static LogWriter* const writer = new LogWriter(default_queue_cap_bytes());
+  return *writer;
 }
 
 }  // namespace lauv::bridge
