@@ -7,7 +7,8 @@
 namespace lauv::bridge {
 namespace {
 
-// iproute2 6.1's output for a gs_usb adapter set up with `bitrate 250000` and no restart-ms (abridged).
+// In the shape iproute2 6.1 prints for a gs_usb adapter set up with `bitrate 250000` and no restart-ms
+// (written after its JSON fields; vcan0's below is what this machine's UML prints, abridged).
 const char* const kCan0 = R"([{"ifindex":5,"ifname":"can0","flags":["NOARP","UP","LOWER_UP","ECHO"],"mtu":16,
   "qdisc":"pfifo_fast","operstate":"UP","linkmode":"DEFAULT","group":"default","txqlen":10,"link_type":"can",
   "promiscuity":0,"min_mtu":0,"max_mtu":0,"linkinfo":{"info_kind":"can","info_data":{"ctrlmode":[],
