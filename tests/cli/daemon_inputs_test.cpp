@@ -45,9 +45,16 @@ std::string ctl(const std::string& dir, const std::string& words) {
 }
 
 // Waits (generously) until the daemon answers `status`.
+// The daemon is up and stepping: its control socket answers and its virtual time has moved
+// (a physics step runs when its end is due, 10 ms after the start).
 bool answers(const std::string& dir, ChildProcess& daemon) {
   for (int attempt = 0; attempt < 300 && daemon.running(); ++attempt) {
-    if (run_command(ctl(dir, "status")).exit_code == 0) return true;
+    const CommandResult status = run_command(ctl(dir, "--json status"));
+    if (status.exit_code == 0) {
+      nlohmann::json j = nlohmann::json::parse(status.out, nullptr, false);
+      if (j.is_object() && j.contains("result")) j = j["result"];
+      if (j.is_object() && j.contains("t_sim_s") && j["t_sim_s"].is_number() && j["t_sim_s"].get<double>() > 0.0) return true;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   return false;
