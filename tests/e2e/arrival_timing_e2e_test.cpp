@@ -22,11 +22,13 @@
 
 #include <fmt/format.h>
 
+#include "bridge_facts.h"
 #include "child_process.h"
 #include "config/bridge_config.h"
 #include "driver_protocols.h"
 #include "pty_driver.h"
 #include "run_command.h"
+#include "serial_traffic_log.h"
 #include "test_paths.h"
 #include "truth_log.h"
 
@@ -54,38 +56,13 @@ class SerialRun {
   std::string tty(const std::string& name) const { return tty_ + "/" + name; }
   std::string output() const { return read_file(dir_ + "/bridge.out"); }
   std::string run_file(const std::string& name) const { return read_file(dir_ + "/run/" + name); }
+  std::string run_dir() const { return dir_ + "/run"; }
   void stop() { EXPECT_EQ(bridge_->stop(SIGTERM), 0) << output(); }
 
  private:
   std::string dir_, tty_;
   std::unique_ptr<ChildProcess> bridge_;
 };
-
-struct TrafficLine {
-  double t_s = 0;
-  bool from_driver = false;
-  std::string hex;
-};
-
-std::vector<TrafficLine> traffic(const std::string& text) {
-  std::vector<TrafficLine> lines;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream f(line);
-    TrafficLine t;
-    double wall = 0;
-    std::string dir;
-    std::size_t n = 0;
-    f >> t.t_s >> wall >> dir >> n;
-    t.from_driver = dir == "D>dev";
-    std::string byte;
-    for (std::size_t i = 0; i < n && f >> byte; ++i) t.hex += byte;
-    lines.push_back(t);
-  }
-  return lines;
-}
 
 bool on_step_grid(double t_s) {
   const double phase = std::fmod(t_s, kStep_s);
@@ -120,13 +97,13 @@ TEST(ArrivalTiming, Gx3PollIsAnsweredAtItsArrivalPlusTheDeviceLatencyAtAnyPhaseO
   EXPECT_EQ(answered, kPolls);
 
   // Every poll in the traffic log, and the reply after it: reply start - arrival = latency.
-  const auto lines = traffic(run.run_file("serial-ahrs.log"));
+  const auto lines = load_serial_log(run.run_dir() + "/serial-ahrs.log");
   int checked = 0, off_grid = 0;
   for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
-    if (!lines[i].from_driver || lines[i].hex != "cc" || lines[i + 1].from_driver) continue;
+    if (lines[i].from_device || lines[i].bytes != std::string(1, '\xCC') || !lines[i + 1].from_device) continue;
     ++checked;
-    EXPECT_NEAR(lines[i + 1].t_s - lines[i].t_s, latency_s, 2.5e-6) << "poll at t = " << lines[i].t_s;
-    off_grid += on_step_grid(lines[i].t_s) ? 0 : 1;
+    EXPECT_NEAR(lines[i + 1].t_sim_s - lines[i].t_sim_s, latency_s, 2.5e-6) << "poll at t = " << lines[i].t_sim_s;
+    off_grid += on_step_grid(lines[i].t_sim_s) ? 0 : 1;
   }
   EXPECT_GE(checked, kPolls);
   // The arrivals are stamped when they came, not at a step: nearly all fall between steps.
@@ -154,7 +131,15 @@ TEST(ArrivalTiming, Scrtv4FinCommandMovesTheFinFromItsArrivalTimeInTheTruth) {
     // Servo 0 to +10 / -10 deg (R 200 over E- 40 + E+ 40: demand 125 / 75).
     write_all(fd, lucl_frame(0x09, {0, static_cast<std::uint8_t>(i % 2 == 0 ? 125 : 75)}));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the last command's slew, before the stop
+  // Before the stop: the daemon has taken every command and stepped 0.2 s past the last (its slew).
+  const auto servo_sets = [&] {
+    const std::string text = run.run_file("serial-scrtv4.decoded.log");
+    int n = 0;
+    for (auto at = text.find("SERVO_SET servo 0"); at != std::string::npos; at = text.find("SERVO_SET servo 0", at + 1)) ++n;
+    return n;
+  };
+  ASSERT_TRUE(wait_until([&] { return servo_sets() >= kCommands; })) << run.output();
+  ASSERT_TRUE(wait_for_sim_time_to_advance(run.run_dir(), 0.2)) << run.output();
   ::close(fd);
   run.stop();
 
