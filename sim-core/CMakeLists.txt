@@ -7,8 +7,10 @@ add_library(lauv_sim_core STATIC
   fin_lift.cpp
   actuator_dynamics.cpp
   vehicle_model.cpp
+  physics_world.cpp
   rigid_body.cpp
   vehicle_simulation.cpp
+  world_simulation.cpp
   trim.cpp
   sensors/random.cpp
   sensors/noisy_channel.cpp

@@ -1,5 +1,4 @@
-// The ODE side: one rigid body at the vehicle's CG in an NED world without gravity (weight
-// and buoyancy come from the model), and an optional flat seabed with contact.
+// One vehicle's rigid body at its CG in a PhysicsWorld, with its hull capsule for contacts.
 // World-frame quantities throughout; the conversion to the paper's CB body frame lives in
 // VehicleSimulation.
 #pragma once
@@ -7,15 +6,14 @@
 #include <ode/ode.h>
 
 #include "kinematics.h"
+#include "physics_world.h"
 
 namespace lauv::sim {
 
 struct RigidBodySetup {
   double mass_kg = 18.0;
   Matrix3 inertia_at_cg_kgm2 = Matrix3::Identity();
-  bool seabed_enabled = false;
-  double seabed_depth_m = 50.0;
-  // Collision capsule along body x (only used with the seabed), centred at this CG offset.
+  // Collision capsule along body x, centred at this CG offset.
   double hull_radius_m = 0.075;
   double hull_length_m = 1.08;
   Vector3 hull_centre_from_cg_m = Vector3::Zero();
@@ -23,8 +21,7 @@ struct RigidBodySetup {
 
 class RigidBody {
  public:
-  explicit RigidBody(const RigidBodySetup& setup);
-  ~RigidBody();
+  RigidBody(PhysicsWorld& world, const RigidBodySetup& setup);
   RigidBody(const RigidBody&) = delete;
   RigidBody& operator=(const RigidBody&) = delete;
 
@@ -37,18 +34,15 @@ class RigidBody {
   Vector3 angular_velocity() const;
   const Matrix3& inertia_at_cg() const { return inertia_at_cg_; }
   double mass_kg() const { return mass_kg_; }
+  int index() const { return index_; }  // in the world's contacts
 
-  // Applies the force at the CG and the torque (world frame), resolves seabed contact and
-  // advances one fixed step. Returns whether the hull touched the seabed.
-  bool step(const Vector3& force_ned_N, const Vector3& torque_ned_Nm, double dt_s);
+  // Force at the CG and torque (world frame) for the world's next step.
+  void add_force_and_torque(const Vector3& force_ned_N, const Vector3& torque_ned_Nm);
 
  private:
-  dWorldID world_ = nullptr;
-  dBodyID body_ = nullptr;
-  dSpaceID space_ = nullptr;
-  dGeomID seabed_ = nullptr;
+  dBodyID body_ = nullptr;  // owned by the world
   dGeomID hull_ = nullptr;
-  dJointGroupID contacts_ = nullptr;
+  int index_ = 0;
   double mass_kg_;
   Matrix3 inertia_at_cg_;
 };

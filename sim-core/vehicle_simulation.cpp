@@ -9,7 +9,7 @@
 namespace lauv::sim {
 
 namespace {
-RigidBodySetup body_setup(const VehicleParams& p, const EnvironmentParams& env) {
+RigidBodySetup body_setup(const VehicleParams& p, const EnvironmentParams&) {
   const auto& rb = p.rigid_body;
   const Vector3 r_g(0.0, 0.0, rb.z_G_m);
   // The configured inertia is about the CB; ODE wants it about the CG (parallel axes).
@@ -17,13 +17,12 @@ RigidBodySetup body_setup(const VehicleParams& p, const EnvironmentParams& env) 
   RigidBodySetup s;
   s.mass_kg = rb.mass_kg;
   s.inertia_at_cg_kgm2 = inertia_cb - rb.mass_kg * (r_g.squaredNorm() * Matrix3::Identity() - r_g * r_g.transpose());
-  s.seabed_enabled = env.seabed_enabled;
-  s.seabed_depth_m = env.seabed_depth_m;
   s.hull_radius_m = 0.5 * p.hull.diameter_m;
   s.hull_length_m = p.hull.length_m;
   s.hull_centre_from_cg_m = -r_g;
   return s;
 }
+PhysicsWorldSetup world_setup(const EnvironmentParams& env) { return PhysicsWorldSetup{env.seabed_enabled, env.seabed_depth_m}; }
 }  // namespace
 
 VehicleSimulation::VehicleSimulation(const VehicleParams& params, const EnvironmentParams& env, double step_s)
@@ -32,9 +31,25 @@ VehicleSimulation::VehicleSimulation(const VehicleParams& params, const Environm
       step_s_(step_s),
       r_g_m_(0.0, 0.0, params.rigid_body.z_G_m),
       current_ned_m_s_(env.current_ned_m_s),
-      body_(std::make_unique<RigidBody>(body_setup(params, env))) {
+      own_world_(std::make_unique<PhysicsWorld>(world_setup(env))),
+      body_(std::make_unique<RigidBody>(*own_world_, body_setup(params, env))) {
   reset(InitialCondition{});
 }
+
+VehicleSimulation::VehicleSimulation(const VehicleParams& params, const EnvironmentParams& env, double step_s,
+                                     PhysicsWorld& world)
+    : model_(params, env),
+      actuator_dynamics_(params),
+      step_s_(step_s),
+      r_g_m_(0.0, 0.0, params.rigid_body.z_G_m),
+      current_ned_m_s_(env.current_ned_m_s),
+      body_(std::make_unique<RigidBody>(world, body_setup(params, env))) {
+  reset(InitialCondition{});
+}
+
+VehicleSimulation::~VehicleSimulation() = default;
+
+int VehicleSimulation::body_index() const { return body_->index(); }
 
 VehicleSimulation::CgMotion VehicleSimulation::cg_motion_from(const Vector3& cb_position, const Matrix3& r,
                                                               const Vector6& nu) const {
@@ -90,6 +105,13 @@ void VehicleSimulation::read_state_from_body() {
 const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& setpoints) { return step(setpoints, {}); }
 
 const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes) {
+  if (!own_world_) throw std::logic_error("a vehicle of a shared world steps with its world (begin_step, the world, end_step)");
+  begin_step(at_start, changes);
+  own_world_->step(step_s_);
+  return end_step(*own_world_);
+}
+
+void VehicleSimulation::begin_step(const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes) {
   const double t0 = state_.time_s, t_end = static_cast<double>(step_count_ + 1) * step_s_;
   const ActuatorSetpoints* in_force = &at_start;
   double t_from = t0;
@@ -139,15 +161,41 @@ const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& at_start, s
   const Vector3 angular_accel_ned = r * nu2_dot;
   const Matrix3 inertia_ned = r * body_->inertia_at_cg() * r.transpose();
 
-  state_.seabed_contact = body_->step(body_->mass_kg() * cg_accel_ned, inertia_ned * angular_accel_ned, step_s_);
+  body_->add_force_and_torque(body_->mass_kg() * cg_accel_ned, inertia_ned * angular_accel_ned);
+  expected_cg_velocity_ned_ = body_->linear_velocity() + cg_accel_ned * step_s_;
+  expected_angular_velocity_ned_ = body_->angular_velocity() + angular_accel_ned * step_s_;
+  pending_in_ = in;
+  pending_nu_dot_ = out.nu_dot;
+  pending_submerged_fraction_ = out.submerged_fraction;
+  step_begun_ = true;
+}
+
+const VehicleState& VehicleSimulation::end_step(const PhysicsWorld& world) {
+  if (!step_begun_) throw std::logic_error("end_step without begin_step");
+  step_begun_ = false;
+  const ModelInputs& in = pending_in_;
+  state_.seabed_contact = false;
+  state_.vehicle_contact = false;
+  for (const auto& c : world.contacts()) {
+    if (c.body_a != body_->index() && c.body_b != body_->index()) continue;
+    (c.body_b == WorldContact::kSeabed ? state_.seabed_contact : state_.vehicle_contact) = true;
+  }
   ++step_count_;  // time from the count: no drift from summing the step
   state_.time_s = static_cast<double>(step_count_) * step_s_;
-  state_.nu_dot = out.nu_dot;
+  state_.nu_dot = pending_nu_dot_;
+  if (state_.seabed_contact || state_.vehicle_contact) {
+    // The contact's impulse over the step, in the body frame at the CB (what an IMU feels).
+    const Matrix3 r_t = state_.body_to_earth.transpose();
+    const Vector3 linear = r_t * (body_->linear_velocity() - expected_cg_velocity_ned_) / step_s_;
+    const Vector3 angular = r_t * (body_->angular_velocity() - expected_angular_velocity_ned_) / step_s_;
+    state_.nu_dot.head<3>() += linear - angular.cross(r_g_m_);
+    state_.nu_dot.tail<3>() += angular;
+  }
   state_.thrust_N = in.thrust_N;
-  state_.submerged_fraction = out.submerged_fraction;
+  state_.submerged_fraction = pending_submerged_fraction_;
   read_state_from_body();
   if (!state_.nu.allFinite() || !state_.position_ned_m.allFinite() || !state_.body_to_earth.allFinite())
-    diverged("a non-finite state after the step", in, out.nu_dot);
+    diverged("a non-finite state after the step", in, pending_nu_dot_);
   return state_;
 }
 

@@ -1,6 +1,8 @@
 // One vehicle stepped at a fixed step on ODE so that its rigid body follows the paper's
 // model exactly: each step the model's acceleration (solved with the full M at the CB) is
 // turned into the force and torque that give the ODE body at the CG the same motion.
+// Alone it owns a world of one; in a WorldSimulation it is one body of a shared world,
+// stepped in two halves (begin_step for every vehicle, the world's step, end_step).
 // No clock here: time is a number that advances by the step.
 #pragma once
 
@@ -18,6 +20,9 @@ namespace lauv::sim {
 class VehicleSimulation {
  public:
   VehicleSimulation(const VehicleParams& params, const EnvironmentParams& env, double step_s = 0.01);
+  // A body of a shared world (the world outlives the simulation).
+  VehicleSimulation(const VehicleParams& params, const EnvironmentParams& env, double step_s, PhysicsWorld& world);
+  ~VehicleSimulation();
 
   // Throws std::invalid_argument for a non-finite initial condition.
   void reset(const InitialCondition& initial);
@@ -29,6 +34,13 @@ class VehicleSimulation {
   // ones act from the start, later ones are the caller's error: std::invalid_argument). The
   // actuator dynamics integrate piecewise, so a command acts from the instant it arrived.
   const VehicleState& step(const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes);
+  // The two halves of a step in a shared world: begin_step integrates the actuators, runs
+  // the model and hands the force to the body (throws DivergedError as step does); after the
+  // world's step, end_step reads the body back. A contact's impulse shows in nu_dot (what
+  // the accelerometers feel) for the steps the body touched.
+  void begin_step(const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes);
+  const VehicleState& end_step(const PhysicsWorld& world);
+  int body_index() const;
 
   // Constant water current in NED (the model's velocities are relative to it).
   void set_current_ned(const Vector3& current_m_s);
@@ -67,7 +79,15 @@ class VehicleSimulation {
   ActuatorFaults actuator_faults_;
   double leak_weight_N_ = 0.0;
   Vector3 leak_position_m_ = Vector3::Zero();
+  std::unique_ptr<PhysicsWorld> own_world_;  // alone: a world of one
   std::unique_ptr<RigidBody> body_;
+  // What begin_step handed to ODE, for end_step: the body's velocities without a contact.
+  ModelInputs pending_in_;
+  Vector6 pending_nu_dot_ = Vector6::Zero();
+  Vector3 expected_cg_velocity_ned_ = Vector3::Zero();
+  Vector3 expected_angular_velocity_ned_ = Vector3::Zero();
+  double pending_submerged_fraction_ = 1.0;
+  bool step_begun_ = false;
   VehicleState state_;
   ActuatorState actuators_;
   long long step_count_ = 0;

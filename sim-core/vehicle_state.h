@@ -11,11 +11,12 @@ struct VehicleState {
   EulerAngles euler;
   Matrix3 body_to_earth = Matrix3::Identity();
   Vector6 nu = Vector6::Zero();       // [u v w p q r] relative to the water, at the CB
-  Vector6 nu_dot = Vector6::Zero();   // model acceleration (body frame) that produced this step
+  Vector6 nu_dot = Vector6::Zero();   // body-frame acceleration of this step: the model's, plus a contact's
   Vector3 velocity_over_ground_ned_m_s = Vector3::Zero();  // CB
   double thrust_N = 0.0;
   double submerged_fraction = 1.0;
-  bool seabed_contact = false;
+  bool seabed_contact = false;   // the hull touched the seabed in this step
+  bool vehicle_contact = false;  // the hull touched another vehicle's in this step
 
   double depth_m() const { return position_ned_m.z(); }
   double surge_m_s() const { return nu(0); }

@@ -30,6 +30,7 @@ lauv_test(sim_core_tests
   sim-core/fin_lift_test.cpp
   sim-core/actuator_dynamics_test.cpp
   sim-core/vehicle_simulation_test.cpp
+  sim-core/world_simulation_test.cpp
   sim-core/sensor_models_test.cpp
   sim-core/trim_test.cpp
 )
