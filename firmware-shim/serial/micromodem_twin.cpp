@@ -67,6 +67,8 @@ std::string modem_line_meaning(const std::string& body) {
     meaning = "transmission finished";
   } else if (code == "CAMUC" || code == "CAMPC" || code == "CATXD" || code == "CACYC") {
     meaning = "command echo";
+  } else if (code == "CAMPA" && f.size() >= 3) {
+    meaning = fmt::format("ping from modem {} heard", f[1]);
   } else if (code == "CAMUA" || code == "CARXD") {
     meaning = "heard acoustically";
   }
@@ -118,6 +120,7 @@ void MicroModemTwin::reset(double t_s) {
   outbox_.clear();
   nb_pings_.clear();
   modem_pings_.clear();
+  peer_pings_.clear();
   pending_data_frame_.clear();
   parser_.clear();
   parser_discarded_ = parser_.discarded_bytes();
@@ -247,17 +250,26 @@ AcousticReply MicroModemTwin::query_beacon(int beacon_id, const sim::Vector3& be
   r.beacon_ned_m = beacon_ned_m;
   r.t_query_s = t_query_s;
   r.turnaround_s = turnaround_s;
+  const ReplyFate fate = draw_reply_fate(t_query_s, fmt::format("beacon {}", beacon_id));
+  r.lost = fate.lost;
+  r.extra_delay_s = fate.extra_delay_s;
+  r.detection_jitter_s = fate.detection_jitter_s;
+  return r;
+}
+
+ReplyFate MicroModemTwin::draw_reply_fate(double t_query_s, const std::string& who) {
   // Always three draws per reply, so one outcome never shifts the stream of the next.
+  ReplyFate fate;
   const double u_dropout = random_.uniform();
   const double u_outlier = random_.uniform();
-  r.detection_jitter_s = params_.timing_noise_s * random_.normal();
-  r.lost = u_dropout < params_.dropout_probability;
-  if (r.lost) log_event(t_query_s, "lbl_dropout", fmt::format("beacon {}", beacon_id));
+  fate.detection_jitter_s = params_.timing_noise_s * random_.normal();
+  fate.lost = u_dropout < params_.dropout_probability;
+  if (fate.lost) log_event(t_query_s, "lbl_dropout", who);
   if (u_outlier < params_.outlier_probability) {
-    r.extra_delay_s = params_.outlier_extra_s;
-    log_event(t_query_s, "lbl_outlier", fmt::format("beacon {}", beacon_id));
+    fate.extra_delay_s = params_.outlier_extra_s;
+    log_event(t_query_s, "lbl_outlier", who);
   }
-  return r;
+  return fate;
 }
 
 void MicroModemTwin::propagate(AcousticReply& r, double t_s, double dt_s, const DeviceWorld& world) const {
@@ -328,14 +340,42 @@ void MicroModemTwin::handle_mpc(const std::vector<std::string>& f, double t_s, D
   ping.remote_address = static_cast<int>(v[1]);
   const double t_query = acoustic_start_s(t_s);
   ping.t_deadline_s = t_query + params_.modem_ping_timeout_s;
-  for (const auto& beacon : world.environment.lbl_beacons) {
-    if (beacon.id < 0 || beacon.id >= kMicroModemBeaconSlots) continue;
-    if (v[1] == 0 || std::lround(params_.beacon_modem_address[beacon.id]) != v[1]) continue;  // 0: not a modem
-    ping.reply = query_beacon(beacon.id, beacon.position_ned_m, t_query, params_.modem_turnaround_s);
+  channel_free_s_ = ping.t_deadline_s;
+  const sim::LblBeacon* beacon = nullptr;
+  for (const auto& b : world.environment.lbl_beacons) {
+    if (b.id < 0 || b.id >= kMicroModemBeaconSlots) continue;
+    if (v[1] == 0 || std::lround(params_.beacon_modem_address[b.id]) != v[1]) continue;  // 0: not a modem
+    beacon = &b;
     break;
   }
-  if (ping.reply.beacon_id < 0) log_event(t_s, "lbl_no_such_modem", fmt::format("address {}", v[1]));
-  channel_free_s_ = ping.t_deadline_s;
+  // Another vehicle's modem wins over a world beacon of the same address (a config conflict,
+  // reported): the vehicles are the live modems of this world, and the first one listed answers.
+  const AcousticPeer* peer = nullptr;
+  std::string others;
+  for (const auto& p : world.acoustic_peers) {
+    if (v[1] == 0 || p.address != v[1]) continue;
+    if (peer == nullptr) {
+      peer = &p;
+    } else {
+      others += " " + p.vehicle;
+    }
+  }
+  if (peer != nullptr) {
+    if (!others.empty())
+      log_event(t_s, "lbl_address_conflict",
+                fmt::format("address {} is vehicle {} and also{}; {} answers", v[1], peer->vehicle, others, peer->vehicle));
+    if (beacon != nullptr)
+      log_event(t_s, "lbl_address_conflict",
+                fmt::format("address {} is vehicle {} and world beacon {}; {} answers", v[1], peer->vehicle, beacon->id,
+                            peer->vehicle));
+    start_peer_ping(*peer, static_cast<int>(v[0]), t_query, ping.t_deadline_s);
+    return;
+  }
+  if (beacon != nullptr) {
+    ping.reply = query_beacon(beacon->id, beacon->position_ned_m, t_query, params_.modem_turnaround_s);
+  } else {
+    log_event(t_s, "lbl_no_such_modem", fmt::format("address {}", v[1]));
+  }
   modem_pings_.push_back(ping);
 }
 
@@ -472,6 +512,7 @@ void MicroModemTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSi
     }
   }
   std::erase_if(modem_pings_, [](const ModemPing& p) { return p.t_deadline_s < 0.0; });
+  advance_peer_pings(t_s, world);
 
   emit_due(t_s, dt_s, out);
 }

@@ -5,7 +5,10 @@
 // ($CCMUC, $CCTXD/$CCCYC -> echoes, $CATXP, $CATXF), and what other nodes send us
 // acoustically ($CAMUA, $CARXD). Acoustic replies are real wavefronts on the virtual clock:
 // the query leaves the transducer, reaches the beacon, waits its turnaround and comes back;
-// a reply exists only once it has arrived. Every emitted line is a complete, checksummed
+// a reply exists only once it has arrived. In a world of several vehicles a $CCMPC may ping
+// another vehicle's modem (DeviceWorld::acoustic_peers): both legs follow the moving vehicles,
+// the ping's arrival at the peer is handed out (take_pings_delivered) for the bridge to pass to
+// that vehicle's twin (hear_ping: $CAMPA). Every emitted line is a complete, checksummed
 // "$...*HH\r\n" sentence (DUNE restarts its task on anything else).
 #pragma once
 
@@ -15,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "acoustic_wavefront.h"
+#include "device_world.h"
 #include "kinematics.h"
 #include "nmea.h"
 #include "random.h"
@@ -108,6 +113,21 @@ struct AcousticReply {
   double t_arrival_s = 0.0;
 };
 
+// What a reply's fate was drawn to be at its query: always the same three draws per query.
+struct ReplyFate {
+  bool lost = false;                // dropout
+  double extra_delay_s = 0.0;       // multipath: a longer route, really later
+  double detection_jitter_s = 0.0;  // error of the measured arrival time
+};
+
+// A $CCMPC of this modem reached another vehicle's modem; the bridge hands it to that vehicle's twin.
+struct PingDelivery {
+  std::string vehicle;          // the pinged vehicle (AcousticPeer::vehicle)
+  int destination_address = 0;  // its address
+  int source_address = 0;       // the pinging modem ($CCMPC src)
+  double t_arrival_s = 0.0;     // the query's wavefront reaches its transducer
+};
+
 class MicroModemTwin : public SerialTwin {
  public:
   MicroModemTwin(const MicroModemParams& params, std::uint64_t seed, EventSink* events);
@@ -124,6 +144,11 @@ class MicroModemTwin : public SerialTwin {
   void hear_minipacket(int source_address, int destination_address, unsigned value, double t_s);
   void hear_data_frame(int source_address, int destination_address, const std::vector<std::uint8_t>& frame,
                        double t_s);
+  // Another vehicle's $CCMPC reached this modem at t_s: $CAMPA,src,dst then (booted, addressed to us).
+  // The reply itself is the pinging twin's business (it models our turnaround).
+  void hear_ping(int source_address, int destination_address, double t_s);
+  // The pings this modem's $CCMPC delivered to other vehicles since the last call, in arrival order.
+  std::vector<PingDelivery> take_pings_delivered();
 
   int address() const;
   const std::map<std::string, long>& nvram() const { return nvram_; }
@@ -146,6 +171,29 @@ class MicroModemTwin : public SerialTwin {
     double t_deadline_s;
     AcousticReply reply;
   };
+  // A two-way ping of another vehicle's modem, leg by leg on the sampled tracks of both vehicles.
+  struct PeerPing {
+    enum class Leg { kWaitingToSend, kToPeer, kBack, kHeard, kSilent };
+    std::string vehicle;
+    int address = 0;
+    int source_address = 0;
+    double t_query_s = 0.0;
+    double t_deadline_s = 0.0;
+    ReplyFate fate;
+    Leg leg = Leg::kWaitingToSend;
+    sim::Vector3 query_from_ned_m = sim::Vector3::Zero();  // our transducer at t_query
+    double t_bounce_s = 0.0;                               // the peer starts replying
+    sim::Vector3 reply_from_ned_m = sim::Vector3::Zero();  // the peer's transducer when the query hit it
+    double t_arrival_s = 0.0;
+    bool reported = false;  // $CAMPR queued or lbl_no_reply logged
+  };
+  // Our transducer and the other vehicles' at one step's time.
+  struct AcousticSample {
+    bool valid = false;
+    double t_s = 0.0;
+    sim::Vector3 transducer_ned_m = sim::Vector3::Zero();
+    std::vector<AcousticPeer> peers;
+  };
 
   void handle_line(const nmea::Line& line, double t_s, DeviceWorld& world);
   void handle_cfg(const std::vector<std::string>& f, double t_s);
@@ -158,7 +206,11 @@ class MicroModemTwin : public SerialTwin {
   void handle_cyc(const std::vector<std::string>& f, double t_s);
   void reply_error(double t_s, int code, const std::string& text);
 
+  ReplyFate draw_reply_fate(double t_query_s, const std::string& who);
   AcousticReply query_beacon(int beacon_id, const sim::Vector3& beacon_ned_m, double t_query_s, double turnaround_s);
+  void start_peer_ping(const AcousticPeer& peer, int source_address, double t_query_s, double t_deadline_s);
+  void advance_peer_pings(double t_s, const DeviceWorld& world);
+  void follow_peer_ping(PeerPing& ping, const AcousticSample& from, const AcousticSample& to, double c_m_s);
   void propagate(AcousticReply& reply, double t_s, double dt_s, const DeviceWorld& world) const;
   sim::Vector3 transducer_ned_m(const DeviceWorld& world) const;
   double acoustic_start_s(double t_s) const;  // the channel is free (one transmission at a time)
@@ -184,6 +236,10 @@ class MicroModemTwin : public SerialTwin {
   std::uint64_t next_order_ = 0;
   std::vector<NarrowBandPing> nb_pings_;
   std::vector<ModemPing> modem_pings_;
+  std::vector<PeerPing> peer_pings_;
+  std::vector<PingDelivery> pings_delivered_;
+  AcousticSample last_sample_;  // the previous step's: with this step's, one straight segment
+  AcousticSample next_sample_;
   std::vector<std::uint8_t> pending_data_frame_;
 };
 

@@ -70,12 +70,13 @@ struct SerialWorld {
   sim::ActuatorState actuators;
   sim::ActuatorSetpoints setpoints;
   sim::EnvironmentParams environment = lauv_4fin().environment;
+  std::vector<shim::AcousticPeer> acoustic_peers;  // the other vehicles' modems (a multi-vehicle world)
   SerialWorld() {
     truth.position_ned_m = sim::Vector3(0, 0, 5);
     actuators.fin_angles_rad.assign(4, 0.0);
     setpoints.fin_angles_rad.assign(4, 0.0);
   }
-  shim::DeviceWorld view() { return {truth, actuators, setpoints, environment}; }
+  shim::DeviceWorld view() { return {truth, actuators, setpoints, environment, acoustic_peers}; }
 };
 
 // The bridge's loop: advance every step from t_from (inclusive) to t_to (exclusive).

@@ -5,6 +5,7 @@ lauv_test(nmea_twins_tests
   ${CMAKE_CURRENT_LIST_DIR}/umodem_vectors_test.cpp
   ${CMAKE_CURRENT_LIST_DIR}/umodem_capture_test.cpp
   ${CMAKE_CURRENT_LIST_DIR}/umodem_lbl_test.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/umodem_peer_ping_test.cpp
   ${CMAKE_CURRENT_LIST_DIR}/gps_vectors_test.cpp
   ${CMAKE_CURRENT_LIST_DIR}/gps_twin_test.cpp
 )
