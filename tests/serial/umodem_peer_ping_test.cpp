@@ -140,10 +140,11 @@ TEST(UmodemPeerPing, OneWayTimeIsTheTwoWayGeometryOfMovingVehicles) {
     w.a_track = k.a;
     w.b_track = k.b;
     w.a_world.environment.sound_speed_m_s = w.b_world.environment.sound_speed_m_s = k.c;
-    w.run(0.0, 2.0);
-    const double t_query = 2.0, tat = 0.020, dt = 0.01;
+    // The command comes in the middle of a step, as the bridge delivers bytes.
+    const double t_query = 2.004, tat = 0.020, dt = 0.01;
+    w.run(0.0, 2.01);
     w.ping_from_a("$CCMPC,1,2\r\n", t_query);
-    w.run(2.0, 6.0);
+    w.run(2.01, 6.0);
     const TwoWay expected = analytic_two_way(k.a, k.b, t_query, tat, k.c);
 
     ASSERT_EQ(w.a_sink.with_address("CAMPC").size(), 1u);
