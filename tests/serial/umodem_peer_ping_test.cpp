@@ -305,10 +305,19 @@ TEST(UmodemPeerPing, AVehiclePingDrawsAsABeaconPingSoStreamsDoNotShift) {
   EXPECT_TRUE(peer_out_of_reach.empty());
 }
 
+struct DecodedLines : shim::DecodedSink {
+  void decoded(double, bool from_driver, std::string_view text) override {
+    if (!from_driver) replies.emplace_back(text);
+  }
+  std::vector<std::string> replies;
+};
+
 TEST(UmodemPeerPing, PingedModemSaysCampaOnlyBootedAndAddressed) {
   SerialWorld world;
   RecordingByteSink sink;
+  DecodedLines decoded;
   shim::MicroModemTwin modem(modem_params(2), 1, &sink);
+  modem.set_decoded_sink(&decoded);
   modem.hear_ping(1, 2, 0.2);  // still booting (0.5 s)
   modem.hear_ping(1, 3, 1.2);  // for another modem
   modem.hear_ping(1, 2, 3.456);
@@ -319,6 +328,8 @@ TEST(UmodemPeerPing, PingedModemSaysCampaOnlyBootedAndAddressed) {
   EXPECT_EQ(mpa[0].text, nmea::sentence("CAMPA,1,2"));
   EXPECT_NEAR(mpa[0].t_s, 3.456, 1e-12);
   EXPECT_EQ(sink.count_events("ping_not_heard"), 2u);
+  EXPECT_NE(std::find(decoded.replies.begin(), decoded.replies.end(), "$CAMPA,1,2 ping from modem 1 heard"),
+            decoded.replies.end());
   expect_all_well_formed(sink);
 }
 
