@@ -272,8 +272,13 @@ TEST(UmodemPeerPing, AVehicleWinsOverAWorldBeaconOfTheSameAddress) {
   EXPECT_EQ(w.delivered.size(), 1u);
 }
 
-// Beacon and vehicle pings alternating; returns A's $CAMPR lines from the beacon (address 6).
-std::vector<std::string> alternate_pings(double peer_range_m, std::vector<std::string>* peer_lines) {
+// 100 beacon pings (address 6) and 100 vehicle pings (address 2), alternating, with dropouts and outliers.
+struct AlternatingPings {
+  std::vector<std::string> beacon_lines, vehicle_lines;  // A's $CAMPR
+  std::size_t delivered = 0;
+};
+
+AlternatingPings alternate_pings(double peer_range_m) {
   shim::MicroModemParams a_params = modem_params(1);
   a_params.beacon_modem_address[4] = 6;
   a_params.dropout_probability = 0.3;
@@ -288,21 +293,27 @@ std::vector<std::string> alternate_pings(double peer_range_m, std::vector<std::s
     w.ping_from_a(i % 2 == 0 ? "$CCMPC,1,6\r\n" : "$CCMPC,1,2\r\n", t);
     w.run(t, t + 5.0, 0.05);
   }
-  std::vector<std::string> beacon_lines;
+  AlternatingPings out;
   for (const auto& line : w.a_sink.with_address("CAMPR"))
-    (fields_of(line).at(1) == "6" ? beacon_lines : *peer_lines).push_back(line.text);
-  return beacon_lines;
+    (fields_of(line).at(1) == "6" ? out.beacon_lines : out.vehicle_lines).push_back(line.text);
+  out.delivered = w.delivered.size();
+  return out;
 }
 
 TEST(UmodemPeerPing, AVehiclePingDrawsAsABeaconPingSoStreamsDoNotShift) {
-  std::vector<std::string> peer_heard, peer_out_of_reach;
-  const auto with_reply = alternate_pings(700.0, &peer_heard);
-  const auto without = alternate_pings(2500.0, &peer_out_of_reach);
-  EXPECT_GT(with_reply.size(), 40u);  // 100 beacon pings, 30 % lost
-  EXPECT_LT(with_reply.size(), 90u);
-  EXPECT_EQ(with_reply, without);
-  EXPECT_GT(peer_heard.size(), 40u);
-  EXPECT_TRUE(peer_out_of_reach.empty());
+  const AlternatingPings in_reach = alternate_pings(700.0);
+  const AlternatingPings out_of_reach = alternate_pings(2500.0);
+  // About 30 % of the replies lost, for the beacon and the vehicle alike ...
+  EXPECT_GT(in_reach.beacon_lines.size(), 55u);
+  EXPECT_LT(in_reach.beacon_lines.size(), 85u);
+  EXPECT_GT(in_reach.vehicle_lines.size(), 55u);
+  EXPECT_LT(in_reach.vehicle_lines.size(), 85u);
+  // ... but a lost reply is lost on its way back: the vehicle heard every query.
+  EXPECT_EQ(in_reach.delivered, 100u);
+  // Whatever the vehicle pings' outcome, the beacon pings come out the same.
+  EXPECT_EQ(in_reach.beacon_lines, out_of_reach.beacon_lines);
+  EXPECT_TRUE(out_of_reach.vehicle_lines.empty());
+  EXPECT_EQ(out_of_reach.delivered, 0u);
 }
 
 struct DecodedLines : shim::DecodedSink {
