@@ -25,6 +25,7 @@ add_library(lauv_bridge_config STATIC
   config/param_schema.cpp
   config/simulation_config.cpp
   config/bridge_config.cpp
+  config/world_config.cpp
   config/geomagnetic_field.cpp
   devices/device_registry.cpp
 )
@@ -65,6 +66,9 @@ add_library(lauv_bridge_runtime STATIC
   faults/fault_effects_serial.cpp
   faults/fault_effects_device.cpp
   runtime/hil_runner.cpp
+  runtime/vehicle_runner.cpp
+  runtime/vehicle_report.cpp
+  runtime/vehicle_control.cpp
   runtime/can_bus_runtime.cpp
   runtime/run_report.cpp
   runtime/runner_control.cpp

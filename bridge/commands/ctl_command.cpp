@@ -25,6 +25,7 @@ struct CtlOptions {
   std::string socket_path;
   std::string run_dir;
   std::string tcp;
+  std::string vehicle;  // a world's vehicle the command is about
   bool json = false;
   double timeout_s = 5.0;
   std::vector<std::string> words;  // COMMAND ARGS...
@@ -55,6 +56,7 @@ std::optional<int> parse_ctl_arguments(std::vector<std::string> arguments, CtlOp
   parser.add_option("--socket", options.socket_path, fmt::format("the daemon's control socket (default {})", kDefaultSocket));
   parser.add_option("--run-dir", options.run_dir, "the run folder: its control.sock");
   parser.add_option("--tcp", options.tcp, "HOST:PORT of the daemon's loopback control port instead");
+  parser.add_option("--vehicle", options.vehicle, "the vehicle of a world (run --world) the command is about");
   parser.add_flag("--json", options.json, "print the reply line as it came (scripts)");
   parser.add_option("--timeout", options.timeout_s, "seconds to wait for the reply")->capture_default_str();
   parser.footer(ctl_commands_usage());
@@ -129,6 +131,7 @@ int run_ctl(std::vector<std::string> arguments) {
   try {
     endpoint = endpoint_of(options);
     request = ctl_request_line(options.words);
+    if (!options.vehicle.empty()) request = with_vehicle(request, options.vehicle);
   } catch (const CtlUsageError& e) {
     fmt::print(stderr, "lauv-hil ctl: {}\n", e.what());
     return kUsage;

@@ -10,6 +10,7 @@
 #include "config/data_paths.h"
 #include "devices/device_registry.h"
 #include "config/bridge_config.h"
+#include "config/world_config.h"
 #include "control/loopback_address.h"
 #include "runtime/hil_runner.h"
 
@@ -18,6 +19,7 @@ namespace lauv::bridge {
 void add_run_command(CLI::App& app, int& exit_code) {
   struct Options {
     std::string config;  // empty: the shipped config/lauv.yaml (data_paths.h)
+    std::string world;   // a world file: several vehicles (config/worlds/)
     std::vector<std::string> overrides;
     std::string can;
     bool realtime = false;
@@ -38,8 +40,13 @@ void add_run_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("run", "Be the LAUV's hardware: physics + device twins on SocketCAN and serial lines");
   cmd->add_option("--config", opt->config,
                   "vehicle, environment and bus wiring (YAML): " "FILE, or NAME for config/NAME.yaml; default config/lauv.yaml, searched in the checkout, $LAUV_HIL_DATA, PREFIX/share/lauv-hil");
-  cmd->add_option("--set", opt->overrides, "override a config value, KEY=VALUE (repeatable)");
-  cmd->add_option("--can", opt->can, "CAN interface (default: the config's can.interface, vcan0)");
+  auto* world = cmd->add_option("--world", opt->world,
+                                 "several vehicles in one world (YAML, see config/worlds/): each with its own buses, "
+                                 "run folder <run>/<name>/; FILE, or NAME for config/worlds/NAME.yaml");
+  world->excludes(cmd->get_option("--config"));
+  cmd->add_option("--set", opt->overrides, "override a config value, KEY=VALUE (repeatable; in a world: every vehicle's)");
+  auto* can_option = cmd->add_option("--can", opt->can, "CAN interface (default: the config's can.interface, vcan0)");
+  can_option->excludes(world);
   auto* rt = cmd->add_flag("--realtime", opt->realtime, "pace virtual time to the wall clock (the default)");
   auto* fast = cmd->add_flag("--fast", opt->fast, "no pacing: as fast as the CPU goes (tests, Monte Carlo)");
   rt->excludes(fast);
@@ -72,21 +79,31 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0, CPU_SETSIZE - 1));  // what a cpu_set_t holds
   cmd->callback([opt, &exit_code] {
     const std::vector<ConfigOverride> overrides = parse_overrides(opt->overrides);
-    BridgeConfig config = load_bridge_config(resolve_config_argument(opt->config), overrides);
-    if (!opt->can.empty()) config.can.interface = opt->can;
-    if (opt->seed) config.simulation.seed = *opt->seed;
+    WorldConfig world_config;
+    if (!opt->world.empty()) {
+      world_config = load_world_config(resolve_world_argument(opt->world), overrides);
+      // --seed: every vehicle's stream from the one seed and its name.
+      if (opt->seed)
+        for (auto& v : world_config.vehicles) v.config.simulation.seed = sim::derive_seed(*opt->seed, "vehicle/" + v.name);
+    } else {
+      BridgeConfig config = load_bridge_config(resolve_config_argument(opt->config), overrides);
+      if (!opt->can.empty()) config.can.interface = opt->can;
+      if (opt->seed) config.simulation.seed = *opt->seed;
+      world_config.vehicles.push_back(WorldVehicle{"", std::move(config)});
+    }
     RunOptions run;
     run.realtime = !opt->fast;
     run.speedup = opt->speedup;
     // A real UART carries its baud rate in wall time: F times the device's bytes do not fit.
     if (opt->speedup > 1.0)
-      for (const DeviceEntry* e : wired_devices(config))
-        if (e->bus == DeviceBus::kSerial && e->serial_wiring(config).link == "serial")
-          throw CLI::ValidationError("--speedup",
-                                     fmt::format("{} needs every serial line to run {} x faster, but {} is a real UART "
-                                        "(serial.devices.{}.link: serial, {}) at its baud rate; use a pty or tcp link, or "
-                                                 "--speedup <= 1",
-                                                 opt->speedup, opt->speedup, e->id, e->key, e->serial_wiring(config).path));
+      for (const auto& v : world_config.vehicles)
+        for (const DeviceEntry* e : wired_devices(v.config))
+          if (e->bus == DeviceBus::kSerial && e->serial_wiring(v.config).link == "serial")
+            throw CLI::ValidationError("--speedup",
+                                       fmt::format("{} needs every serial line to run {} x faster, but {} is a real UART "
+                                                   "(serial.devices.{}.link: serial, {}) at its baud rate; use a pty or tcp link, or "
+                                                   "--speedup <= 1",
+                                                   opt->speedup, opt->speedup, e->id, e->key, e->serial_wiring(v.config).path));
     run.duration_s = opt->duration_s;
     run.quiet = opt->quiet;
     run.log_dir = opt->log_dir;
@@ -96,7 +113,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
     run.rt.fifo_and_lock = opt->rt;
     run.rt.priority = opt->rt_priority;
     run.rt.cpu = opt->cpu;
-    HilRunner runner(std::move(config), run);
+    HilRunner runner(std::move(world_config), run);
     exit_code = runner.run();
   });
 }

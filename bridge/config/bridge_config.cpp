@@ -95,10 +95,18 @@ void validate_tree(const YAML::Node& root, const std::string& file) {
 // A file with `extends: BASE` is the base (a complete config, validated on its own first so
 // its errors name it) with this file's keys on top. Each file of the chain is read once
 // (`chain` records them in order); the same file twice, by any path, is a cycle.
+YAML::Node extend_config_tree(YAML::Node root, const std::string& file, std::vector<std::string>& chain,
+                              std::vector<fs::path>& identities);
+
 YAML::Node load_config_tree(const std::string& file, std::vector<std::string>& chain, std::vector<fs::path>& identities) {
   chain.push_back(file);
   identities.push_back(identity_of(file));
-  YAML::Node root = load_yaml_file(file);
+  return extend_config_tree(load_yaml_file(file), file, chain, identities);
+}
+
+// `root` was read from `file` (a whole file, or a vehicle's entry in a world file).
+YAML::Node extend_config_tree(YAML::Node root, const std::string& file, std::vector<std::string>& chain,
+                              std::vector<fs::path>& identities) {
   if (root.IsMap()) resolve_dbc_in(root, file);
   const YAML::Node& read = root;
   if (!read.IsMap() || !read["extends"]) return root;
@@ -125,11 +133,29 @@ YAML::Node load_config_tree(const std::string& file, std::vector<std::string>& c
 }
 }  // namespace
 
+namespace {
+BridgeConfig finish_bridge_config(BridgeConfig c, YAML::Node root, const std::string& file, const std::vector<ConfigOverride>& overrides);
+}
+
 BridgeConfig load_bridge_config(const std::string& file, const std::vector<ConfigOverride>& overrides) {
   BridgeConfig c;
   c.simulation.file = file;
   std::vector<fs::path> identities;
   YAML::Node root = load_config_tree(file, c.files, identities);
+  return finish_bridge_config(std::move(c), root, file, overrides);
+}
+
+BridgeConfig load_bridge_config_node(const YAML::Node& node, const std::string& file, const std::vector<ConfigOverride>& overrides) {
+  BridgeConfig c;
+  c.simulation.file = file;
+  std::vector<fs::path> identities{identity_of(file)};
+  c.files.push_back(file);
+  YAML::Node root = extend_config_tree(YAML::Clone(node), file, c.files, identities);
+  return finish_bridge_config(std::move(c), root, file, overrides);
+}
+
+namespace {
+BridgeConfig finish_bridge_config(BridgeConfig c, YAML::Node root, const std::string& file, const std::vector<ConfigOverride>& overrides) {
   for (const auto& o : overrides) apply_config_override(root, o, file);
   const ParamSchema schema = bridge_schema(c);
   schema.apply(root, file);
@@ -145,5 +171,7 @@ BridgeConfig load_bridge_config(const std::string& file, const std::vector<Confi
   }
   return c;
 }
+
+}  // namespace
 
 }  // namespace lauv::bridge

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "lbl_modem_twin.h"
 #include "motor_controller_twin.h"
 #include "sensor_twins.h"
@@ -66,6 +68,10 @@ struct BridgeConfig {
 
 // The simulation schema plus the optional `can:` section with each twin's declared params.
 BridgeConfig load_bridge_config(const std::string& file, const std::vector<ConfigOverride>& overrides = {});
+// The same from a node read from `file` (a vehicle's entry in a world file): `extends` and a
+// relative can.dbc are from that file's folder, errors name it with the node's lines.
+BridgeConfig load_bridge_config_node(const YAML::Node& node, const std::string& file,
+                                     const std::vector<ConfigOverride>& overrides = {});
 ParamSchema bridge_schema(BridgeConfig& config);
 
 }  // namespace lauv::bridge

@@ -94,6 +94,16 @@ std::string resolve_config_argument(const std::string& given) {
   return given;  // the loader's "cannot open" names it
 }
 
+std::string resolve_world_argument(const std::string& given) {
+  if (is_file(given)) return given;
+  const bool bare_name = given.find('/') == std::string::npos && given != "." && given != "..";
+  if (!bare_name) return given;
+  if (auto found = find_data_file("config/worlds/" + given)) return *found;
+  if (fs::path(given).extension() != ".yaml")
+    if (auto found = find_data_file("config/worlds/" + given + ".yaml")) return *found;
+  return given;  // the loader's "cannot open" names it
+}
+
 std::string magnetic_model_search_dir() {
   if (const std::string env = env_or_empty("LAUV_HIL_MAGNETIC_PATH"); !env.empty()) return env;
   std::vector<std::string> dirs;

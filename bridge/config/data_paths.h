@@ -33,6 +33,8 @@ std::string require_data_file(const std::string& relative);
 // is; a bare NAME or NAME.yaml that is not a file here is config/NAME[.yaml] searched (so
 // `--config lauv-bench` and the service's instance names work anywhere); anything else as given.
 std::string resolve_config_argument(const std::string& given);
+// --world as given: an existing path, else a bare NAME[.yaml] is config/worlds/NAME[.yaml] searched.
+std::string resolve_world_argument(const std::string& given);
 
 // The magnetic model folder: $LAUV_HIL_MAGNETIC_PATH, else the first of $LAUV_HIL_DATA/magnetic,
 // PREFIX/share/lauv-hil/magnetic and (from the build's bin/) the build's share/magnetic that holds

@@ -124,6 +124,15 @@ std::string ctl_request_line(const std::vector<std::string>& words) {
   throw CtlUsageError(fmt::format("unknown command \"{}\" (see lauv-hil ctl --help)", command));
 }
 
+std::string with_vehicle(const std::string& request, const std::string& vehicle) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(request, nullptr, false);
+  if (!j.is_object()) throw CtlUsageError("--vehicle needs a request object (not with raw)");
+  if (!j.contains("args")) j["args"] = nlohmann::ordered_json::object();
+  if (!j["args"].is_object()) throw CtlUsageError("--vehicle needs an object of arguments");
+  j["args"]["vehicle"] = vehicle;
+  return j.dump();
+}
+
 const char* ctl_commands_usage() {
   return "Commands:\n"
          "  status | devices | links | faults | timing   what the run is doing\n"

@@ -20,6 +20,9 @@ struct CtlUsageError : std::runtime_error { using std::runtime_error::runtime_er
 //   raw '<json line>'                                        -> the line itself
 std::string ctl_request_line(const std::vector<std::string>& words);
 
+// The request aimed at one vehicle of a world (ctl --vehicle NAME): args.vehicle = NAME.
+std::string with_vehicle(const std::string& request_line, const std::string& vehicle);
+
 // One fault (a map), a list of faults, or {faults: [...]} -> the add-fault arguments.
 nlohmann::json add_fault_arguments(const nlohmann::json& fragment, const std::string& source);
 

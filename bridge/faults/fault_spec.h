@@ -117,6 +117,7 @@ struct FaultSpec {
   std::string name;
   FaultKind kind = FaultKind::kDrop;
   FaultTarget target;
+  std::string vehicle;  // target.vehicle: which vehicle of a world (empty: the only one)
   FaultParams params;
   FaultTrigger trigger;
   std::optional<double> duration_s;  // absent: until cleared (one-shot kinds: reboot, inject once)

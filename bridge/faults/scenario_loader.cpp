@@ -168,8 +168,9 @@ std::vector<std::uint8_t> hex_bytes(const Ctx& c, const YAML::Node& n, const std
 }
 
 void parse_target(const Ctx& c, const YAML::Node& n, const can::Database& dbc, FaultSpec& f) {
-  check_keys(c, n, "target", {"link", "device", "id", "message", "direction", "fin", "field", "where"});
+  check_keys(c, n, "target", {"vehicle", "link", "device", "id", "message", "direction", "fin", "field", "where"});
   FaultTarget& t = f.target;
+  if (n["vehicle"]) f.vehicle = text(c, n["vehicle"], "target.vehicle");
   if (n["link"]) t.link = text(c, n["link"], "target.link");
   if (n["device"]) t.device = text(c, n["device"], "target.device");
   auto ids = [&](const YAML::Node& v, const std::string& key, bool by_name) {

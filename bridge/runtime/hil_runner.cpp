@@ -5,78 +5,79 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
+#include <numbers>
 
 #include <fmt/format.h>
 
 #include "config/config_error.h"
 #include "faults/scenario_loader.h"
+#include "logging/log_text.h"
 #include "logging/run_folder.h"
-#include "runtime/serial_devices.h"
 
 namespace lauv::bridge {
 
-HilRunner::HilRunner(BridgeConfig config, RunOptions options)
-    : config_(std::move(config)),
+namespace {
+WorldConfig world_of_one(BridgeConfig config) {
+  WorldConfig w;
+  w.vehicles.push_back(WorldVehicle{"", std::move(config)});
+  return w;
+}
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+}  // namespace
+
+HilRunner::HilRunner(BridgeConfig config, RunOptions options) : HilRunner(world_of_one(std::move(config)), std::move(options)) {}
+
+HilRunner::HilRunner(WorldConfig world, RunOptions options)
+    : world_config_(std::move(world)),
       options_(std::move(options)),
       clock_(options_.realtime, options_.speedup),
       timer_(io_, clock_, [this] { wake(); }),
       signals_(io_, SIGINT, SIGTERM, SIGHUP),  // each a clean stop: logs flushed, summary written, exit 0
-      dbc_(can::Database::load_file(config_.can.dbc_path)),
-      simulation_(config_.simulation.vehicle, config_.simulation.environment, config_.simulation.step_s),
-      setpoint_timeline_(sim::ActuatorSetpoints{}) {
+      world_(world_config_.vehicles.at(0).config.simulation.environment, world_config_.vehicles.at(0).config.simulation.step_s) {
   check_command_table();
-  simulation_.reset(config_.simulation.initial);
-  setpoints_.fin_angles_rad.assign(config_.simulation.vehicle.tail.fins.size(), 0.0);
-  setpoint_timeline_ = SetpointTimeline(setpoints_);
-  logs_ = std::make_unique<RunLogs>(create_run_folder(options_.log_dir));
-  device_events_ = std::make_unique<EventRateLimiter>(*logs_);
-  logs_->set_wall_clock([this](double t_s) { return clock_.realtime() ? Clock::realtime_now_s() : kFastModeEpoch_s + t_s; });
-  for (const auto& warning : dbc_.warnings()) {
-    fmt::print(stderr, "lauv-hil: warning: {}\n", warning);
-    logs_->event(0.0, "bridge", "dbc_warning", warning);
+  folder_ = create_run_folder(options_.log_dir);
+  for (auto& v : world_config_.vehicles) {
+    const auto& sim = v.config.simulation;
+    const std::size_t index = static_cast<std::size_t>(world_.add_vehicle(sim.vehicle, sim.environment, sim.initial));
+    // A world of one keeps today's layout; a world gives each vehicle its own folder.
+    const std::string folder = is_world() ? create_run_folder(folder_ + "/" + v.name) : folder_;
+    vehicles_.push_back(std::make_unique<VehicleRunner>(v.name, v.config, io_, clock_, world_, index, folder,
+                                                        [this] { deadlines_changed(); }));
   }
-  fault_marks_ = std::make_unique<FaultMarkLog>(logs_->folder() + "/faults.log");
-  context_ = std::make_unique<RuntimeContext>(RuntimeContext{clock_, *logs_, *device_events_, step_timing_, *this});
-  // "both" mixes them: each device's own `enabled` flag then picks its bus.
-  if (config_.devices_on == "can" || config_.devices_on == "both") {
-    auto can = std::make_unique<CanBusRuntime>(io_, config_, dbc_, *context_, *fault_marks_);
-    can_ = can.get();
-    runtimes_.push_back(std::move(can));
+  if (is_world()) {
+    world_csv_ = std::make_unique<LogFile>(folder_ + "/world.csv");
+    world_csv_->append_now("t_sim_s,vehicle,x_m,y_m,depth_m,roll_deg,pitch_deg,heading_deg,u_m_s,v_m_s,w_m_s,seabed_contact,vehicle_contact\n");
+    world_events_ = std::make_unique<LogFile>(folder_ + "/world-events.jsonl");
   }
-  if (config_.devices_on == "serial" || config_.devices_on == "both")
-    for (auto& port : make_serial_ports(config_, io_, logs_->folder(), *context_)) runtimes_.push_back(std::move(port));
-  build_faults();
+  add_scenarios();
 }
 
 HilRunner::~HilRunner() = default;
 
-void HilRunner::build_faults() {
-  FaultRunInfo info;
-  for (auto& runtime : runtimes_) runtime->describe_devices(info);
-  info.serial_buffer_bytes = std::min(BytePacer::kDefaultCapacityBytes, SerialPortRuntime::kReceiveBufferBytes);
-  info.fin_count = config_.simulation.vehicle.tail.fins.size();
-  faults_ = std::make_unique<FaultEngine>(dbc_, sim::derive_seed(config_.simulation.seed, "faults"), std::move(info), *logs_,
-                                          *fault_marks_);
-  context_->faults = faults_.get();
+// --scenario files: in a world of one every fault is the vehicle's; in a world each names
+// its vehicle (target.vehicle), or the error names the file and line.
+void HilRunner::add_scenarios() {
   for (const auto& file : options_.scenario_files) {
-    const Scenario scenario = load_scenario_file(file, dbc_);
+    const Scenario scenario = load_scenario_file(file, vehicles_.front()->dbc());
     for (const auto& fault : scenario.faults) {
-      try {
-        faults_->add(fault, 0.0);
-      } catch (const std::invalid_argument& e) {
-        const auto colon = fault.origin.rfind(':');
-        throw ConfigError(file, std::atoi(fault.origin.c_str() + colon + 1), "", std::string(e.what()).substr(fault.origin.size() + 2));
+      const auto colon = fault.origin.rfind(':');
+      const int line = std::atoi(fault.origin.c_str() + colon + 1);
+      VehicleRunner* target = nullptr;
+      for (auto& v : vehicles_)
+        if (v->name() == fault.vehicle) target = v.get();
+      if (target == nullptr && !is_world() && fault.vehicle.empty()) target = vehicles_.front().get();
+      if (target == nullptr) {
+        std::string names;
+        for (const auto& v : vehicles_) names += (names.empty() ? "" : ", ") + (v->name().empty() ? "(unnamed)" : v->name());
+        throw ConfigError(file, line, "target.vehicle",
+                          fault.vehicle.empty() ? fmt::format("in a world of {} vehicles a fault names its vehicle: one of {}", vehicles_.size(), names)
+                                                : fmt::format("no vehicle '{}' in this run (vehicles: {})", fault.vehicle, names));
       }
+      target->add_fault(fault, file);
     }
   }
 }
-
-shim::DeviceWorld HilRunner::world_for(const std::string& device) {
-  const sim::VehicleState& truth = faults_ && !device.empty() ? faults_->truth_for(device, simulation_.state()) : simulation_.state();
-  return shim::DeviceWorld{truth, simulation_.actuators(), setpoints_, config_.simulation.environment};
-}
-
-void HilRunner::input_taken(double t_s) { setpoint_timeline_.record(t_s, setpoints_); }
 
 void HilRunner::deadlines_changed() {
   if (running_ && clock_.realtime() && !stopping_ && !paused_) timer_.arm(earliest_deadline_s());
@@ -84,58 +85,114 @@ void HilRunner::deadlines_changed() {
 
 double HilRunner::earliest_deadline_s() const {
   double t = next_step_end_s();
-  for (const auto& runtime : runtimes_) t = std::min(t, runtime->next_deadline_s());
+  for (const auto& v : vehicles_) t = std::min(t, v->earliest_deadline_s());
   return t;
 }
 
-// One physics step, [t_k, t_k+1), computed when its end is due: every command that arrived
-// inside it acts from its arrival time (the set-point timeline); then the twins sample the
-// new truth and queue what they send until the next step.
+void HilRunner::event_all(double t_s, const std::string& kind, const std::string& detail) {
+  for (auto& v : vehicles_) v->logs().event(t_s, "bridge", kind, detail);
+}
+
+// One physics step, [t_k, t_k+1), computed when its end is due: each vehicle's faults and
+// commands (from their arrival times), one ODE step for the world, then each vehicle's twins
+// sample the new truth and queue what they send until the next step.
 void HilRunner::step() {
-  const double t_start = simulation_.state().time_s;
-  const double dt = config_.simulation.step_s;
+  const double t_start = now_s();
   const double t_end = next_step_end_s();
   clock_.resync();
-  // Faults: triggers fire or end; physics faults reach the simulation; reboots happen.
-  faults_->update(t_start, clock_.wall_at_s(t_start), simulation_.state(), simulation_);
-  for (const auto& device : faults_->take_reboots())
-    for (auto& runtime : runtimes_) runtime->reset_device(device, t_start);
-  for (const auto& [device, code] : faults_->take_error_reply_changes())
-    for (auto& runtime : runtimes_)
-      if (runtime->set_error_reply(device, code) == false)
-        logs_->event(t_start, device, "fault_error", fmt::format("error code {} is not one this protocol has", code.value_or(0)));
-  for (auto& runtime : runtimes_) runtime->begin_step(t_start);
-  input_taken(t_start);  // whatever changed the set-points outside a command (a reboot)
-  // A diverged state stops the run (exit status 4), logs and summary written, before ODE.
-  const sim::VehicleState* stepped = nullptr;
-  try {
-    stepped = &simulation_.step(setpoint_timeline_.at_step_start(), setpoint_timeline_.changes_before(t_end));
-  } catch (const sim::DivergedError& e) {
-    fmt::print(stderr, "lauv-hil: {}\n", e.what());
-    logs_->event(t_start, "bridge", "diverged", e.what());
-    exit_code_ = 4;
-    stop("diverged");
-    return;
+  for (auto& v : vehicles_) {
+    try {
+      v->begin_step(t_start, t_end);
+    } catch (const sim::DivergedError& e) {
+      // A diverged state stops the run (exit status 4), logs and summary written, before ODE.
+      const std::string what = is_world() ? fmt::format("vehicle {}: {}", v->name(), e.what()) : e.what();
+      fmt::print(stderr, "lauv-hil: {}\n", what);
+      event_all(t_start, "diverged", what);
+      exit_code_ = 4;
+      stop("diverged");
+      return;
+    }
   }
-  setpoint_timeline_.step_done(t_end);
-  const sim::VehicleState& s = *stepped;
+  const std::vector<sim::WorldContact>& contacts = world_.finish_step();
   ++steps_done_;
-  for (auto& runtime : runtimes_) runtime->after_step(s.time_s, dt);
-  input_taken(s.time_s);  // a twin's own timers (a watchdog) may have changed them
-  logs_->truth(s.time_s, clock_.wall_at_s(s.time_s), s, simulation_.actuators());
-  if (options_.duration_s > 0.0 && s.time_s >= options_.duration_s - 1e-9) stop("duration reached");
+  for (auto& v : vehicles_) v->end_step(step_s());
+  after_physics(contacts, t_end);
+  if (options_.duration_s > 0.0 && t_end >= options_.duration_s - 1e-9) stop("duration reached");
+}
+
+// The world's part after a step: contacts (an event when a pair starts touching), the
+// pings between vehicles, and world.csv.
+void HilRunner::after_physics(const std::vector<sim::WorldContact>& contacts, double t_s) {
+  std::set<std::pair<int, int>> now_touching;
+  for (const auto& c : contacts) {
+    const std::pair<int, int> pair{c.body_a, c.body_b};
+    now_touching.insert(pair);
+    if (touching_.count(pair) != 0) continue;
+    ++contacts_started_;
+    VehicleRunner& a = *vehicles_.at(static_cast<std::size_t>(c.body_a));
+    const bool seabed = c.body_b == sim::WorldContact::kSeabed;
+    const std::string other = seabed ? "the seabed" : vehicles_.at(static_cast<std::size_t>(c.body_b))->name();
+    const std::string where = fmt::format("at [{:.2f}, {:.2f}, {:.2f}] m, penetration {:.4f} m", c.position_ned_m.x(),
+                                          c.position_ned_m.y(), c.position_ned_m.z(), c.penetration_m);
+    a.logs().event(t_s, "bridge", "contact", fmt::format("with {} {}", other, where));
+    if (!seabed)
+      vehicles_.at(static_cast<std::size_t>(c.body_b))->logs().event(t_s, "bridge", "contact", fmt::format("with {} {}", a.name(), where));
+    if (world_events_)
+      world_events_->append_now(json_text(nlohmann::ordered_json{{"t_sim", t_s}, {"event", "contact"}, {"a", a.name()},
+                                                                 {"b", seabed ? std::string("seabed") : other},
+                                                                 {"north_m", c.position_ned_m.x()}, {"east_m", c.position_ned_m.y()},
+                                                                 {"depth_m", c.position_ned_m.z()}, {"penetration_m", c.penetration_m}}) + "\n");
+  }
+  touching_ = std::move(now_touching);
+  if (!is_world()) return;
+  route_acoustics();
+  for (const auto& v : vehicles_) {
+    const sim::VehicleState& s = v->simulation().state();
+    world_csv_->append(fmt::format("{:.3f},{},{:.3f},{:.3f},{:.4f},{:.3f},{:.3f},{:.3f},{:.4f},{:.4f},{:.4f},{},{}\n", t_s, v->name(),
+                                   s.position_ned_m.x(), s.position_ned_m.y(), s.position_ned_m.z(), s.euler.phi_rad * kDegPerRad,
+                                   s.euler.theta_rad * kDegPerRad, s.euler.psi_rad * kDegPerRad, s.nu(0), s.nu(1), s.nu(2),
+                                   s.seabed_contact ? 1 : 0, s.vehicle_contact ? 1 : 0));
+  }
+}
+
+// Each vehicle's modem hears the others: their addresses and transducers now (for the
+// wavefronts of the next step), and the pings that reached a vehicle go to its modem.
+void HilRunner::route_acoustics() {
+  std::vector<std::optional<shim::AcousticPeer>> identities;
+  for (auto& v : vehicles_) identities.push_back(v->acoustic_identity());
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    std::vector<shim::AcousticPeer> peers;
+    for (std::size_t j = 0; j < vehicles_.size(); ++j)
+      if (j != i && identities[j]) peers.push_back(*identities[j]);
+    vehicles_[i]->set_acoustic_peers(std::move(peers));
+  }
+  for (auto& v : vehicles_) {
+    for (auto* modem : v->micromodems()) {
+      for (const auto& ping : modem->take_pings_delivered()) {
+        ++pings_delivered_;
+        for (auto& target : vehicles_) {
+          if (target->name() != ping.vehicle) continue;
+          for (auto* heard : target->micromodems()) heard->hear_ping(ping.source_address, ping.destination_address, ping.t_arrival_s);
+          if (world_events_)
+            world_events_->append_now(json_text(nlohmann::ordered_json{{"t_sim", ping.t_arrival_s}, {"event", "modem_ping"},
+                                                                       {"from", v->name()}, {"to", ping.vehicle},
+                                                                       {"source_address", ping.source_address},
+                                                                       {"destination_address", ping.destination_address}}) + "\n");
+        }
+      }
+    }
+  }
 }
 
 void HilRunner::run_due(double t_s) {
-  for (auto& runtime : runtimes_)
-    if (runtime->next_deadline_s() <= t_s) runtime->run_due(t_s);
+  for (auto& v : vehicles_) v->run_due(t_s);
 }
 
 // Real time: the timer fired at the earliest deadline. Every step whose end has passed runs
 // (catch-up after a late wake, bounded), then everything else due.
 void HilRunner::wake() {
   if (stopping_ || paused_) return;
-  step_timing_.begin_wake();
+  for (auto& v : vehicles_) v->step_timing().begin_wake();
   const std::int64_t wake_start_ns = Clock::monotonic_now_ns();
   int steps_this_wake = 0;
   while (!stopping_ && !paused_ && steps_this_wake < kMaxStepsPerWake &&
@@ -148,9 +205,10 @@ void HilRunner::wake() {
     // (No io_.poll() here: Asio forbids polling from inside run(); input arriving during a
     // catch-up is taken by its handler right after, at its arrival time.)
     step();
-    step_timing_.record_step(deadline_ns, start_ns, Clock::monotonic_now_ns());
+    const std::int64_t end_ns = Clock::monotonic_now_ns();
+    for (auto& v : vehicles_) v->step_timing().record_step(deadline_ns, start_ns, end_ns);
   }
-  step_timing_.end_wake();
+  for (auto& v : vehicles_) v->step_timing().end_wake();
   run_due(clock_.now_s());
   housekeeping();
   if (!stopping_ && !paused_) timer_.arm(earliest_deadline_s());
@@ -170,17 +228,18 @@ void HilRunner::run_fast() {
     const std::int64_t compute_start_ns = Clock::monotonic_now_ns();
     clock_.advance_to(next_step_end_s());
     step();
-    step_timing_.record_unpaced_step(Clock::monotonic_now_ns() - compute_start_ns);
+    const std::int64_t took_ns = Clock::monotonic_now_ns() - compute_start_ns;
+    for (auto& v : vehicles_) v->step_timing().record_unpaced_step(took_ns);
     // Everything due before the next step, at its nominal time (the logs' stamps).
-    run_due(simulation_.state().time_s + config_.simulation.step_s);
+    run_due(now_s() + step_s());
     if (steps_done_ % 100 == 0) housekeeping();
   }
 }
 
 void HilRunner::flush_logs() {
-  logs_->flush();
-  fault_marks_->flush();
-  for (auto& runtime : runtimes_) runtime->flush_logs();
+  for (auto& v : vehicles_) v->flush_logs();
+  if (world_csv_) world_csv_->flush();
+  if (world_events_) world_events_->flush();
 }
 
 void HilRunner::housekeeping() {
@@ -195,64 +254,64 @@ void HilRunner::housekeeping() {
 void HilRunner::stop(const std::string& why) {
   if (stopping_) return;
   stopping_ = true;
-  logs_->event(simulation_.state().time_s, "bridge", "stop", why);
+  event_all(now_s(), "stop", why);
   timer_.cancel();
   signals_.cancel();
   io_.stop();
 }
 
+WorldRunInfo HilRunner::run_info() const {
+  return WorldRunInfo{options_.realtime, clock_.speedup(), paused_, steps_done_, max_lateness_s_, rt_outcome_};
+}
+
 int HilRunner::run() {
-  for (auto& runtime : runtimes_) {
-    if (const auto error = runtime->open()) {
+  for (auto& v : vehicles_) {
+    if (const auto error = v->open()) {
       fmt::print(stderr, "lauv-hil: {}\n", *error);
       return 5;
     }
   }
-  if (can_ != nullptr && !options_.quiet)
-    fmt::print(stderr, "lauv-hil: {} on {} ({} twins, DBC {}), {} mode, logs in {}\n", config_.simulation.vehicle.name,
-               can_->interface(), can_->twin_count(), dbc_.source(), options_.realtime ? "real-time" : "fast", logs_->folder());
-  for (auto& runtime : runtimes_) runtime->start(options_.quiet);
+  if (is_world() && !options_.quiet)
+    fmt::print(stderr, "lauv-hil: world {} ({} vehicles), logs in {}\n", world_config_.file, vehicles_.size(), folder_);
+  for (auto& v : vehicles_) v->start(options_.quiet, options_.realtime);
   open_control();
   signals_.async_wait([this](const boost::system::error_code& ec, int signal_number) {
     if (!ec) stop(fmt::format("signal {}", signal_number));
   });
-  logs_->event(0.0, "bridge", "start", fmt::format("seed {}", config_.simulation.seed));
-  if (!options_.quiet || !faults_->faults().empty())
-    fmt::print(stderr, "lauv-hil: seed {}{}\n", config_.simulation.seed,
-               faults_->faults().empty() ? "" : fmt::format(", {} faults armed (faults.log marks every frame they touch)", faults_->faults().size()));
-  faults_->notify("start", 0.0);
   // --rt (SCHED_FIFO, mlockall) and --cpu, each refusal a clear warning.
   if (options_.rt.fifo_and_lock || options_.rt.cpu) {
     rt_outcome_ = apply_realtime(options_.rt);
     for (const auto& a : rt_outcome_.applied) {
       fmt::print(stderr, "lauv-hil: real-time: {}\n", a);
-      logs_->event(0.0, "bridge", "realtime", a);
+      event_all(0.0, "realtime", a);
     }
     for (const auto& w : rt_outcome_.warnings) {
       fmt::print(stderr, "lauv-hil: warning: {}\n", w);
-      logs_->event(0.0, "bridge", "realtime_warning", w);
+      event_all(0.0, "realtime_warning", w);
     }
   }
+  if (is_world()) route_acoustics();  // the peers of the first step
   clock_.start();
   running_ = true;
   // The twins' first frames (heartbeats at power-on) before the first step.
-  if (can_ != nullptr) can_->power_on(config_.simulation.step_s);
+  for (auto& v : vehicles_) v->power_on(step_s());
+  run_due(0.0);
   if (options_.realtime) {
-    run_due(0.0);
     timer_.arm(earliest_deadline_s());
     io_.run();
   } else {
-    run_due(0.0);
     run_fast();
   }
   running_ = false;
   flush_logs();
-  write_timing();
-  logs_->sync();  // the events above; everything handed to the log writer is written
+  for (auto& v : vehicles_) v->write_timing(run_info());
+  for (auto& v : vehicles_) v->logs().sync();  // the events above; everything handed to the log writer is written
+  if (world_csv_) world_csv_->sync();
+  if (world_events_) world_events_->sync();
   report_log_write_failures();
-  write_summary();
+  write_summaries();
   print_status(true);
-  for (auto& runtime : runtimes_) runtime->close();
+  for (auto& v : vehicles_) v->close();
   if (control_) control_->close();
   if (!log_write_failures().empty() && exit_code_ == 0) return 1;  // the logs are not whole
   return exit_code_;

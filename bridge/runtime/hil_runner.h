@@ -1,33 +1,29 @@
-// The daemon's loop: one thread, one Asio io_context, one timeline. A scheduler over the
-// bus runtimes (the CAN bus, each serial port): input is handled by the runtimes when it
-// arrives; the loop's one timer is armed to the earliest deadline (the next physics step,
-// a frame's or a byte block's departure, held input), in real time paced by the Clock, in
-// fast mode popped without waiting.
+// The daemon's loop: one thread, one Asio io_context, one timeline, one world. A scheduler
+// over the vehicles' bus runtimes (each CAN bus, each serial port): input is handled by the
+// runtimes when it arrives; the loop's one timer is armed to the earliest deadline (the next
+// physics step, a frame's or a byte block's departure, held input), in real time paced by the
+// Clock, in fast mode popped without waiting. Every vehicle is a body of one ODE world
+// (contacts between them), and their modems hear each other (pings between vehicles).
 #pragma once
 
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
 #include <boost/asio.hpp>
 #include <cstdint>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "config/bridge_config.h"
+#include "config/world_config.h"
 #include "control/control_handler.h"
 #include "control/control_server.h"
-#include "faults/fault_engine.h"
-#include "logging/fault_mark_log.h"
-#include "logging/run_logs.h"
-#include "runtime/bus_runtime.h"
-#include "runtime/can_bus_runtime.h"
+#include "logging/log_file.h"
 #include "runtime/deadline_timer.h"
-#include "runtime/event_rate_limiter.h"
-#include "runtime/serial_port_runtime.h"
-#include "runtime/setpoint_timeline.h"
+#include "runtime/vehicle_runner.h"
 #include "time/clock.h"
 #include "time/realtime_setup.h"
-#include "timing/step_timing_recorder.h"
-#include "vehicle_simulation.h"
+#include "world_simulation.h"
 
 namespace lauv::bridge {
 
@@ -44,19 +40,16 @@ struct RunOptions {
   RealtimeRequest rt;          // --rt (SCHED_FIFO, mlockall), --rt-priority, --cpu
 };
 
-class HilRunner : public ControlHandler, public DeviceWorldSource {
+class HilRunner : public ControlHandler {
  public:
-  HilRunner(BridgeConfig config, RunOptions options);
+  HilRunner(WorldConfig world, RunOptions options);
+  HilRunner(BridgeConfig config, RunOptions options);  // a world of one (--config)
   ~HilRunner() override;
   // Runs until the duration or a signal; returns the process exit status.
   int run();
 
   // ControlHandler: the control socket's commands (runner_control.cpp).
   nlohmann::ordered_json handle(const std::string& command, const nlohmann::json& arguments) override;
-  // DeviceWorldSource, for the runtimes.
-  shim::DeviceWorld world_for(const std::string& device) override;
-  void input_taken(double t_s) override;
-  void deadlines_changed() override;
 
  private:
   // A catch-up yields to the other handlers (signals, links, control) every kMaxStepsPerWake
@@ -64,28 +57,31 @@ class HilRunner : public ControlHandler, public DeviceWorldSource {
   static constexpr int kMaxStepsPerWake = 16;
   static constexpr double kMaxWakeWork_s = 0.02;
 
-  void build_faults();
-  double next_step_end_s() const { return static_cast<double>(steps_done_ + 1) * config_.simulation.step_s; }
+  bool is_world() const { return !world_config_.file.empty(); }
+  double step_s() const { return world_.step_s(); }
+  double now_s() const { return static_cast<double>(steps_done_) * step_s(); }
+  double next_step_end_s() const { return static_cast<double>(steps_done_ + 1) * step_s(); }
   double earliest_deadline_s() const;
+  void deadlines_changed();
+  void add_scenarios();
   void step();
+  void after_physics(const std::vector<sim::WorldContact>& contacts, double t_s);
+  void route_acoustics();
   void wake();
   void run_fast();
   void run_due(double t_s);
   void flush_logs();
   void housekeeping();  // log flushes, write-failure reports, the status line
   void stop(const std::string& why);
+  void event_all(double t_s, const std::string& kind, const std::string& detail);
   void set_paused(bool paused);
   void open_control();
+  WorldRunInfo run_info() const;
 
   // run_report.cpp: what the run says about itself.
   void print_status(bool final_line);
-  std::string link_status(const StatusTotals& totals) const;
-  StatusTotals totals() const;
-  void write_summary();
-  void write_timing();
+  void write_summaries();
   void report_log_write_failures();
-  nlohmann::ordered_json status_json() const;
-  nlohmann::ordered_json timing_json() const;
 
   // runner_control.cpp: one handler per control command (control_commands() has their help).
   using CommandHandler = nlohmann::ordered_json (HilRunner::*)(const nlohmann::json& arguments);
@@ -95,6 +91,7 @@ class HilRunner : public ControlHandler, public DeviceWorldSource {
   };
   static const std::vector<ControlCommandEntry>& command_table();
   static void check_command_table();  // std::logic_error when it and control_commands() differ
+  VehicleRunner& vehicle_for(const nlohmann::json& arguments);  // ControlError naming the vehicles
   nlohmann::ordered_json cmd_status(const nlohmann::json& arguments);
   nlohmann::ordered_json cmd_timing(const nlohmann::json& arguments);
   nlohmann::ordered_json cmd_devices(const nlohmann::json& arguments);
@@ -106,24 +103,20 @@ class HilRunner : public ControlHandler, public DeviceWorldSource {
   nlohmann::ordered_json cmd_resume(const nlohmann::json& arguments);
   nlohmann::ordered_json cmd_set(const nlohmann::json& arguments);
 
-  BridgeConfig config_;
+  WorldConfig world_config_;
   RunOptions options_;
   boost::asio::io_context io_;
   Clock clock_;
   DeadlineTimer timer_;
   boost::asio::signal_set signals_;
-  can::Database dbc_;
-  sim::VehicleSimulation simulation_;
-  sim::ActuatorSetpoints setpoints_;  // the latest, as the twins commanded them
-  SetpointTimeline setpoint_timeline_;
-  std::unique_ptr<RunLogs> logs_;
-  std::unique_ptr<EventRateLimiter> device_events_;  // the twins' and links' events, rate-limited
-  std::unique_ptr<FaultMarkLog> fault_marks_;
-  StepTimingRecorder step_timing_{config_.simulation.step_s};
-  std::unique_ptr<RuntimeContext> context_;
-  CanBusRuntime* can_ = nullptr;  // in runtimes_, when CAN twins are wired
-  std::vector<std::unique_ptr<BusRuntime>> runtimes_;
-  std::unique_ptr<FaultEngine> faults_;
+  std::string folder_;  // the run folder (a world: each vehicle in its own folder under it)
+  sim::WorldSimulation world_;
+  std::vector<std::unique_ptr<VehicleRunner>> vehicles_;
+  std::unique_ptr<LogFile> world_csv_;       // a world: every vehicle's truth at every step
+  std::unique_ptr<LogFile> world_events_;    // a world: contacts, pings between vehicles
+  std::set<std::pair<int, int>> touching_;   // pairs (or vehicle, -1 seabed) in contact last step
+  std::uint64_t contacts_started_ = 0;
+  std::uint64_t pings_delivered_ = 0;
   std::unique_ptr<ControlServer> control_;
   RealtimeOutcome rt_outcome_;  // what --rt / --cpu applied, and what the OS refused
   long long steps_done_ = 0;

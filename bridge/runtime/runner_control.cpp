@@ -45,101 +45,75 @@ nlohmann::ordered_json HilRunner::handle(const std::string& command, const nlohm
   throw ControlError(fmt::format("unknown command '{}'", command));
 }
 
-nlohmann::ordered_json HilRunner::cmd_status(const nlohmann::json&) { return status_json(); }
-nlohmann::ordered_json HilRunner::cmd_timing(const nlohmann::json&) { return timing_json(); }
-
-nlohmann::ordered_json HilRunner::cmd_devices(const nlohmann::json&) {
-  nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  for (const auto& runtime : runtimes_) runtime->devices_json(list);
-  return {{"devices", list}};
+// The vehicle a command is about: {"vehicle": NAME} (ctl --vehicle NAME); in a world of one
+// the only vehicle (a name is then not needed).
+VehicleRunner& HilRunner::vehicle_for(const nlohmann::json& args) {
+  const bool named = args.is_object() && args.contains("vehicle");
+  if (named && !args["vehicle"].is_string()) throw ControlError("\"vehicle\" must be a vehicle's name");
+  std::string names;
+  for (const auto& v : vehicles_) names += (names.empty() ? "" : ", ") + v->name();
+  if (!named) {
+    if (vehicles_.size() == 1) return *vehicles_.front();
+    throw ControlError(fmt::format("this run has {} vehicles: say which (ctl --vehicle NAME; one of {})", vehicles_.size(), names));
+  }
+  const std::string name = args["vehicle"].get<std::string>();
+  for (auto& v : vehicles_)
+    if (v->name() == name || (!is_world() && name.empty())) return *v;
+  throw ControlError(is_world() ? fmt::format("no vehicle '{}' (vehicles: {})", log_text(name), names)
+                                : fmt::format("no vehicle '{}': this run is one vehicle (--config), not a world", log_text(name)));
 }
 
-nlohmann::ordered_json HilRunner::cmd_links(const nlohmann::json&) {
+nlohmann::ordered_json HilRunner::cmd_status(const nlohmann::json& args) {
+  const double wall = clock_.real_elapsed_s();
+  if (!is_world() || (args.is_object() && args.contains("vehicle"))) return vehicle_for(args).status_json(run_info(), wall);
+  // A world without a vehicle named: the world and every vehicle.
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  for (const auto& runtime : runtimes_) runtime->links_json(list);
-  return {{"links", list}};
+  for (const auto& v : vehicles_) list.push_back(v->status_json(run_info(), wall));
+  return {{"world", log_text(world_config_.file)},
+          {"t_sim_s", now_s()},
+          {"mode", options_.realtime ? "realtime" : "fast"},
+          {"paused", paused_},
+          {"real_time_factor", wall > 0 ? now_s() / wall : 0.0},
+          {"run_folder", folder_},
+          {"contacts_started", contacts_started_},
+          {"pings_between_vehicles", pings_delivered_},
+          {"vehicles", list}};
 }
 
-nlohmann::ordered_json HilRunner::cmd_faults(const nlohmann::json&) {
-  nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  for (const auto& e : faults_->faults())
-    list.push_back({{"id", e.id},
-                    {"name", log_text(e.spec.name)},
-                    {"kind", to_string(e.spec.kind)},
-                    {"state", to_string(e.state)},
-                    {"activations", e.activations},
-                    {"frames_touched", e.frames_touched},
-                    {"description", log_text(faults_->describe(e))},
-                    {"origin", log_text(e.spec.origin)}});
-  return {{"t_sim_s", simulation_.state().time_s}, {"faults", list}};
-}
+nlohmann::ordered_json HilRunner::cmd_timing(const nlohmann::json& args) { return vehicle_for(args).timing_json(run_info()); }
+nlohmann::ordered_json HilRunner::cmd_devices(const nlohmann::json& args) { return vehicle_for(args).cmd_devices(args); }
+nlohmann::ordered_json HilRunner::cmd_links(const nlohmann::json& args) { return vehicle_for(args).cmd_links(args); }
+nlohmann::ordered_json HilRunner::cmd_faults(const nlohmann::json& args) { return vehicle_for(args).cmd_faults(args); }
+nlohmann::ordered_json HilRunner::cmd_clear_fault(const nlohmann::json& args) { return vehicle_for(args).cmd_clear_fault(args); }
 
 nlohmann::ordered_json HilRunner::cmd_add_fault(const nlohmann::json& args) {
-  const double t_now = simulation_.state().time_s;
-  const bool one = args.contains("fault"), many = args.contains("faults");
-  if (one == many) throw ControlError("add-fault takes args {\"fault\": {...}} or {\"faults\": [...]}");
-  const nlohmann::json& body = one ? args["fault"] : args["faults"];
-  if (one ? !body.is_object() : !body.is_array()) throw ControlError(one ? "\"fault\" must be an object" : "\"faults\" must be a list");
-  std::vector<FaultSpec> specs;
-  try {
-    specs = parse_faults(YAML::Load(body.dump()), "control socket", dbc_);  // JSON is YAML: one parser
-  } catch (const ConfigError& e) {
-    throw ControlError(e.what());
+  // The vehicle from the command, else from the fault's own target.vehicle (one fault).
+  if (is_world() && args.is_object() && !args.contains("vehicle") && args.contains("fault") && args["fault"].is_object() &&
+      args["fault"].contains("target") && args["fault"]["target"].is_object() && args["fault"]["target"].contains("vehicle")) {
+    nlohmann::json routed = args;
+    routed["vehicle"] = args["fault"]["target"]["vehicle"];
+    return vehicle_for(routed).cmd_add_fault(args);
   }
-  nlohmann::ordered_json ids = nlohmann::ordered_json::array();
-  for (auto& spec : specs) {
-    // A fault added live starts from now: trigger times are from now.
-    if (spec.trigger.after_event.empty() && !spec.trigger.when) spec.trigger.at_s += t_now;
-    try {
-      ids.push_back(faults_->add(spec, t_now));
-    } catch (const std::invalid_argument& e) {
-      throw ControlError(e.what());
-    }
-  }
-  return {{"ids", ids}, {"t_sim_s", t_now}};
-}
-
-nlohmann::ordered_json HilRunner::cmd_clear_fault(const nlohmann::json& args) {
-  const double t_now = simulation_.state().time_s;
-  if (args.contains("all") && args["all"] == true) return {{"cleared", faults_->clear_all(t_now)}};
-  if (args.contains("id") && args["id"].is_string()) {
-    // By name: every fault of that name.
-    int n = 0;
-    for (const auto& e : faults_->faults())
-      if (e.spec.name == args["id"].get<std::string>()) n += faults_->clear(e.id, t_now) ? 1 : 0;
-    if (n == 0) throw ControlError(fmt::format("no fault named '{}' (see `faults`)", args["id"].get<std::string>()));
-    return {{"cleared", n}};
-  }
-  if (!args.contains("id") || !args["id"].is_number_integer())
-    throw ControlError("clear-fault takes {\"id\": N}, {\"id\": \"NAME\"} or {\"all\": true}");
-  const int id = args["id"].get<int>();
-  if (!faults_->clear(id, t_now)) throw ControlError(fmt::format("no fault with id {} (see `faults`)", id));
-  return {{"cleared", 1}};
+  return vehicle_for(args).cmd_add_fault(args);
 }
 
 nlohmann::ordered_json HilRunner::cmd_pause(const nlohmann::json&) {
   set_paused(true);
-  return {{"paused", paused_}, {"t_sim_s", simulation_.state().time_s}};
+  return {{"paused", paused_}, {"t_sim_s", now_s()}};
 }
 
 nlohmann::ordered_json HilRunner::cmd_resume(const nlohmann::json&) {
   set_paused(false);
-  return {{"paused", paused_}, {"t_sim_s", simulation_.state().time_s}};
+  return {{"paused", paused_}, {"t_sim_s", now_s()}};
 }
 
 nlohmann::ordered_json HilRunner::cmd_set(const nlohmann::json& args) {
-  const double t_now = simulation_.state().time_s;
   if (!args.contains("key") || !args["key"].is_string()) throw ControlError("set takes {\"key\": NAME, \"value\": VALUE}");
   const std::string key = args["key"].get<std::string>();
   const nlohmann::json value = args.contains("value") ? args["value"] : nlohmann::json();
   if (key == "environment.current_ned_m_s") {
-    if (!value.is_array() || value.size() != 3 || !value[0].is_number() || !value[1].is_number() || !value[2].is_number())
-      throw ControlError("environment.current_ned_m_s takes [north, east, down] in m/s");
-    const sim::Vector3 c(value[0].get<double>(), value[1].get<double>(), value[2].get<double>());
-    if (!(c.norm() <= kMaxWaterCurrent_m_s))
-      throw ControlError(fmt::format("a current above {} m/s is not water the LAUV can be in", kMaxWaterCurrent_m_s));
-    simulation_.set_current_ned(c);
-    logs_->event(t_now, "bridge", "set", fmt::format("environment.current_ned_m_s [{}, {}, {}]", c.x(), c.y(), c.z()));
+    // The water is the world's: every vehicle is in the same current.
+    for (auto& v : vehicles_) v->cmd_set_current(value);
     return {{"key", key}, {"value", value}};
   }
   if (key == "status_period_s") {
@@ -154,7 +128,7 @@ nlohmann::ordered_json HilRunner::cmd_set(const nlohmann::json& args) {
 void HilRunner::set_paused(bool paused) {
   if (paused == paused_) return;
   paused_ = paused;
-  logs_->event(simulation_.state().time_s, "bridge", paused ? "paused" : "resumed", "");
+  event_all(now_s(), paused ? "paused" : "resumed", "");
   if (!options_.realtime) return;
   if (paused) {
     clock_.pause();
@@ -169,11 +143,11 @@ void HilRunner::open_control() {
   if (options_.control_socket == "none" && options_.control_tcp.empty()) return;
   control_ = std::make_unique<ControlServer>(io_, *this);
   if (options_.control_socket != "none") {
-    const std::string path = options_.control_socket.empty() ? logs_->folder() + "/control.sock" : options_.control_socket;
+    const std::string path = options_.control_socket.empty() ? folder_ + "/control.sock" : options_.control_socket;
     if (const auto error = control_->listen_unix(path)) {
       // The run matters more than its remote control: say so and go on.
       fmt::print(stderr, "lauv-hil: no control socket: {}\n", *error);
-      logs_->event(0.0, "bridge", "control_error", *error);
+      event_all(0.0, "control_error", *error);
     } else if (!options_.quiet) {
       fmt::print(stderr, "lauv-hil: control socket {} (lauv-hil ctl --socket {} status)\n", path, path);
     }
@@ -187,11 +161,11 @@ void HilRunner::open_control() {
                                      : fmt::format("{}:{}", where.host, control_->tcp_port());
     // A port picked by the kernel (0) is printed even with --quiet: nobody could reach it otherwise.
     if (!options_.quiet || where.port == 0) fmt::print(stderr, "lauv-hil: control on tcp {}\n", endpoint);
-    logs_->event(0.0, "bridge", "control_tcp", endpoint);
+    event_all(0.0, "control_tcp", endpoint);
   }
   // runs/latest -> this run, so `lauv-hil ctl` finds the newest daemon without options.
   if (options_.log_dir.empty()) {
-    const std::filesystem::path folder(logs_->folder());
+    const std::filesystem::path folder(folder_);
     const auto latest = folder.parent_path() / "latest";
     std::error_code ec;
     std::filesystem::remove(latest, ec);
