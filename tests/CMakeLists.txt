@@ -45,7 +45,7 @@ target_link_libraries(device_registry_tests PRIVATE lauv_bridge_runtime)
 lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp)
 target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
-  cli/daemon_inputs_test.cpp cli/speedup_test.cpp)
+  cli/daemon_inputs_test.cpp cli/speedup_test.cpp cli/world_run_test.cpp)
 add_dependencies(cli_tests lauv-hil)
 
 # Device names in fault targets and ctl with devices_on: both, through `lauv-hil run`/`ctl` on
@@ -92,6 +92,13 @@ target_link_libraries(e2e_mission_tests PRIVATE lauv_test_support)
 add_dependencies(e2e_mission_tests lauv-hil lauv-onboard-demo)
 add_test(NAME e2e_mission COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_mission_tests>)
 set_tests_properties(e2e_mission PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml)
+
+# A world of vehicles on two buses (vcan0, vcan1) and serial ptys, each flown by its own on-board process.
+add_executable(e2e_world_tests e2e/world_e2e_test.cpp)
+target_link_libraries(e2e_world_tests PRIVATE lauv_test_support)
+add_dependencies(e2e_world_tests lauv-hil lauv-onboard-demo)
+add_test(NAME e2e_world COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -i vcan1 -- $<TARGET_FILE:e2e_world_tests>)
+set_tests_properties(e2e_world PROPERTIES TIMEOUT 600 RESOURCE_LOCK realtime_uml)
 
 lauv_test(e2e_serial_tests e2e/serial_e2e_test.cpp)
 add_dependencies(e2e_serial_tests lauv-hil)

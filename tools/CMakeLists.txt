@@ -12,6 +12,10 @@ if(LAUV_BUILD_BENCHMARKS)
   add_executable(lauv-bench-step-timing bench/step_timing_bench.cpp)
   target_compile_definitions(lauv-bench-step-timing PRIVATE LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(lauv-bench-step-timing PRIVATE lauv_bridge_runtime benchmark::benchmark)
+  # issue 13: N vehicles in one ODE world, one step.
+  add_executable(lauv-bench-world bench/world_bench.cpp)
+  target_compile_definitions(lauv-bench-world PRIVATE LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(lauv-bench-world PRIVATE lauv_bridge_config benchmark::benchmark)
   # The UART byte pacer with a large queue, against the pacer before the hardening.
   add_executable(lauv-bench-byte-pacer bench/byte_pacer_bench.cpp)
   target_link_libraries(lauv-bench-byte-pacer PRIVATE lauv_bridge_runtime benchmark::benchmark)

@@ -105,8 +105,15 @@ ParsedRequest parse_request(std::string_view line, nlohmann::json& id) {
     throw ControlError(fmt::format("unknown command \"{}\" (send {{\"cmd\": \"help\"}} for the list)", parsed.command));
   // An argument the command does not read is a typo the client should hear about.
   if (parsed.command != "help") {
+    // In a world (run --world) the commands about one vehicle name it; pause, resume and set
+    // act on the whole world.
+    static const std::vector<std::string> about_one_vehicle{"status", "devices", "links", "faults", "add-fault", "clear-fault", "timing"};
+    const bool takes_vehicle = std::find(about_one_vehicle.begin(), about_one_vehicle.end(), parsed.command) != about_one_vehicle.end();
     for (const auto& [key, value] : parsed.arguments.items()) {
       if (std::find(info->arguments.begin(), info->arguments.end(), key) != info->arguments.end()) continue;
+      if (key == "vehicle" && takes_vehicle) continue;
+      if (key == "vehicle")
+        throw ControlError(fmt::format("invalid request: \"{}\" acts on the whole world, not on one vehicle", parsed.command));
       if (info->arguments.empty())
         throw ControlError(fmt::format("invalid request: \"{}\" takes no arguments, got \"{}\"", parsed.command, key));
       throw ControlError(fmt::format("invalid request: \"{}\" has no argument \"{}\" (it takes {})", parsed.command, key,
