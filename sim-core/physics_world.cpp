@@ -16,14 +16,17 @@ void ensure_ode_initialised() { static OdeLibrary library; }
 
 constexpr int kMaxContactsPerPair = 4;
 
-// Surfaces: sand/mud on an aluminium hull; hull on hull (painted aluminium, a glancing knock).
+// Surfaces: sand/mud on an aluminium hull; hull on hull (painted aluminium, a knock). ERP and
+// CFM make a contact a spring and damper, k = ERP / (CFM h): on the seabed 200 kN/m at 10 ms;
+// hull on hull 40 kN/m, a knock of about 50 ms as the nose cones give (two 18 kg hulls at
+// 3 m/s close about 4 cm), long enough for a 50 Hz AHRS to sample it.
 void set_surface(dSurfaceParameters& s, bool with_seabed) {
   s.mode = dContactBounce | dContactSoftERP | dContactSoftCFM;
   s.mu = with_seabed ? 0.5 : 0.3;
   s.bounce = with_seabed ? 0.1 : 0.3;
   s.bounce_vel = 0.05;
   s.soft_erp = 0.2;
-  s.soft_cfm = 1e-4;
+  s.soft_cfm = with_seabed ? 1e-4 : 5e-4;
 }
 }  // namespace
 

@@ -145,12 +145,12 @@ BridgeConfig load_bridge_config(const std::string& file, const std::vector<Confi
   return finish_bridge_config(std::move(c), root, file, overrides);
 }
 
-BridgeConfig load_bridge_config_node(const YAML::Node& node, const std::string& file, const std::vector<ConfigOverride>& overrides) {
+BridgeConfig load_bridge_config_node(YAML::Node node, const std::string& file, const std::vector<ConfigOverride>& overrides) {
   BridgeConfig c;
   c.simulation.file = file;
   std::vector<fs::path> identities{identity_of(file)};
   c.files.push_back(file);
-  YAML::Node root = extend_config_tree(YAML::Clone(node), file, c.files, identities);
+  YAML::Node root = extend_config_tree(node, file, c.files, identities);
   return finish_bridge_config(std::move(c), root, file, overrides);
 }
 

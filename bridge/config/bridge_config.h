@@ -68,9 +68,9 @@ struct BridgeConfig {
 
 // The simulation schema plus the optional `can:` section with each twin's declared params.
 BridgeConfig load_bridge_config(const std::string& file, const std::vector<ConfigOverride>& overrides = {});
-// The same from a node read from `file` (a vehicle's entry in a world file): `extends` and a
-// relative can.dbc are from that file's folder, errors name it with the node's lines.
-BridgeConfig load_bridge_config_node(const YAML::Node& node, const std::string& file,
+// The same from a node read from `file` (a vehicle's entry in a world file, changed in place):
+// `extends` and a relative can.dbc are from that file's folder, errors name it with the node's lines.
+BridgeConfig load_bridge_config_node(YAML::Node node, const std::string& file,
                                      const std::vector<ConfigOverride>& overrides = {});
 ParamSchema bridge_schema(BridgeConfig& config);
 

@@ -95,7 +95,7 @@ void check_wiring(const WorldConfig& w, const std::string& file, const std::vect
 }  // namespace
 
 WorldConfig load_world_config(const std::string& file, const std::vector<ConfigOverride>& overrides) {
-  const YAML::Node root = load_yaml_file(file);
+  YAML::Node root = load_yaml_file(file);
   if (!root.IsMap()) throw ConfigError(file, line_of(root), "", "a world file is a mapping with `vehicles:` (and `environment:`)");
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = key_text(it->first, file, "");
@@ -104,7 +104,7 @@ WorldConfig load_world_config(const std::string& file, const std::vector<ConfigO
   }
   const YAML::Node environment = root["environment"];
   if (environment && !environment.IsMap()) throw ConfigError(file, line_of(environment), "environment", "expected a mapping");
-  const YAML::Node vehicles = root["vehicles"];
+  YAML::Node vehicles = root["vehicles"];
   if (!vehicles || !vehicles.IsSequence() || vehicles.size() == 0)
     throw ConfigError(file, vehicles ? line_of(vehicles) : 0, "vehicles", "expected a list of vehicles (name, extends, ...)");
   if (vehicles.size() > kMaxWorldVehicles)
@@ -114,7 +114,7 @@ WorldConfig load_world_config(const std::string& file, const std::vector<ConfigO
   std::vector<int> lines;
   std::set<std::string> names;
   for (std::size_t i = 0; i < vehicles.size(); ++i) {
-    const YAML::Node entry = vehicles[i];
+    YAML::Node entry = vehicles[i];
     const int line = line_of(entry);
     if (!entry.IsMap()) throw ConfigError(file, line, fmt::format("vehicles[{}]", i), "expected a vehicle: name, extends, ...");
     if (!entry["name"] || !entry["name"].IsScalar())
@@ -123,15 +123,17 @@ WorldConfig load_world_config(const std::string& file, const std::vector<ConfigO
     if (!valid_name(name))
       throw ConfigError(file, line_of(entry["name"]), "name", fmt::format("'{}': a name is 1-64 of A-Z a-z 0-9 - _ (it names a folder)", name));
     if (!names.insert(name).second) throw ConfigError(file, line_of(entry["name"]), "name", fmt::format("two vehicles are named '{}'", name));
-    YAML::Node config = YAML::Clone(entry);
+    // The entry itself (its nodes keep their lines for the errors), less its name.
+    YAML::Node config = entry;
     config.remove("name");
     if (environment) {
       if (!config["environment"]) config["environment"] = YAML::Node(YAML::NodeType::Map);
       overlay(config["environment"], environment);
     }
     // Each vehicle's ptys in a folder of its own unless its entry says where.
-    const YAML::Node& read = entry;
-    if (!(read["serial"] && read["serial"].IsMap() && read["serial"]["tty_dir"])) config["serial"]["tty_dir"] = "/tmp/lauv-hil/" + name + "/tty";
+    const YAML::Node& read = config;
+    const bool tty_dir_named = read["serial"] && read["serial"].IsMap() && read["serial"]["tty_dir"];
+    if (!tty_dir_named) config["serial"]["tty_dir"] = "/tmp/lauv-hil/" + name + "/tty";
     BridgeConfig c = load_bridge_config_node(config, file, overrides);
     w.vehicles.push_back(WorldVehicle{name, std::move(c)});
     lines.push_back(line);

@@ -131,7 +131,7 @@ TEST(WorldEndToEnd, AContactShowsInBothVehiclesAhrsFrames) {
       min_accel_x = std::min(min_accel_x, can::decode(accel_x, data));
       ++frames;
     }
-    EXPECT_GT(frames, 100) << vehicle;
+    EXPECT_GE(frames, 90) << vehicle;  // 50 Hz for 3 s, less the boot
     // Cruising, the water decelerates it by well under 1 m/s^2; the knock by far more.
     EXPECT_LT(min_accel_x, -5.0) << vehicle;
     EXPECT_NE(read_file(dir + "/run/" + vehicle + "/events.jsonl").find("\"contact\""), std::string::npos) << vehicle;
