@@ -55,6 +55,8 @@ add_library(lauv_bridge_runtime STATIC
   transport/byte_pacer.cpp
   logging/run_folder.cpp
   logging/run_logs.cpp
+  logging/can_pcap_log.cpp
+  logging/pcapng_blocks.cpp
   logging/serial_traffic_log.cpp
   logging/fault_mark_log.cpp
   faults/condition.cpp
@@ -73,7 +75,7 @@ add_library(lauv_bridge_runtime STATIC
   runtime/serial_devices.cpp
 )
 target_include_directories(lauv_bridge_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/logging)
-target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_config lauv_firmware_shim Boost::headers nlohmann_json::nlohmann_json)
+target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_config lauv_firmware_shim Boost::headers nlohmann_json::nlohmann_json PRIVATE lauv_version)
 
 # The jitter analysis (`lauv-hil jitter`): candump captures and the bridge's timing files.
 add_library(lauv_bridge_analysis STATIC

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -56,6 +57,17 @@ CLI::Validator whole_number_64() {
         return {};
       },
       "0..2^64-1");
+}
+
+CLI::Validator file_to_write() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (text.empty()) return "an empty path: give a file name";
+        std::error_code ec;
+        if (text.back() == '/' || std::filesystem::is_directory(text, ec)) return fmt::format("'{}' is a folder, not a file", text);
+        return {};
+      },
+      "FILE");
 }
 
 std::vector<ConfigOverride> parse_overrides(const std::vector<std::string>& texts) {

@@ -19,6 +19,10 @@ CLI::Validator finite_above(double min, double max, const std::string& unit);
 // Digits only, within 64 bits (no sign, no exponent).
 CLI::Validator whole_number_64();
 
+// A path to create a file at: not empty, not a folder (exit 2). Whether it can be written is
+// found when it is opened (a runtime error, exit 1, naming the file and the reason).
+CLI::Validator file_to_write();
+
 // --set KEY=VALUE list; a malformed one is a CLI::ValidationError (exit 2).
 std::vector<ConfigOverride> parse_overrides(const std::vector<std::string>& texts);
 

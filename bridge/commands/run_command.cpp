@@ -24,6 +24,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
     bool fast = false;
     double speedup = 1.0;
     std::string log_dir;
+    std::string pcap;
     double duration_s = 0.0;
     bool quiet = false;
     std::optional<std::uint64_t> seed;
@@ -49,6 +50,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(finite_in(0.1, 100.0, ""))
       ->excludes(fast);
   cmd->add_option("--log-dir", opt->log_dir, "run folder for the logs (default runs/run-<UTC time>)");
+  cmd->add_option("--pcap", opt->pcap,
+                  "also write every CAN frame of can.log to FILE as pcapng (Wireshark/tshark: LINKTYPE_CAN_SOCKETCAN, "
+                  "direction, wall-clock stamps, the virtual time in each packet's comment)")
+      ->check(file_to_write());
   cmd->add_option("--duration", opt->duration_s,
                   "stop after this much virtual time [s] (default: until SIGINT/SIGTERM/SIGHUP)")
       ->check(finite_above(0.0, 1e9, "s"));
@@ -90,6 +95,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
     run.duration_s = opt->duration_s;
     run.quiet = opt->quiet;
     run.log_dir = opt->log_dir;
+    run.pcap_path = opt->pcap;
     run.scenario_files = opt->scenarios;
     run.control_socket = opt->control_socket;
     run.control_tcp = opt->control_tcp;

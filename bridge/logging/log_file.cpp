@@ -33,9 +33,8 @@ LogFile::LogFile(const std::string& path, std::int64_t reorder_window_us, LogWri
 
 LogFile::~LogFile() { close(); }
 
-bool LogFile::admit(std::string_view text) {
+bool LogFile::admit(std::string_view text, std::uint64_t lines) {
   if (writer_.reserve(text.size())) return true;
-  const auto lines = static_cast<std::uint64_t>(std::max<std::ptrdiff_t>(1, std::count(text.begin(), text.end(), '\n')));
   lines_dropped_ += lines;
   record_dropped_lines(out_->path, lines);
   return false;
@@ -44,7 +43,9 @@ bool LogFile::admit(std::string_view text) {
 void LogFile::append(std::string_view text) {
   if (out_->order != nullptr) throw std::logic_error(out_->path + " is written in stamp order: append_stamped only");
   if (closed_) out_->bytes_lost.fetch_add(text.size());
-  if (closed_ || text.empty() || !admit(text)) return;
+  if (closed_ || text.empty() ||
+      !admit(text, static_cast<std::uint64_t>(std::max<std::ptrdiff_t>(1, std::count(text.begin(), text.end(), '\n')))))
+    return;
   staged_.text.append(text);
   if (staged_.text.size() > kHandOverBytes) flush();
 }
@@ -56,10 +57,19 @@ void LogFile::append_now(std::string_view text) {
 
 void LogFile::append_stamped(std::int64_t stamp_us, std::string_view line) {
   if (closed_) out_->bytes_lost.fetch_add(line.size());
-  if (closed_ || line.empty() || !admit(line)) return;
+  if (closed_ || line.empty() || !admit(line, 1)) return;
   staged_.text.append(line);
   staged_.stamped.push_back({stamp_us, staged_.text.size()});
   if (staged_.text.size() > kHandOverBytes) flush();
+}
+
+bool LogFile::append_ahead(std::string_view record) {
+  if (out_->order == nullptr) throw std::logic_error(out_->path + " is not written in stamp order: append");
+  if (closed_) out_->bytes_lost.fetch_add(record.size());
+  if (closed_ || !admit(record, 1)) return false;
+  staged_.text.append(record);
+  staged_.stamped.push_back({LogBatch::kAheadOfOrder, staged_.text.size()});
+  return true;
 }
 
 void LogFile::flush() {

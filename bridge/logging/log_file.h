@@ -35,8 +35,13 @@ class LogFile {
   void append(std::string_view text);
   // Appends and hands over at once.
   void append_now(std::string_view text);
-  // One line (with its '\n') of an ordered file, with its stamp.
+  // One line (with its '\n') of an ordered file, with its stamp; a binary file's record
+  // (its bytes need no '\n': a drop counts it as one line).
   void append_stamped(std::int64_t stamp_us, std::string_view line);
+  // A record of an ordered file written as soon as the writer takes it, before the lines the
+  // window still holds (a binary file's header). False (counted as a dropped line) when it
+  // does not fit under the writer's cap.
+  bool append_ahead(std::string_view record);
   // Hands what is staged to the writer thread (no system call but waking it).
   void flush();
   // Hands over, releases the reorder window and waits until all that is written.
@@ -52,7 +57,7 @@ class LogFile {
   std::uint64_t lines_out_of_order() const { return out_->lines_out_of_order.load(); }
 
  private:
-  bool admit(std::string_view text);
+  bool admit(std::string_view text, std::uint64_t lines);
 
   LogWriter& writer_;
   std::unique_ptr<LogOutput> out_;  // a stable address for the writer thread

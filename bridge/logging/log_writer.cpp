@@ -154,7 +154,12 @@ void LogWriter::execute(Job& job) {
         const std::string_view text = job.batch.text;
         std::size_t begin = 0;
         for (const auto& line : job.batch.stamped) {
-          out.order->add(line.stamp_us, text.substr(begin, line.end - begin), ordered_scratch_);
+          const std::string_view record = text.substr(begin, line.end - begin);
+          if (line.stamp_us == LogBatch::kAheadOfOrder) {
+            ordered_scratch_.append(record);
+          } else {
+            out.order->add(line.stamp_us, record, ordered_scratch_);
+          }
           begin = line.end;
         }
         out.lines_out_of_order.store(out.order->out_of_order(), std::memory_order_relaxed);

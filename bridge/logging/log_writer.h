@@ -11,6 +11,7 @@
 #pragma once
 
 #include <atomic>
+#include <climits>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
@@ -57,6 +58,9 @@ struct LogOutput {
 
 // Lines on their way to the writer. For an ordered file, every line's stamp and end in text.
 struct LogBatch {
+  // The stamp of a record written as soon as the writer takes it, ahead of the lines the
+  // window still holds (a binary file's headers: LogFile::append_ahead).
+  static constexpr std::int64_t kAheadOfOrder = INT64_MIN;
   struct StampedLine {
     std::int64_t stamp_us;
     std::size_t end;  // one past its '\n'

@@ -74,12 +74,16 @@ RunLogs::RunLogs(const std::string& folder)
       "rpm,thrust_N,fin0_rad,fin1_rad,fin2_rad,fin3_rad\n");
 }
 
-void RunLogs::can_frame(double wall_time_s, const std::string& iface, const can::CanFrame& frame, bool received) {
+void RunLogs::can_frame(double wall_time_s, const std::string& iface, const can::CanFrame& frame, bool received,
+                        double sim_time_s) {
   // Staged; the runner hands the lines over after every receive batch and every wake.
   const std::int64_t stamp_us = candump_stamp_us(wall_time_s);
   can_log_line(stamp_us, iface, frame, received, line_);
   can_.append_stamped(stamp_us, line_);
+  if (pcap_) pcap_->frame(stamp_us, sim_time_s, iface, frame, received);
 }
+
+void RunLogs::open_pcap(const std::string& path) { pcap_ = std::make_unique<CanPcapLog>(path, kCanLogReorderWindow_us); }
 
 void RunLogs::truth(double sim_time_s, double wall_time_s, const sim::VehicleState& s, const sim::ActuatorState& a) {
   constexpr double deg = 180.0 / std::numbers::pi;
@@ -103,11 +107,13 @@ void RunLogs::flush() {
   can_.flush();
   truth_.flush();
   events_.flush();
+  if (pcap_) pcap_->flush();
 }
 
 void RunLogs::sync() {
   truth_.flush();
   events_.flush();
+  if (pcap_) pcap_->sync();
   can_.sync();  // the writer is shared: waits for the others too
 }
 

@@ -1,13 +1,16 @@
 // The logs of a run: every CAN frame in and out (candump -l format with candump's direction
-// flag, can.log), the vehicle's truth at every step with both clocks (truth.csv), and events
-// as JSON lines (events.jsonl: boot, watchdog, clamps, bad frames, link changes).
+// flag, can.log; with --pcap also a pcapng capture), the vehicle's truth at every step with
+// both clocks (truth.csv), and events as JSON lines (events.jsonl: boot, watchdog, clamps,
+// bad frames, link changes).
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "can_frame.h"
+#include "can_pcap_log.h"
 #include "can_twin.h"
 #include "log_file.h"
 #include "vehicle_simulation.h"
@@ -24,7 +27,11 @@ class RunLogs : public shim::EventSink {
 
   // wall_time_s: CLOCK_REALTIME seconds (kernel receive timestamp where there is one).
   // received: from the bus (" R" in can.log), else sent by the bridge (" T").
-  void can_frame(double wall_time_s, const std::string& iface, const can::CanFrame& frame, bool received);
+  // sim_time_s: the same instant's virtual time (the --pcap capture carries both).
+  void can_frame(double wall_time_s, const std::string& iface, const can::CanFrame& frame, bool received, double sim_time_s);
+  // `run --pcap FILE`: every frame of can.log, in its order, to a pcapng capture too (throws
+  // "cannot write FILE: why").
+  void open_pcap(const std::string& path);
   void truth(double sim_time_s, double wall_time_s, const sim::VehicleState& s, const sim::ActuatorState& a);
   void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) override;
   // The wall time an event carries, from its virtual time (real time: CLOCK_REALTIME now;
@@ -39,6 +46,7 @@ class RunLogs : public shim::EventSink {
   const LogFile& can_file() const { return can_; }
   const LogFile& truth_file() const { return truth_; }
   const LogFile& events_file() const { return events_; }
+  const CanPcapLog* pcap() const { return pcap_.get(); }  // null without --pcap
   const std::string& folder() const { return folder_; }
 
  private:
@@ -46,6 +54,7 @@ class RunLogs : public shim::EventSink {
   LogFile can_;
   LogFile truth_;
   LogFile events_;
+  std::unique_ptr<CanPcapLog> pcap_;
   std::function<double(double)> wall_clock_;
   std::string line_;  // the loop's scratch for one can.log line
 };

@@ -93,7 +93,7 @@ void CanBusRuntime::on_frame(const ReceivedCanFrame& rx) {
   // Real time: the kernel's receive stamp, and its virtual time; fast mode: virtual now.
   const double stamp_s = clock.realtime() ? rx.wall_time_s : clock.wall_now_s();
   const double t_arrival_s = clock.realtime() ? clock.virtual_of_wall_s(rx.wall_time_s) : clock.now_s();
-  context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, true);  // received: ` R`
+  context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, true, t_arrival_s);  // received: ` R`
   // The physics has reached t_physics: a command cannot act before it (a late read).
   const double t_physics_s = context_.world.world_for("").truth.time_s;
   faulted_scratch_.clear();
@@ -229,7 +229,7 @@ void CanBusRuntime::flush_outgoing() {
     context_.timing.record_frame_send(clock.realtime() ? now_s - f.t_s : 0.0);
     if (outgoing_sent_[i]) {
       ++bus_.tx_frames;
-      context_.logs.can_frame(frame_stamp_s, link_->interface(), f.frame, false);
+      context_.logs.can_frame(frame_stamp_s, link_->interface(), f.frame, false, clock.realtime() ? now_s : f.t_s);
     }
     if (f.fault_action != nullptr) {
       const FaultEngine::Entry* e = context_.faults->find(f.fault_id);

@@ -29,6 +29,7 @@ HilRunner::HilRunner(BridgeConfig config, RunOptions options)
   setpoints_.fin_angles_rad.assign(config_.simulation.vehicle.tail.fins.size(), 0.0);
   setpoint_timeline_ = SetpointTimeline(setpoints_);
   logs_ = std::make_unique<RunLogs>(create_run_folder(options_.log_dir));
+  if (!options_.pcap_path.empty()) logs_->open_pcap(options_.pcap_path);
   device_events_ = std::make_unique<EventRateLimiter>(*logs_);
   logs_->set_wall_clock([this](double t_s) { return clock_.realtime() ? Clock::realtime_now_s() : kFastModeEpoch_s + t_s; });
   for (const auto& warning : dbc_.warnings()) {

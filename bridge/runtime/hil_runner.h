@@ -37,6 +37,7 @@ struct RunOptions {
   double duration_s = 0.0;  // 0: until SIGINT/SIGTERM
   bool quiet = false;
   std::string log_dir;      // empty: runs/run-<time>
+  std::string pcap_path;    // --pcap: can.log's frames as pcapng too (empty: none)
   double status_period_s = 0.5;
   std::vector<std::string> scenario_files;  // fault scenarios (config/scenarios/*.yaml)
   std::string control_socket;  // empty: <run folder>/control.sock; "none": no control socket

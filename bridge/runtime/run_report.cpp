@@ -120,6 +120,8 @@ void HilRunner::write_summary() {
   j["log_lines_dropped"] = nlohmann::ordered_json::object();
   for (const auto& d : log_lines_dropped()) j["log_lines_dropped"][log_text(d.path)] = d.lines;
   j["can_log_out_of_order"] = logs_->can_file().lines_out_of_order();
+  if (const CanPcapLog* pcap = logs_->pcap())
+    j["pcap"] = {{"path", log_text(pcap->file().path())}, {"packets", pcap->packets()}, {"interfaces", pcap->interfaces().size()}};
   try {
     write_whole_file(logs_->folder() + "/summary.json", json_text(j, 2) + "\n");
   } catch (const std::exception&) {
