@@ -80,6 +80,7 @@ target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_config lauv_firmwar
 # The jitter analysis (`lauv-hil jitter`): candump captures and the bridge's timing files.
 add_library(lauv_bridge_analysis STATIC
   analysis/capture.cpp
+  analysis/pcap_capture.cpp
   analysis/period_statistics.cpp
   analysis/bus_load.cpp
   analysis/pair_latency.cpp

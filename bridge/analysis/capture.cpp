@@ -5,15 +5,15 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
+#include "analysis/pcap_capture.h"
 #include "candump_line.h"
 
 namespace lauv::bridge::analysis {
-namespace {
-
-std::uint16_t interface_index(Capture& capture, std::string_view name) {
+std::uint16_t capture_interface_index(Capture& capture, std::string_view name) {
   // Captures have a handful of interfaces: a linear search beats hashing.
   for (std::size_t i = 0; i < capture.interfaces.size(); ++i) {
     if (capture.interfaces[i] == name) return static_cast<std::uint16_t>(i);
@@ -22,8 +22,6 @@ std::uint16_t interface_index(Capture& capture, std::string_view name) {
   capture.interfaces.emplace_back(name);
   return static_cast<std::uint16_t>(capture.interfaces.size() - 1);
 }
-
-}  // namespace
 
 bool parse_timestamp_ns(std::string_view text, std::int64_t& time_ns) {
   const std::size_t dot = text.find('.');
@@ -74,7 +72,7 @@ Capture parse_capture(std::string_view text, const std::string& source_name, con
       frame.extended = parsed.frame.extended;
       frame.remote = parsed.frame.remote;
       frame.data_length = parsed.frame.remote ? 0 : parsed.frame.len;
-      frame.interface_index = interface_index(capture, parsed.iface);
+      frame.interface_index = capture_interface_index(capture, parsed.iface);
       capture.frames.push_back(frame);
       continue;
     }
@@ -95,11 +93,16 @@ Capture read_capture_file(const std::string& path, const CaptureReadOptions& opt
   std::size_t n = 0;
   std::uint64_t newlines = 0;
   std::size_t line_bytes = 0;  // of the line still open at the end of the text
+  std::optional<CaptureFormat> format;  // from the first 4 bytes
   // The line bound is checked while reading: /dev/zero or a binary file is refused at its
   // first long line instead of filling the memory.
   while ((n = std::fread(buffer, 1, sizeof buffer, file.get())) > 0) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (buffer[i] == '\n') {
+    const std::size_t scanned_before = text.size();
+    text.append(buffer, n);
+    if (!format && text.size() >= 4) format = capture_format_of(text);
+    if (format && *format != CaptureFormat::kCandump) continue;
+    for (std::size_t i = scanned_before; i < text.size(); ++i) {
+      if (text[i] == '\n') {
         ++newlines;
         line_bytes = 0;
       } else if (++line_bytes > kMaxCaptureLineBytes) {
@@ -107,9 +110,9 @@ Capture read_capture_file(const std::string& path, const CaptureReadOptions& opt
                                        kMaxCaptureLineBytes));
       }
     }
-    text.append(buffer, n);
   }
   if (std::ferror(file.get())) throw CaptureError(fmt::format("{}: read error: {}", path, std::strerror(errno)));
+  if (format && *format != CaptureFormat::kCandump) return parse_pcap_capture(text, path, options);
   return parse_capture(text, path, options);
 }
 

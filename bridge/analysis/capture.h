@@ -21,9 +21,11 @@ struct CaptureFrame {
 
 struct Capture {
   std::string source;                  // file name (for messages)
+  std::string format = "candump";      // "candump", "pcap", "pcapng" (pcap_capture.h)
   std::vector<std::string> interfaces;  // in order of first appearance
   std::vector<CaptureFrame> frames;     // log order (not necessarily time order)
-  std::uint64_t lines = 0;              // every line read, blank ones included
+  std::uint64_t lines = 0;              // every line read, blank ones included (pcap: every packet)
+  std::uint64_t other_packets = 0;      // pcap: error frames, packets of interfaces that are not CAN
   std::uint64_t bad_lines = 0;          // malformed lines skipped (only with skip_bad_lines)
   std::vector<std::string> bad_line_examples;  // "file:line: why", the first few
 };
@@ -45,10 +47,14 @@ struct CaptureReadOptions {
   std::size_t bad_line_examples = 5;
 };
 
+// The index of the interface called name in capture.interfaces (added when new).
+std::uint16_t capture_interface_index(Capture& capture, std::string_view name);
+
 // Parses the text of a candump -l log. Blank lines and '#' comment lines are skipped; a line
 // longer than kMaxCaptureLineBytes is an error (even with skip_bad_lines).
 Capture parse_capture(std::string_view text, const std::string& source_name, const CaptureReadOptions& options = {});
-// Reads and parses a file; a missing or unreadable file is a CaptureError naming it.
+// Reads and parses a file: a candump -l log, or a pcap/pcapng capture of SocketCAN frames (by
+// its first bytes: pcap_capture.h); a missing or unreadable file is a CaptureError naming it.
 Capture read_capture_file(const std::string& path, const CaptureReadOptions& options = {});
 
 // "1702450000.123456" -> 1702450000123456000 ns. Up to 9 fraction digits (more: false).

@@ -18,7 +18,9 @@ std::uint64_t message_key(const CaptureFrame& f) {
 CaptureReport analyze_capture(Capture capture, const can::Database* dbc, const AnalysisOptions& options) {
   CaptureReport report;
   report.source = capture.source;
+  report.format = capture.format;
   report.lines = capture.lines;
+  report.other_packets = capture.other_packets;
   report.frames = capture.frames.size();
   report.bad_lines = capture.bad_lines;
   report.bad_line_examples = capture.bad_line_examples;

@@ -30,7 +30,9 @@ struct MessageReport {
 
 struct CaptureReport {
   std::string source;
+  std::string format;  // the capture's: candump, pcap, pcapng
   std::uint64_t lines = 0;
+  std::uint64_t other_packets = 0;  // pcap: error frames, packets of other link types
   std::uint64_t frames = 0;
   std::uint64_t bad_lines = 0;
   std::vector<std::string> bad_line_examples;

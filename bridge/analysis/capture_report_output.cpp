@@ -86,8 +86,10 @@ Json capture_report_json(const CaptureReport& r) {
         {"frame_bits", "worst-case stuffing as canbusload: 55 + 10 * data bytes (11-bit ID), 80 + 10 * data bytes (29-bit)"},
         {"bus_load", "bits / (bitrate * capture duration); max over 1-s windows from the first frame"}}},
       {"capture",
-       {{"lines", r.lines},
+       {{"format", r.format},
+        {"lines", r.lines},
         {"frames", r.frames},
+        {"other_packets", r.other_packets},
         {"bad_lines", r.bad_lines},
         {"bad_line_examples", r.bad_line_examples},
         {"first_s", r.first_s},
@@ -99,8 +101,10 @@ Json capture_report_json(const CaptureReport& r) {
 }
 
 std::string capture_report_table(const CaptureReport& r) {
-  std::string out = fmt::format("{}: {} frames over {:.3f} s, {} bad lines{}{}\n", r.source, r.frames, r.duration_s,
-                                r.bad_lines, r.dbc_source.empty() ? "" : ", DBC ", r.dbc_source);
+  std::string out = fmt::format("{}: {} frames over {:.3f} s, {} bad {}{}{}\n", r.source, r.frames, r.duration_s, r.bad_lines,
+                                r.format == "candump" || r.format.empty() ? "lines" : "packets",
+                                r.dbc_source.empty() ? "" : ", DBC ", r.dbc_source);
+  if (r.other_packets > 0) out += fmt::format("  {} packets not CAN data frames (error frames, other link types)\n", r.other_packets);
   for (const auto& example : r.bad_line_examples) out += fmt::format("  skipped {}\n", example);
 
   std::size_t iface_width = 5;

@@ -114,9 +114,12 @@ void report_capture(const Options& opt) {
 void add_jitter_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "jitter", "Timing jitter of a candump -l capture (periods, gaps, bursts, bus load, request->reply latency), "
-                "or of the bridge's own RUN/timing.json");
-  cmd->add_option("input", opt->input, "candump -l log, or a run's timing.json / summary.json, or a run folder")->required();
+      "jitter", "Timing jitter of a CAN capture, candump -l or pcap/pcapng (periods, gaps, bursts, bus load, "
+                "request->reply latency), or of the bridge's own RUN/timing.json");
+  cmd->add_option("input", opt->input,
+                  "candump -l log, pcap or pcapng capture of SocketCAN frames (told by its magic), or a run's timing.json / "
+                  "summary.json, or a run folder")
+      ->required();
   cmd->add_option("--dbc", opt->dbc, "DBC for message names and nominal cycle times (GenMsgCycleTime)");
   cmd->add_option("--png", opt->png_dir, "write per-message period histogram and period-over-time PNGs here (gnuplot)");
   cmd->add_flag("--json", opt->json, "one JSON document on stdout instead of the table");
@@ -124,7 +127,7 @@ void add_jitter_command(CLI::App& app, int& exit_code) {
                   "bus bitrate for the load estimate [bit/s] (default: the DBC's BS_ or BA_ \"Baudrate\", else 500000)")
       ->check(CLI::Range(1u, 10'000'000u));
   cmd->add_option("--pair", opt->pairs, "REQUEST:REPLY message names (with --dbc) or hex IDs: request->reply latency (repeatable)");
-  cmd->add_flag("--skip-bad", opt->skip_bad, "count and skip malformed lines instead of stopping at the first");
+  cmd->add_flag("--skip-bad", opt->skip_bad, "count and skip malformed lines (pcap: packets) instead of stopping at the first");
   cmd->callback([opt, &exit_code] {
     try {
       if (const auto timing = timing_file_of(opt->input)) {
