@@ -41,8 +41,8 @@ target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
 lauv_test(device_registry_tests bridge/device_registry_test.cpp)
 target_link_libraries(device_registry_tests PRIVATE lauv_bridge_runtime)
 # issue 10: the run logs' writer thread, its byte cap and can.log's time order.
-lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp)
-target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime)
+lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp bridge/pcapng_writer_test.cpp)
+target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime lauv_bridge_analysis lauv_version)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
   cli/daemon_inputs_test.cpp cli/speedup_test.cpp)
 add_dependencies(cli_tests lauv-hil)
@@ -103,6 +103,7 @@ add_dependencies(e2e_serial_closed_loop_tests lauv-hil lauv-onboard-serial)
 # lauv-hil jitter: capture reader, statistics, bus load, pairs, timing files and the CLI.
 lauv_test(analysis_tests
   analysis/capture_test.cpp
+  analysis/pcap_capture_test.cpp
   analysis/period_statistics_test.cpp
   analysis/bus_load_test.cpp
   analysis/pair_latency_test.cpp

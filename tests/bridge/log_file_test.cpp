@@ -166,16 +166,16 @@ TEST(RunLogs, CanLogIsInStampOrderWithTheDirectionFlag) {
   {
     RunLogs logs(dir);
     // Sent at 1.010 and 1.042 s; a frame the kernel stamped at 1.000 s is taken after them.
-    logs.can_frame(1700000001.010, "vcan0", frame(0x101, {0xDE, 0xAD}), false);
-    logs.can_frame(1700000001.042, "vcan0", frame(0x102, {}), false);
+    logs.can_frame(1700000001.010, "vcan0", frame(0x101, {0xDE, 0xAD}), false, 0.0);
+    logs.can_frame(1700000001.042, "vcan0", frame(0x102, {}), false, 0.0);
     logs.flush();
-    logs.can_frame(1700000001.000, "vcan0", frame(0x010, {0x01, 0x02, 0x03}), true);
+    logs.can_frame(1700000001.000, "vcan0", frame(0x010, {0x01, 0x02, 0x03}), true, 0.0);
     can::CanFrame extended = frame(0x1ABCDEF0, {0x00, 0x11});
     extended.extended = true;
-    logs.can_frame(1700000001.042, "vcan0", extended, true);
+    logs.can_frame(1700000001.042, "vcan0", extended, true, 0.0);
     can::CanFrame remote = frame(0x701, {});
     remote.remote = true;
-    logs.can_frame(1700000001.9999999, "vcan0", remote, false);  // rounds up to the next second
+    logs.can_frame(1700000001.9999999, "vcan0", remote, false, 0.0);  // rounds up to the next second
     logs.sync();
     EXPECT_EQ(read_file(dir + "/can.log"),
               "(1700000001.000000) vcan0 010#010203 R\n"

@@ -48,7 +48,7 @@ void BM_LogCanFrames(benchmark::State& state) {
       const std::int64_t start_ns = thread_cpu_ns();
       for (int i = 0; i < kFramesPerFlush; ++i) {
         frame.data[0] = static_cast<std::uint8_t>(i);
-        logs.can_frame(stamp_s, "vcan0", frame, (i & 1) != 0);
+        logs.can_frame(stamp_s, "vcan0", frame, (i & 1) != 0, stamp_s - 1700000000.0);
         stamp_s += 1e-4;
       }
       logs.flush();
