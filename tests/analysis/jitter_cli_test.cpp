@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/period_plots.h"
+#include "logging/pcapng_blocks.h"
 #include "run_command.h"
 #include "test_paths.h"
 
@@ -143,6 +144,35 @@ TEST(JitterCli, MalformedLineNamesFileAndLineUnlessSkipped) {
   EXPECT_EQ(j["capture"]["frames"], 3);
   ASSERT_EQ(j["capture"]["bad_line_examples"].size(), 1u);
   EXPECT_EQ(j["capture"]["bad_line_examples"][0].get<std::string>().rfind(log + ":3:", 0), 0u);
+}
+
+// A pcapng capture is told by its magic; a cut one names the file and the block's offset.
+TEST(JitterCli, PcapngCaptureAndACutOne) {
+  const std::string dir = fresh_dir("pcapng");
+  std::string file;
+  bridge::pcapng::append_section_header(file, "test");
+  bridge::pcapng::append_can_interface(file, "vcan0", bridge::pcapng::kMicrosecondResolution);
+  can::CanFrame f;
+  f.id = 0x020;
+  f.len = 8;
+  for (int i = 0; i < 11; ++i)
+    bridge::pcapng::append_can_packet(file, 0, 1700000000000000 + 20000ull * static_cast<unsigned>(i), f,
+                                      bridge::pcapng::kDirectionOutbound, "");
+  const std::size_t last_block = file.size() - 60;
+  std::ofstream(dir + "/run.pcapng", std::ios::binary) << file;
+  const auto r = run_command(jitter(dir + "/run.pcapng --json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["capture"]["format"], "pcapng");
+  EXPECT_EQ(j["capture"]["frames"], 11);
+  ASSERT_EQ(j["messages"].size(), 1u);
+  EXPECT_DOUBLE_EQ(j["messages"][0]["period_s"]["mean"].get<double>(), 0.020);
+  std::ofstream(dir + "/cut.pcapng", std::ios::binary) << file.substr(0, file.size() - 10);
+  const auto cut = run_command(jitter(dir + "/cut.pcapng"));
+  EXPECT_EQ(cut.exit_code, 1);
+  EXPECT_EQ(cut.err, fmt::format("lauv-hil jitter: {}/cut.pcapng: byte offset {}: block type 0x00000006 of 60 bytes runs past the "
+                                 "end of the file (50 bytes left): the file is cut\n",
+                                 dir, last_block));
 }
 
 TEST(JitterCli, MissingFileAndBadArguments) {

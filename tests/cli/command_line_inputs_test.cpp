@@ -80,6 +80,28 @@ TEST(CommandLineInputs, RunRefusesABadDurationOrSeed) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
+// --pcap FILE: a folder or an empty path is a command-line error (2); a file that cannot be
+// created is a runtime error (1) naming it, before anything runs. (The capture's contents:
+// tests/e2e/pcap_readers.sh on vcan.)
+TEST(CommandLineInputs, RunPcapIsAFileThatCanBeWritten) {
+  const std::string dir = run_dir();
+  expect_refused(run_args(dir) + "--fast --duration 0.2 --pcap " + dir, "--pcap: '" + dir + "' is a folder, not a file");
+  expect_refused(run_args(dir) + "--fast --duration 0.2 --pcap " + dir + "/sub/", "is a folder, not a file");
+  expect_refused(run_args(dir) + "--fast --duration 0.2 --pcap ''", "--pcap: an empty path");
+  const auto missing = run_command(lauv_hil() + run_args(dir) + "--fast --duration 0.2 --pcap " + dir + "/no-such-folder/x.pcapng");
+  EXPECT_EQ(missing.exit_code, 1) << missing.err;
+  EXPECT_NE(missing.err.find("cannot write " + dir + "/no-such-folder/x.pcapng: No such file or directory"), std::string::npos)
+      << missing.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/run/summary.json"));  // refused before the run
+  // Without CAN twins the capture is a valid pcapng with no interface and no packet.
+  const auto ok = run_command(lauv_hil() + run_args(dir) + "--fast --duration 0.2 --pcap " + dir + "/x.pcapng");
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  const auto jitter = run_command(lauv_hil() + "jitter " + dir + "/x.pcapng --json");
+  ASSERT_EQ(jitter.exit_code, 0) << jitter.err;
+  EXPECT_NE(jitter.out.find("\"format\": \"pcapng\""), std::string::npos) << jitter.out;
+  EXPECT_NE(jitter.out.find("\"frames\": 0"), std::string::npos) << jitter.out;
+}
+
 TEST(CommandLineInputs, ConfigOverridesAreCheckedLikeTheFile) {
   const std::string sim = "sim" + config() + "--duration 1 ";
   for (const char* set : {"vehicle.rigid_body.mass_kg=nan", "vehicle.rigid_body.mass_kg=inf", "vehicle.rigid_body.mass_kg=1e30",
