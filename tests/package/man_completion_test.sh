@@ -36,6 +36,9 @@ expect_eq "complete 'lauv-hil '" "trim sim config run ctl jitter --help --versio
 expect_eq "complete 'lauv-hil ru'" "run" "$(complete_line "$hil" ru)"
 expect_eq "complete 'lauv-hil run --fa'" "--fast" "$(complete_line "$hil" run --fa)"
 expect_eq "complete 'lauv-hil run --rt'" "--rt --rt-priority" "$(complete_line "$hil" run --rt)"
+expect_eq "complete 'lauv-hil run --pc'" "--pcap" "$(complete_line "$hil" run --pc)"
+mkdir -p "$tmp/caps" && touch "$tmp/caps/a.pcapng"
+expect_eq "complete 'lauv-hil run --pcap DIR/'" "$tmp/caps/a.pcapng" "$(complete_line "$hil" run --pcap "$tmp/caps/")"
 expect_eq "complete 'lauv-hil trim --theta'" "--theta-deg" "$(complete_line "$hil" trim --theta)"
 expect_eq "complete 'lauv-hil ctl st'" "status" "$(complete_line "$hil" ctl st)"
 expect_eq "complete 'lauv-hil ctl '" "add-fault clear-fault devices faults help links pause raw resume set status timing" \
