@@ -3,6 +3,7 @@
 // batch's worth), timed with the calling thread's CPU clock, so the writer thread's write()
 // calls (and the kernel's page-cache work) are not counted unless the loop makes them itself.
 // The folder is a temporary directory under $TMPDIR (default /tmp).
+// BM_LogCanFrames/1: the same with `run --pcap` (each frame also an Enhanced Packet Block).
 // Run: build/bin/lauv-bench-can-log [--benchmark_repetitions=5]
 #include <benchmark/benchmark.h>
 
@@ -38,6 +39,7 @@ void BM_LogCanFrames(benchmark::State& state) {
   const std::string dir = fresh_folder();
   {
     lauv::bridge::RunLogs logs(dir);
+    if (state.range(0) != 0) logs.open_pcap(dir + "/run.pcapng");
     lauv::can::CanFrame frame{};
     frame.id = 0x123;
     frame.len = 8;
@@ -61,7 +63,7 @@ void BM_LogCanFrames(benchmark::State& state) {
   }
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_LogCanFrames)->UseManualTime();
+BENCHMARK(BM_LogCanFrames)->Arg(0)->Arg(1)->UseManualTime();
 
 }  // namespace
 
