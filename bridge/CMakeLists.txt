@@ -51,6 +51,7 @@ add_library(lauv_bridge_runtime STATIC
   timing/step_timing_recorder.cpp
   transport/socketcan_link.cpp
   transport/can_interface_info.cpp
+  transport/can_controller_state.cpp
   transport/serial_link.cpp
   transport/byte_pacer.cpp
   logging/run_folder.cpp

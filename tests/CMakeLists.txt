@@ -35,7 +35,7 @@ lauv_test(sim_core_tests
 )
 lauv_test(bridge_config_tests bridge/simulation_config_test.cpp bridge/geomagnetic_field_test.cpp bridge/latency_histogram_test.cpp
   bridge/serial_link_test.cpp bridge/serial_bounds_test.cpp bridge/event_rate_limiter_test.cpp bridge/log_text_test.cpp
-  bridge/can_interface_info_test.cpp)
+  bridge/can_interface_info_test.cpp bridge/can_controller_state_test.cpp)
 target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
 # The device registry: one entry per twin, ids, short names, seeds, config paths.
 lauv_test(device_registry_tests bridge/device_registry_test.cpp)

@@ -52,6 +52,7 @@ struct StatusTotals {
   std::uint64_t can_rx_kernel_overflow = 0, can_tx_dropped = 0;
   std::uint64_t serial_bytes_in = 0, serial_bytes_out = 0, serial_rx_lost_bytes = 0, serial_tx_lost_bytes = 0;
   bool has_can = false, can_up = false;
+  std::string can_state;  // the controller's (ERROR-ACTIVE ... BUS-OFF)
 };
 
 class BusRuntime {

@@ -59,7 +59,16 @@ std::optional<std::string> CanBusRuntime::open() { return link_->open(); }
 
 void CanBusRuntime::start(bool) {
   // A bench's can0: its bit rate against the DBC's, its controller's state (vcan: nothing to check).
+  // Error frames report the controller's state changes: events, the status line, the summary.
+  link_->on_controller_state([this](const CanControllerStateTracker::Change& change) {
+    const std::string detail =
+        fmt::format("{}: {} -> {} ({})", link_->interface(), to_string(change.from), to_string(change.to), change.detail);
+    if (change.to == CanControllerState::kBusOff)
+      fmt::print(stderr, "lauv-hil: warning: {}: the bridge's frames do not reach the bus until the controller restarts\n", detail);
+    context_.logs.event(context_.clock.now_s(), "bus", "can_state", detail);
+  });
   if (const auto info = read_can_interface_info(link_->interface())) {
+    if (const auto state = parse_can_controller_state(info->state)) link_->controller().set(*state);
     context_.logs.event(0.0, "bus", "can_interface",
                         fmt::format("{}: kind {}, bitrate {} bit/s, state {}, restart-ms {}", link_->interface(),
                                     info->kind.empty() ? "?" : info->kind, info->bitrate_bit_s,
@@ -262,6 +271,7 @@ bool CanBusRuntime::reset_device(const std::string& device, double t_s) {
 void CanBusRuntime::add_totals(StatusTotals& totals) const {
   totals.has_can = true;
   totals.can_up = link_->up();
+  totals.can_state = to_string(link_->controller().state());
   totals.rx_frames += bus_.rx_frames;
   totals.tx_frames += bus_.tx_frames;
   totals.bad_frames += bus_.unknown_from_obc;
@@ -292,6 +302,9 @@ void CanBusRuntime::links_json(nlohmann::ordered_json& list) const {
   list.push_back({{"name", "can"},
                   {"interface", link_->interface()},
                   {"up", link_->up()},
+                  {"controller_state", to_string(link_->controller().state())},
+                  {"error_frames", link_->controller().error_frames()},
+                  {"bus_off", link_->controller().bus_off_count()},
                   {"rx_frames", bus_.rx_frames},
                   {"tx_frames", bus_.tx_frames},
                   {"tx_dropped", c.tx_dropped},
@@ -311,6 +324,9 @@ void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
               {"unknown_from_obc", bus_.unknown_from_obc},
               {"not_for_a_twin", bus_.not_for_a_twin},
               {"link_losses", link_->counters().link_losses},
+              {"controller_state", to_string(link_->controller().state())},
+              {"error_frames", link_->controller().error_frames()},
+              {"bus_off", link_->controller().bus_off_count()},
               {"reopens", link_->counters().reopens},
               {"rx_errors", link_->counters().rx_errors},
               {"rx_kernel_overflow", link_->counters().rx_kernel_overflow},

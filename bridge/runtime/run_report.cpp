@@ -24,7 +24,8 @@ StatusTotals HilRunner::totals() const {
 }
 
 std::string HilRunner::link_status(const StatusTotals& t) const {
-  if (t.has_can) return t.can_up ? "can up" : "can DOWN";
+  if (t.has_can)
+    return std::string(t.can_up ? "can up" : "can DOWN") + (t.can_state.empty() || t.can_state == "ERROR-ACTIVE" ? "" : " " + t.can_state);
   return fmt::format("serial {} B in {} B out", t.serial_bytes_in, t.serial_bytes_out);
 }
 

@@ -69,6 +69,10 @@ std::optional<std::string> SocketCanLink::open() {
   if (!filters_.empty() &&
       ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters_.data(), static_cast<socklen_t>(filters_.size() * sizeof(can_filter))) < 0)
     return fail("cannot set CAN filters");
+  // The controller's state changes as error frames (never a data frame: no filter passes them).
+  const can_err_mask_t error_mask = can_state_error_mask();
+  if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &error_mask, sizeof error_mask) < 0)
+    return fail("cannot set the CAN error filter");
   const int on = 1;
   if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) return fail("cannot enable SO_TIMESTAMP");
   if (::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) return fail("cannot enable SO_RXQ_OVFL");
@@ -223,7 +227,10 @@ void SocketCanLink::take(const can_frame& raw, const mmsghdr& header) {
     return;
   }
   if (raw.can_id & CAN_ERR_FLAG) {
-    ++counters_.rx_errors;
+    std::array<std::uint8_t, 8> details{};
+    std::memcpy(details.data(), raw.data, details.size());
+    const auto change = controller_.on_error_frame(raw.can_id, details);
+    if (change && on_state_) on_state_(*change);
     return;
   }
   rx.frame.extended = (raw.can_id & CAN_EFF_FLAG) != 0;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "can_frame.h"
+#include "transport/can_controller_state.h"
 
 namespace lauv::bridge {
 
@@ -27,7 +28,7 @@ struct CanLinkCounters {
   std::uint64_t rx_frames = 0;
   std::uint64_t tx_frames = 0;
   std::uint64_t tx_dropped = 0;     // queue full or link down: the frame never reached the bus
-  std::uint64_t rx_errors = 0;
+  std::uint64_t rx_errors = 0;      // CAN FD or truncated frames (error frames: controller())
   // Frames the kernel dropped because its receive queue was full (SO_RXQ_OVFL): a flood
   // beyond the receive budget overflows there, and is counted here.
   std::uint64_t rx_kernel_overflow = 0;
@@ -41,6 +42,7 @@ class SocketCanLink {
   using FrameHandler = std::function<void(const ReceivedCanFrame&)>;
   using LinkHandler = std::function<void(bool up, const std::string& why)>;
   using BatchHandler = std::function<void()>;  // after each batch of received frames
+  using StateHandler = std::function<void(const CanControllerStateTracker::Change&)>;
 
   SocketCanLink(boost::asio::io_context& io, std::string interface, std::vector<can_filter> filters);
   ~SocketCanLink();
@@ -63,6 +65,10 @@ class SocketCanLink {
   // whether frames[i] went.
   void send_many(const std::vector<can::CanFrame>& frames, std::vector<std::uint8_t>& sent);
   void close();
+  // Called when an error frame reports a new controller state (can_controller_state.h).
+  void on_controller_state(StateHandler handler) { on_state_ = std::move(handler); }
+  CanControllerStateTracker& controller() { return controller_; }
+  const CanControllerStateTracker& controller() const { return controller_; }
 
   bool up() const { return descriptor_.has_value(); }
   const std::string& interface() const { return interface_; }
@@ -90,6 +96,8 @@ class SocketCanLink {
   FrameHandler on_frame_;
   LinkHandler on_link_;
   BatchHandler on_batch_;
+  StateHandler on_state_;
+  CanControllerStateTracker controller_;  // the interface's, across reopens
   CanLinkCounters counters_;
   bool stopping_ = false;
   std::size_t budget_left_ = kDefaultReceiveBudgetFrames;
