@@ -129,6 +129,10 @@ add_test(NAME e2e_pcap_readers COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i 
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/pcap_readers.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
   ${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc)
 set_tests_properties(e2e_pcap_readers PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+# issue 14: the CAN controller's state from error frames put on vcan0 (events, status, summary).
+add_test(NAME e2e_can_controller_state COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_controller_state.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
+set_tests_properties(e2e_can_controller_state PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
 
 # Each serial twin through its pty, this process playing the on-board driver from the spec
 # (one lauv-hil per test, only that device enabled; gtest_discover_tests runs them in parallel).
