@@ -50,6 +50,7 @@ struct RuntimeContext {
 struct StatusTotals {
   std::uint64_t rx_frames = 0, tx_frames = 0, bad_frames = 0;
   std::uint64_t can_rx_kernel_overflow = 0, can_tx_dropped = 0;
+  std::uint64_t can_tx_retried = 0;  // sent after waiting for a full transmit queue (ENOBUFS)
   std::uint64_t serial_bytes_in = 0, serial_bytes_out = 0, serial_rx_lost_bytes = 0, serial_tx_lost_bytes = 0;
   bool has_can = false, can_up = false;
   std::string can_state;  // the controller's (ERROR-ACTIVE ... BUS-OFF)

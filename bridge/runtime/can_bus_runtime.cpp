@@ -67,6 +67,18 @@ void CanBusRuntime::start(bool) {
       fmt::print(stderr, "lauv-hil: warning: {}: the bridge's frames do not reach the bus until the controller restarts\n", detail);
     context_.logs.event(context_.clock.now_s(), "bus", "can_state", detail);
   });
+  // The interface's transmit queue full (ENOBUFS): the link's retry queue sends the frame
+  // later, in order; it reaches can.log when it went. Beyond the queue's bound: dropped.
+  link_->on_sent_later([this](const can::CanFrame& frame) {
+    const Clock& clock = context_.clock;
+    ++bus_.tx_frames;
+    context_.logs.can_frame(clock.wall_now_s(), link_->interface(), frame, false, clock.now_s());
+  });
+  link_->on_retry_overflow([this](std::size_t dropped) {
+    context_.events.event(context_.clock.now_s(), "bus", "tx_retry_overflow",
+                          fmt::format("{}: {} frame(s) dropped: {} already wait for the interface's full transmit queue",
+                                      link_->interface(), dropped, SocketCanLink::kMaxRetryFrames));
+  });
   if (const auto info = read_can_interface_info(link_->interface())) {
     if (const auto state = parse_can_controller_state(info->state)) link_->controller().set(*state);
     context_.logs.event(0.0, "bus", "can_interface",
@@ -236,7 +248,7 @@ void CanBusRuntime::flush_outgoing() {
     const double frame_stamp_s = clock.realtime() ? stamp_s : kFastModeEpoch_s + f.t_s;
     // issue 6 (timing): actual send (wall, as virtual time) against the frame's nominal time.
     context_.timing.record_frame_send(clock.realtime() ? now_s - f.t_s : 0.0);
-    if (outgoing_sent_[i]) {
+    if (outgoing_sent_[i] == SocketCanLink::kSent) {
       ++bus_.tx_frames;
       context_.logs.can_frame(frame_stamp_s, link_->interface(), f.frame, false, clock.realtime() ? now_s : f.t_s);
     }
@@ -272,6 +284,7 @@ void CanBusRuntime::add_totals(StatusTotals& totals) const {
   totals.has_can = true;
   totals.can_up = link_->up();
   totals.can_state = to_string(link_->controller().state());
+  totals.can_tx_retried += link_->counters().tx_retried;
   totals.rx_frames += bus_.rx_frames;
   totals.tx_frames += bus_.tx_frames;
   totals.bad_frames += bus_.unknown_from_obc;
@@ -308,6 +321,9 @@ void CanBusRuntime::links_json(nlohmann::ordered_json& list) const {
                   {"rx_frames", bus_.rx_frames},
                   {"tx_frames", bus_.tx_frames},
                   {"tx_dropped", c.tx_dropped},
+                  {"tx_retried", c.tx_retried},
+                  {"tx_retry_overflow", c.tx_retry_overflow},
+                  {"tx_retry_waiting", link_->retry_waiting()},
                   {"link_losses", c.link_losses},
                   {"rx_errors", c.rx_errors},
                   {"rx_kernel_overflow", c.rx_kernel_overflow},
@@ -321,6 +337,8 @@ void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
               {"rx_frames", bus_.rx_frames},
               {"tx_frames", bus_.tx_frames},
               {"tx_dropped", link_->counters().tx_dropped},
+              {"tx_retried", link_->counters().tx_retried},
+              {"tx_retry_overflow", link_->counters().tx_retry_overflow},
               {"unknown_from_obc", bus_.unknown_from_obc},
               {"not_for_a_twin", bus_.not_for_a_twin},
               {"link_losses", link_->counters().link_losses},

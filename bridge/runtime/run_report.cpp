@@ -74,6 +74,7 @@ nlohmann::ordered_json HilRunner::status_json() const {
           {"link", link_status(t)},
           {"rx_kernel_overflow", t.can_rx_kernel_overflow},
           {"tx_dropped", t.can_tx_dropped},
+          {"tx_retried", t.can_tx_retried},
           {"serial_rx_lost_bytes", t.serial_rx_lost_bytes},
           {"serial_tx_lost_bytes", t.serial_tx_lost_bytes},
           {"events_suppressed", device_events_->suppressed()},

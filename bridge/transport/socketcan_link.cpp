@@ -38,7 +38,12 @@ bool kernel_has_can() {
 }
 
 SocketCanLink::SocketCanLink(boost::asio::io_context& io, std::string interface, std::vector<can_filter> filters)
-    : io_(io), interface_(std::move(interface)), filters_(std::move(filters)), reopen_timer_(io), holdoff_timer_(io) {}
+    : io_(io),
+      interface_(std::move(interface)),
+      filters_(std::move(filters)),
+      reopen_timer_(io),
+      holdoff_timer_(io),
+      retry_timer_(io) {}
 
 SocketCanLink::~SocketCanLink() {
   stopping_ = true;
@@ -100,6 +105,10 @@ void SocketCanLink::start(FrameHandler on_frame, LinkHandler on_link, BatchHandl
 void SocketCanLink::close() {
   reopen_timer_.cancel();
   holdoff_timer_.cancel();
+  retry_timer_.cancel();
+  retry_armed_ = false;
+  counters_.tx_dropped += retry_.size();  // waiting for a socket that is gone: never sent
+  retry_.clear();
   ++generation_;
   watching_ = false;
   overflow_base_ += overflow_now_;
@@ -261,19 +270,34 @@ bool SocketCanLink::send(const can::CanFrame& frame) {
   return false;
 }
 
+namespace {
+void to_raw(const can::CanFrame& f, can_frame& raw) {
+  raw = can_frame{};
+  raw.can_id = f.id | (f.extended ? CAN_EFF_FLAG : 0u) | (f.remote ? CAN_RTR_FLAG : 0u);
+  raw.len = f.len;
+  std::memcpy(raw.data, f.data.data(), f.len);
+}
+
+bool transmit_queue_full(int error_number) { return error_number == ENOBUFS || error_number == EAGAIN || error_number == EWOULDBLOCK; }
+bool link_gone(int error_number) { return error_number == ENETDOWN || error_number == ENODEV || error_number == ENXIO; }
+}  // namespace
+
 void SocketCanLink::send_many(const std::vector<can::CanFrame>& frames, std::vector<std::uint8_t>& sent) {
-  sent.assign(frames.size(), 0);
+  sent.assign(frames.size(), kDropped);
+  if (!descriptor_) {
+    counters_.tx_dropped += frames.size();
+    return;
+  }
+  // Frames already waiting go first: these wait behind them, in order.
+  if (!retry_.empty()) return queue_for_retry(frames, 0, sent);
   static thread_local std::vector<can_frame> raw;
   static thread_local std::vector<iovec> iov;
   static thread_local std::vector<mmsghdr> headers;
-  raw.assign(frames.size(), can_frame{});
+  raw.resize(frames.size());
   iov.resize(frames.size());
   headers.assign(frames.size(), mmsghdr{});
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    const auto& f = frames[i];
-    raw[i].can_id = f.id | (f.extended ? CAN_EFF_FLAG : 0u) | (f.remote ? CAN_RTR_FLAG : 0u);
-    raw[i].len = f.len;
-    std::memcpy(raw[i].data, f.data.data(), f.len);
+    to_raw(frames[i], raw[i]);
     iov[i] = {&raw[i], sizeof(can_frame)};
     headers[i].msg_hdr.msg_iov = &iov[i];
     headers[i].msg_hdr.msg_iovlen = 1;
@@ -287,16 +311,96 @@ void SocketCanLink::send_many(const std::vector<can::CanFrame>& frames, std::vec
     const int n = ::sendmmsg(descriptor_->native_handle(), headers.data() + at, static_cast<unsigned>(frames.size() - at),
                              MSG_DONTWAIT);
     if (n > 0) {
-      for (int k = 0; k < n; ++k) sent[at + static_cast<std::size_t>(k)] = 1;
+      for (int k = 0; k < n; ++k) sent[at + static_cast<std::size_t>(k)] = kSent;
       counters_.tx_frames += static_cast<std::uint64_t>(n);
       at += static_cast<std::size_t>(n);
       continue;
     }
     if (n < 0 && errno == EINTR) continue;
-    // This frame was refused (queue full): dropped and counted, as send() does; the next try.
+    if (n < 0 && transmit_queue_full(errno)) {
+      const bool writable_wait = errno != ENOBUFS;  // EAGAIN: the socket's own buffer, which poll() sees
+      queue_for_retry(frames, at, sent);
+      arm_retry(writable_wait);
+      return;
+    }
+    // Refused for another reason (or the link is gone): this frame is dropped and counted.
     ++counters_.tx_dropped;
-    if (n < 0 && (errno == ENETDOWN || errno == ENODEV || errno == ENXIO)) lose(std::strerror(errno));
+    if (n < 0 && link_gone(errno)) lose(std::strerror(errno));
     ++at;
+  }
+}
+
+void SocketCanLink::queue_for_retry(const std::vector<can::CanFrame>& frames, std::size_t from, std::vector<std::uint8_t>& sent) {
+  std::size_t dropped = 0;
+  for (std::size_t i = from; i < frames.size(); ++i) {
+    if (retry_.size() >= kMaxRetryFrames) {
+      ++dropped;
+      continue;
+    }
+    retry_.push_back(frames[i]);
+    sent[i] = kQueued;
+  }
+  counters_.tx_dropped += dropped;
+  counters_.tx_retry_overflow += dropped;
+  if (dropped > 0 && on_retry_overflow_) on_retry_overflow_(dropped);
+}
+
+void SocketCanLink::arm_retry(bool wait_writable) {
+  if (retry_armed_ || !descriptor_ || retry_.empty()) return;
+  retry_armed_ = true;
+  const std::uint64_t generation = generation_;
+  if (wait_writable) {
+    descriptor_->async_wait(boost::asio::posix::descriptor_base::wait_write,
+                            [this, generation](const boost::system::error_code& ec) {
+                              if (ec || generation != generation_) return;
+                              retry_armed_ = false;
+                              retry();
+                            });
+    return;
+  }
+  retry_timer_.expires_after(
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(retry_interval_s)));
+  retry_timer_.async_wait([this, generation](const boost::system::error_code& ec) {
+    if (ec || generation != generation_) return;
+    retry_armed_ = false;
+    retry();
+  });
+}
+
+// On the loop: the waiting frames, oldest first, as many as the interface takes now.
+void SocketCanLink::retry() {
+  constexpr std::size_t kRetryBatch = 32;
+  std::array<can_frame, kRetryBatch> raw{};
+  std::array<iovec, kRetryBatch> iov{};
+  std::array<mmsghdr, kRetryBatch> headers{};
+  while (!retry_.empty() && descriptor_) {
+    const std::size_t count = std::min(retry_.size(), kRetryBatch);
+    for (std::size_t i = 0; i < count; ++i) {
+      to_raw(retry_[i], raw[i]);
+      iov[i] = {&raw[i], sizeof(can_frame)};
+      headers[i] = mmsghdr{};
+      headers[i].msg_hdr.msg_iov = &iov[i];
+      headers[i].msg_hdr.msg_iovlen = 1;
+    }
+    const int n = ::sendmmsg(descriptor_->native_handle(), headers.data(), static_cast<unsigned>(count), MSG_DONTWAIT);
+    if (n > 0) {
+      for (int k = 0; k < n; ++k) {
+        const can::CanFrame frame = retry_.front();
+        retry_.pop_front();
+        ++counters_.tx_frames;
+        ++counters_.tx_retried;
+        if (on_sent_later_) on_sent_later_(frame);
+      }
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && transmit_queue_full(errno)) {
+      arm_retry(errno != ENOBUFS);
+      return;
+    }
+    ++counters_.tx_dropped;  // refused for another reason: dropped, the next one tried
+    retry_.pop_front();
+    if (n < 0 && link_gone(errno)) lose(std::strerror(errno));
   }
 }
 

@@ -9,6 +9,7 @@
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
 #include <boost/asio.hpp>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <optional>
 #include <string>
@@ -27,7 +28,12 @@ struct ReceivedCanFrame {
 struct CanLinkCounters {
   std::uint64_t rx_frames = 0;
   std::uint64_t tx_frames = 0;
-  std::uint64_t tx_dropped = 0;     // queue full or link down: the frame never reached the bus
+  std::uint64_t tx_dropped = 0;     // retry queue full, refused or link down: the frame never reached the bus
+  // The interface's transmit queue full (ENOBUFS, EAGAIN): frames wait in the link's retry
+  // queue and go in order when it takes frames again. tx_retried: sent from there;
+  // tx_retry_overflow: refused because kMaxRetryFrames already waited (also in tx_dropped).
+  std::uint64_t tx_retried = 0;
+  std::uint64_t tx_retry_overflow = 0;
   std::uint64_t rx_errors = 0;      // CAN FD or truncated frames (error frames: controller())
   // Frames the kernel dropped because its receive queue was full (SO_RXQ_OVFL): a flood
   // beyond the receive budget overflows there, and is counted here.
@@ -43,6 +49,8 @@ class SocketCanLink {
   using LinkHandler = std::function<void(bool up, const std::string& why)>;
   using BatchHandler = std::function<void()>;  // after each batch of received frames
   using StateHandler = std::function<void(const CanControllerStateTracker::Change&)>;
+  using SentLaterHandler = std::function<void(const can::CanFrame&)>;  // a frame of the retry queue went
+  using RetryOverflowHandler = std::function<void(std::size_t dropped)>;  // frames beyond the retry queue's bound
 
   SocketCanLink(boost::asio::io_context& io, std::string interface, std::vector<can_filter> filters);
   ~SocketCanLink();
@@ -62,8 +70,19 @@ class SocketCanLink {
   // Returns false when the frame was dropped (counted).
   bool send(const can::CanFrame& frame);
   // The same for many frames in as few sendmmsg() calls as the socket allows; sent[i] says
-  // whether frames[i] went.
+  // what became of frames[i]: kSent, kDropped, or kQueued (the interface's transmit queue is
+  // full: it waits in the retry queue, behind any frame already there, and goes, in order,
+  // when the queue takes frames again: on_sent_later then reports it).
+  static constexpr std::uint8_t kDropped = 0, kSent = 1, kQueued = 2;
   void send_many(const std::vector<can::CanFrame>& frames, std::vector<std::uint8_t>& sent);
+  // The retry queue's bound: a transmit queue that stays full (bus-off, no ACK) cannot take
+  // the bridge's memory; beyond it frames are dropped, counted and reported.
+  static constexpr std::size_t kMaxRetryFrames = 256;
+  // ENOBUFS comes from the device's queue, which poll() does not see: retried this often.
+  double retry_interval_s = 0.001;
+  void on_sent_later(SentLaterHandler handler) { on_sent_later_ = std::move(handler); }
+  void on_retry_overflow(RetryOverflowHandler handler) { on_retry_overflow_ = std::move(handler); }
+  std::size_t retry_waiting() const { return retry_.size(); }
   void close();
   // Called when an error frame reports a new controller state (can_controller_state.h).
   void on_controller_state(StateHandler handler) { on_state_ = std::move(handler); }
@@ -85,6 +104,9 @@ class SocketCanLink {
   void watch();  // waits for the socket to be readable, then drains (within the budget)
   void take(const can_frame& raw, const mmsghdr& header);
   void lose(const std::string& why);
+  void queue_for_retry(const std::vector<can::CanFrame>& frames, std::size_t from, std::vector<std::uint8_t>& sent);
+  void arm_retry(bool wait_writable);
+  void retry();
   void schedule_reopen();
 
   boost::asio::io_context& io_;
@@ -97,6 +119,11 @@ class SocketCanLink {
   LinkHandler on_link_;
   BatchHandler on_batch_;
   StateHandler on_state_;
+  SentLaterHandler on_sent_later_;
+  RetryOverflowHandler on_retry_overflow_;
+  std::deque<can::CanFrame> retry_;
+  boost::asio::steady_timer retry_timer_;
+  bool retry_armed_ = false;
   CanControllerStateTracker controller_;  // the interface's, across reopens
   CanLinkCounters counters_;
   bool stopping_ = false;
