@@ -129,6 +129,15 @@ add_test(NAME e2e_pcap_readers COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i 
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/pcap_readers.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
   ${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc)
 set_tests_properties(e2e_pcap_readers PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+# issue 14: ENOBUFS on CAN sends (made by an LD_PRELOAD of sendmmsg: vcan never refuses): the
+# retry queue sends every frame in order, and beyond its bound drops and reports.
+add_library(lauv_sendmmsg_enobufs MODULE support/sendmmsg_enobufs_preload.cpp)
+target_link_libraries(lauv_sendmmsg_enobufs PRIVATE ${CMAKE_DL_LIBS})
+add_test(NAME e2e_can_enobufs COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_enobufs.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
+  $<TARGET_FILE:lauv_sendmmsg_enobufs>)
+set_tests_properties(e2e_can_enobufs PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+add_dependencies(lauv_sendmmsg_enobufs lauv-hil)
 # issue 14: the CAN controller's state from error frames put on vcan0 (events, status, summary).
 add_test(NAME e2e_can_controller_state COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_controller_state.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)

@@ -76,8 +76,9 @@ void CanBusRuntime::start(bool) {
   });
   link_->on_retry_overflow([this](std::size_t dropped) {
     context_.events.event(context_.clock.now_s(), "bus", "tx_retry_overflow",
-                          fmt::format("{}: {} frame(s) dropped: {} already wait for the interface's full transmit queue",
-                                      link_->interface(), dropped, SocketCanLink::kMaxRetryFrames));
+                          fmt::format("{}: {} frames already wait for the interface's full transmit queue: {} dropped, and "
+                                      "every further one until it drains (tx_retry_overflow counts them)",
+                                      link_->interface(), SocketCanLink::kMaxRetryFrames, dropped));
   });
   if (const auto info = read_can_interface_info(link_->interface())) {
     if (const auto state = parse_can_controller_state(info->state)) link_->controller().set(*state);

@@ -109,6 +109,7 @@ void SocketCanLink::close() {
   retry_armed_ = false;
   counters_.tx_dropped += retry_.size();  // waiting for a socket that is gone: never sent
   retry_.clear();
+  retry_overflowing_ = false;
   ++generation_;
   watching_ = false;
   overflow_base_ += overflow_now_;
@@ -342,7 +343,10 @@ void SocketCanLink::queue_for_retry(const std::vector<can::CanFrame>& frames, st
   }
   counters_.tx_dropped += dropped;
   counters_.tx_retry_overflow += dropped;
-  if (dropped > 0 && on_retry_overflow_) on_retry_overflow_(dropped);
+  if (dropped > 0 && !retry_overflowing_) {
+    retry_overflowing_ = true;
+    if (on_retry_overflow_) on_retry_overflow_(dropped);
+  }
 }
 
 void SocketCanLink::arm_retry(bool wait_writable) {
@@ -391,6 +395,7 @@ void SocketCanLink::retry() {
         ++counters_.tx_retried;
         if (on_sent_later_) on_sent_later_(frame);
       }
+      if (retry_.empty()) retry_overflowing_ = false;
       continue;
     }
     if (n < 0 && errno == EINTR) continue;

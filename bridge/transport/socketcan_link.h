@@ -50,7 +50,8 @@ class SocketCanLink {
   using BatchHandler = std::function<void()>;  // after each batch of received frames
   using StateHandler = std::function<void(const CanControllerStateTracker::Change&)>;
   using SentLaterHandler = std::function<void(const can::CanFrame&)>;  // a frame of the retry queue went
-  using RetryOverflowHandler = std::function<void(std::size_t dropped)>;  // frames beyond the retry queue's bound
+  // The retry queue's bound reached: called at the first frame dropped, once until it drains.
+  using RetryOverflowHandler = std::function<void(std::size_t dropped)>;
 
   SocketCanLink(boost::asio::io_context& io, std::string interface, std::vector<can_filter> filters);
   ~SocketCanLink();
@@ -124,6 +125,7 @@ class SocketCanLink {
   std::deque<can::CanFrame> retry_;
   boost::asio::steady_timer retry_timer_;
   bool retry_armed_ = false;
+  bool retry_overflowing_ = false;  // dropped since the retry queue was last empty
   CanControllerStateTracker controller_;  // the interface's, across reopens
   CanLinkCounters counters_;
   bool stopping_ = false;
