@@ -83,6 +83,18 @@ expect_eq "jitter's frames" "$frames" "$(jq '.capture.frames' "$dir/jitter-pcap-
 ((($(jq '.messages | length' "$dir/jitter-log.json")) >= 15)) || fail "fewer than 15 messages in the jitter report"
 diff -u "$dir/jitter-log.json" "$dir/jitter-pcap.json" >"$dir/diff" || fail "jitter differs: $(head -n 20 "$dir/diff")"
 pass "jitter: the same periods, gaps, bursts and bus load from the capture as from can.log"
+# Wireshark's own writers (editcap): classic pcap at micro- and nanoseconds and its pcapng are
+# read with the same statistics (classic pcap names no interface: "if0").
+without_names() { jq -S '{messages, bus_load} | del(.messages[].interface, .bus_load[].interface)' "$@"; }
+without_names "$dir/jitter-log.json" >"$dir/jitter-log-unnamed.json"
+for format in pcap nsecpcap pcapng; do
+  editcap -F "$format" "$dir/run.pcapng" "$dir/edited.$format" 2>/dev/null || fail "editcap -F $format"
+  "$lauv_hil" jitter "$dir/edited.$format" --dbc "$dbc" --json >"$dir/jitter-edited.json" || fail "jitter on editcap -F $format"
+  without_names "$dir/jitter-edited.json" >"$dir/jitter-edited-unnamed.json"
+  diff -u "$dir/jitter-log-unnamed.json" "$dir/jitter-edited-unnamed.json" >"$dir/diff" ||
+    fail "jitter on editcap -F $format differs: $(head -n 20 "$dir/diff")"
+  pass "jitter on editcap -F $format: the same statistics ($(jq -r '.capture.format' "$dir/jitter-edited.json"))"
+done
 
 # --- fast mode: every stamp is the fixed epoch + t_sim ---
 "$lauv_hil" run --config "$config" --can vcan0 --fast --duration 3 --quiet --control none --log-dir "$dir/fast" \
