@@ -68,7 +68,8 @@ class SocketCanLink {
   static constexpr std::size_t kDefaultReceiveBudgetFrames = 256;
   std::size_t receive_budget_frames = kDefaultReceiveBudgetFrames;
   void begin_step();
-  // Returns false when the frame was dropped (counted).
+  // One frame at once, outside the retry queue (a refusal drops it); false when dropped
+  // (counted). The runtime sends with send_many.
   bool send(const can::CanFrame& frame);
   // The same for many frames in as few sendmmsg() calls as the socket allows; sent[i] says
   // what became of frames[i]: kSent, kDropped, or kQueued (the interface's transmit queue is
