@@ -23,8 +23,8 @@ bus() { jq -r ".bus | $2" "$dir/$1/summary.json"; }
 # Each ID's frames in can.log order: "ID#DATA" sorted by ID only (a stable sort keeps the order).
 per_id() { awk '{ print $3 }' "$dir/$1/can.log" | sort -s -t'#' -k1,1; }
 
-run plain 60
-run refused 60 "5-7,60-64,200-203"
+run plain 200
+run refused 200 "5-7,60-64,200-203"
 expect_eq "refused: dropped, overflow" "0 0" "$(bus refused '"\(.tx_dropped) \(.tx_retry_overflow)"')"
 retried=$(bus refused .tx_retried)
 ((retried > 0)) || fail "no frame was retried"
@@ -37,7 +37,9 @@ per_id refused >"$dir/refused.ids"
 diff -q "$dir/plain.ids" "$dir/refused.ids" >/dev/null || fail "each ID's frames differ: $(diff "$dir/plain.ids" "$dir/refused.ids" | head)"
 pass "refused: every ID's frames in the same order with the same data"
 
-run overflow 60 "5-600"
+# 596 refused calls, each retry 1 ms apart: >= 0.6 s of wall time, within the 200-s fast run
+# (several seconds) on any machine, so the queue fills, overflows and drains before the end.
+run overflow 200 "5-600"
 overflow=$(bus overflow .tx_retry_overflow)
 ((overflow > 0)) || fail "the retry queue never overflowed"
 pass "overflow: $overflow frames beyond the retry queue's bound"
