@@ -52,10 +52,13 @@ add_library(lauv_bridge_runtime STATIC
   timing/step_timing_recorder.cpp
   transport/socketcan_link.cpp
   transport/can_interface_info.cpp
+  transport/can_controller_state.cpp
   transport/serial_link.cpp
   transport/byte_pacer.cpp
   logging/run_folder.cpp
   logging/run_logs.cpp
+  logging/can_pcap_log.cpp
+  logging/pcapng_blocks.cpp
   logging/serial_traffic_log.cpp
   logging/fault_mark_log.cpp
   faults/condition.cpp
@@ -77,11 +80,12 @@ add_library(lauv_bridge_runtime STATIC
   runtime/serial_devices.cpp
 )
 target_include_directories(lauv_bridge_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/logging)
-target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_config lauv_firmware_shim Boost::headers nlohmann_json::nlohmann_json)
+target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_config lauv_firmware_shim Boost::headers nlohmann_json::nlohmann_json PRIVATE lauv_version)
 
 # The jitter analysis (`lauv-hil jitter`): candump captures and the bridge's timing files.
 add_library(lauv_bridge_analysis STATIC
   analysis/capture.cpp
+  analysis/pcap_capture.cpp
   analysis/period_statistics.cpp
   analysis/bus_load.cpp
   analysis/pair_latency.cpp

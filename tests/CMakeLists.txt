@@ -36,14 +36,14 @@ lauv_test(sim_core_tests
 )
 lauv_test(bridge_config_tests bridge/simulation_config_test.cpp bridge/geomagnetic_field_test.cpp bridge/latency_histogram_test.cpp
   bridge/serial_link_test.cpp bridge/serial_bounds_test.cpp bridge/event_rate_limiter_test.cpp bridge/log_text_test.cpp
-  bridge/can_interface_info_test.cpp bridge/world_config_test.cpp)
+  bridge/can_interface_info_test.cpp bridge/world_config_test.cpp bridge/can_controller_state_test.cpp)
 target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
 # The device registry: one entry per twin, ids, short names, seeds, config paths.
 lauv_test(device_registry_tests bridge/device_registry_test.cpp)
 target_link_libraries(device_registry_tests PRIVATE lauv_bridge_runtime)
 # issue 10: the run logs' writer thread, its byte cap and can.log's time order.
-lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp)
-target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime)
+lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp bridge/pcapng_writer_test.cpp)
+target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime lauv_bridge_analysis lauv_version)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
   cli/daemon_inputs_test.cpp cli/speedup_test.cpp cli/world_run_test.cpp)
 add_dependencies(cli_tests lauv-hil)
@@ -111,6 +111,7 @@ add_dependencies(e2e_serial_closed_loop_tests lauv-hil lauv-onboard-serial)
 # lauv-hil jitter: capture reader, statistics, bus load, pairs, timing files and the CLI.
 lauv_test(analysis_tests
   analysis/capture_test.cpp
+  analysis/pcap_capture_test.cpp
   analysis/period_statistics_test.cpp
   analysis/bus_load_test.cpp
   analysis/pair_latency_test.cpp
@@ -131,6 +132,24 @@ add_test(NAME e2e_can_log_readers COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan 
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_log_readers.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
   ${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc)
 set_tests_properties(e2e_can_log_readers PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+# issue 14: run --pcap read by tshark (the frames of can.log, both clocks) and by lauv-hil jitter.
+add_test(NAME e2e_pcap_readers COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/pcap_readers.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
+  ${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc)
+set_tests_properties(e2e_pcap_readers PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+# issue 14: ENOBUFS on CAN sends (made by an LD_PRELOAD of sendmmsg: vcan never refuses): the
+# retry queue sends every frame in order, and beyond its bound drops and reports.
+add_library(lauv_sendmmsg_enobufs MODULE support/sendmmsg_enobufs_preload.cpp)
+target_link_libraries(lauv_sendmmsg_enobufs PRIVATE ${CMAKE_DL_LIBS})
+add_test(NAME e2e_can_enobufs COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_enobufs.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
+  $<TARGET_FILE:lauv_sendmmsg_enobufs>)
+set_tests_properties(e2e_can_enobufs PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+add_dependencies(lauv_sendmmsg_enobufs lauv-hil)
+# issue 14: the CAN controller's state from error frames put on vcan0 (events, status, summary).
+add_test(NAME e2e_can_controller_state COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_controller_state.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
+set_tests_properties(e2e_can_controller_state PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
 
 # Each serial twin through its pty, this process playing the on-board driver from the spec
 # (one lauv-hil per test, only that device enabled; gtest_discover_tests runs them in parallel).

@@ -59,7 +59,29 @@ std::optional<std::string> CanBusRuntime::open() { return link_->open(); }
 
 void CanBusRuntime::start(bool) {
   // A bench's can0: its bit rate against the DBC's, its controller's state (vcan: nothing to check).
+  // Error frames report the controller's state changes: events, the status line, the summary.
+  link_->on_controller_state([this](const CanControllerStateTracker::Change& change) {
+    const std::string detail =
+        fmt::format("{}: {} -> {} ({})", link_->interface(), to_string(change.from), to_string(change.to), change.detail);
+    if (change.to == CanControllerState::kBusOff)
+      fmt::print(stderr, "lauv-hil: warning: {}: the bridge's frames do not reach the bus until the controller restarts\n", detail);
+    context_.logs.event(context_.clock.now_s(), "bus", "can_state", detail);
+  });
+  // The interface's transmit queue full (ENOBUFS): the link's retry queue sends the frame
+  // later, in order; it reaches can.log when it went. Beyond the queue's bound: dropped.
+  link_->on_sent_later([this](const can::CanFrame& frame) {
+    const Clock& clock = context_.clock;
+    ++bus_.tx_frames;
+    context_.logs.can_frame(clock.wall_now_s(), link_->interface(), frame, false, clock.now_s());
+  });
+  link_->on_retry_overflow([this](std::size_t dropped) {
+    context_.events.event(context_.clock.now_s(), "bus", "tx_retry_overflow",
+                          fmt::format("{}: {} frames already wait for the interface's full transmit queue: {} dropped, and "
+                                      "every further one until it drains (tx_retry_overflow counts them)",
+                                      link_->interface(), SocketCanLink::kMaxRetryFrames, dropped));
+  });
   if (const auto info = read_can_interface_info(link_->interface())) {
+    if (const auto state = parse_can_controller_state(info->state)) link_->controller().set(*state);
     context_.logs.event(0.0, "bus", "can_interface",
                         fmt::format("{}: kind {}, bitrate {} bit/s, state {}, restart-ms {}", link_->interface(),
                                     info->kind.empty() ? "?" : info->kind, info->bitrate_bit_s,
@@ -93,7 +115,7 @@ void CanBusRuntime::on_frame(const ReceivedCanFrame& rx) {
   // Real time: the kernel's receive stamp, and its virtual time; fast mode: virtual now.
   const double stamp_s = clock.realtime() ? rx.wall_time_s : clock.wall_now_s();
   const double t_arrival_s = clock.realtime() ? clock.virtual_of_wall_s(rx.wall_time_s) : clock.now_s();
-  context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, true);  // received: ` R`
+  context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, true, t_arrival_s);  // received: ` R`
   // The physics has reached t_physics: a command cannot act before it (a late read).
   const double t_physics_s = context_.world.world_for("").truth.time_s;
   faulted_scratch_.clear();
@@ -227,9 +249,9 @@ void CanBusRuntime::flush_outgoing() {
     const double frame_stamp_s = clock.realtime() ? stamp_s : kFastModeEpoch_s + f.t_s;
     // issue 6 (timing): actual send (wall, as virtual time) against the frame's nominal time.
     context_.timing.record_frame_send(clock.realtime() ? now_s - f.t_s : 0.0);
-    if (outgoing_sent_[i]) {
+    if (outgoing_sent_[i] == SocketCanLink::kSent) {
       ++bus_.tx_frames;
-      context_.logs.can_frame(frame_stamp_s, link_->interface(), f.frame, false);
+      context_.logs.can_frame(frame_stamp_s, link_->interface(), f.frame, false, clock.realtime() ? now_s : f.t_s);
     }
     if (f.fault_action != nullptr) {
       const FaultEngine::Entry* e = context_.faults->find(f.fault_id);
@@ -262,6 +284,8 @@ bool CanBusRuntime::reset_device(const std::string& device, double t_s) {
 void CanBusRuntime::add_totals(StatusTotals& totals) const {
   totals.has_can = true;
   totals.can_up = link_->up();
+  totals.can_state = to_string(link_->controller().state());
+  totals.can_tx_retried += link_->counters().tx_retried;
   totals.rx_frames += bus_.rx_frames;
   totals.tx_frames += bus_.tx_frames;
   totals.bad_frames += bus_.unknown_from_obc;
@@ -292,9 +316,15 @@ void CanBusRuntime::links_json(nlohmann::ordered_json& list) const {
   list.push_back({{"name", "can"},
                   {"interface", link_->interface()},
                   {"up", link_->up()},
+                  {"controller_state", to_string(link_->controller().state())},
+                  {"error_frames", link_->controller().error_frames()},
+                  {"bus_off", link_->controller().bus_off_count()},
                   {"rx_frames", bus_.rx_frames},
                   {"tx_frames", bus_.tx_frames},
                   {"tx_dropped", c.tx_dropped},
+                  {"tx_retried", c.tx_retried},
+                  {"tx_retry_overflow", c.tx_retry_overflow},
+                  {"tx_retry_waiting", link_->retry_waiting()},
                   {"link_losses", c.link_losses},
                   {"rx_errors", c.rx_errors},
                   {"rx_kernel_overflow", c.rx_kernel_overflow},
@@ -308,9 +338,14 @@ void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
               {"rx_frames", bus_.rx_frames},
               {"tx_frames", bus_.tx_frames},
               {"tx_dropped", link_->counters().tx_dropped},
+              {"tx_retried", link_->counters().tx_retried},
+              {"tx_retry_overflow", link_->counters().tx_retry_overflow},
               {"unknown_from_obc", bus_.unknown_from_obc},
               {"not_for_a_twin", bus_.not_for_a_twin},
               {"link_losses", link_->counters().link_losses},
+              {"controller_state", to_string(link_->controller().state())},
+              {"error_frames", link_->controller().error_frames()},
+              {"bus_off", link_->controller().bus_off_count()},
               {"reopens", link_->counters().reopens},
               {"rx_errors", link_->counters().rx_errors},
               {"rx_kernel_overflow", link_->counters().rx_kernel_overflow},

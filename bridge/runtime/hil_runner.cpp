@@ -42,7 +42,13 @@ HilRunner::HilRunner(WorldConfig world, RunOptions options)
     const std::size_t index = static_cast<std::size_t>(world_.add_vehicle(sim.vehicle, sim.environment, sim.initial));
     // A world of one keeps today's layout; a world gives each vehicle its own folder.
     const std::string folder = is_world() ? create_run_folder(folder_ + "/" + v.name) : folder_;
-    vehicles_.push_back(std::make_unique<VehicleRunner>(v.name, v.config, io_, clock_, world_, index, folder,
+    // --pcap FILE: in a world each vehicle's own capture, FILE with "-<name>" before its extension.
+    std::string pcap = options_.pcap_path;
+    if (!pcap.empty() && is_world()) {
+      const std::filesystem::path p(pcap);
+      pcap = (p.parent_path() / (p.stem().string() + "-" + v.name + p.extension().string())).string();
+    }
+    vehicles_.push_back(std::make_unique<VehicleRunner>(v.name, v.config, io_, clock_, world_, index, folder, pcap,
                                                         [this] { deadlines_changed(); }));
   }
   if (is_world()) {

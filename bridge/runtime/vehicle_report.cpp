@@ -22,7 +22,8 @@ StatusTotals VehicleRunner::totals() const {
 }
 
 std::string VehicleRunner::link_status(const StatusTotals& t) const {
-  if (t.has_can) return t.can_up ? "can up" : "can DOWN";
+  if (t.has_can)
+    return std::string(t.can_up ? "can up" : "can DOWN") + (t.can_state.empty() || t.can_state == "ERROR-ACTIVE" ? "" : " " + t.can_state);
   return fmt::format("serial {} B in {} B out", t.serial_bytes_in, t.serial_bytes_out);
 }
 
@@ -60,6 +61,7 @@ nlohmann::ordered_json VehicleRunner::status_json(const WorldRunInfo& info, doub
                                   {"link", link_status(t)},
                                   {"rx_kernel_overflow", t.can_rx_kernel_overflow},
                                   {"tx_dropped", t.can_tx_dropped},
+                                  {"tx_retried", t.can_tx_retried},
                                   {"serial_rx_lost_bytes", t.serial_rx_lost_bytes},
                                   {"serial_tx_lost_bytes", t.serial_tx_lost_bytes},
                                   {"events_suppressed", device_events_->suppressed()},
@@ -110,6 +112,8 @@ void VehicleRunner::write_summary(const WorldRunInfo& info, nlohmann::ordered_js
   j["log_lines_dropped"] = nlohmann::ordered_json::object();
   for (const auto& d : log_lines_dropped()) j["log_lines_dropped"][log_text(d.path)] = d.lines;
   j["can_log_out_of_order"] = logs_->can_file().lines_out_of_order();
+  if (const CanPcapLog* pcap = logs_->pcap())
+    j["pcap"] = {{"path", log_text(pcap->file().path())}, {"packets", pcap->packets()}, {"interfaces", pcap->interfaces().size()}};
   write_whole_file(logs_->folder() + "/summary.json", json_text(j, 2) + "\n");
 }
 

@@ -13,7 +13,7 @@ namespace lauv::bridge {
 
 VehicleRunner::VehicleRunner(std::string name, BridgeConfig config, boost::asio::io_context& io, Clock& clock,
                              sim::WorldSimulation& world, std::size_t index, const std::string& folder,
-                             std::function<void()> deadlines_changed)
+                             const std::string& pcap_path, std::function<void()> deadlines_changed)
     : name_(std::move(name)),
       config_(std::move(config)),
       world_(world),
@@ -26,6 +26,7 @@ VehicleRunner::VehicleRunner(std::string name, BridgeConfig config, boost::asio:
   setpoints_.fin_angles_rad.assign(config_.simulation.vehicle.tail.fins.size(), 0.0);
   setpoint_timeline_ = SetpointTimeline(setpoints_);
   logs_ = std::make_unique<RunLogs>(folder);
+  if (!pcap_path.empty()) logs_->open_pcap(pcap_path);
   device_events_ = std::make_unique<EventRateLimiter>(*logs_);
   logs_->set_wall_clock([this](double t_s) { return clock_.realtime() ? Clock::realtime_now_s() : kFastModeEpoch_s + t_s; });
   for (const auto& warning : dbc_.warnings()) {

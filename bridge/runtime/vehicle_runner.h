@@ -44,9 +44,10 @@ struct WorldRunInfo {
 class VehicleRunner : public DeviceWorldSource {
  public:
   // index: the vehicle's body in `world` (already added). folder: its run folder (created).
-  // deadlines_changed: the world's scheduler, told when a handler moved this vehicle's deadlines.
+  // pcap_path: its CAN frames as pcapng too (empty: none). deadlines_changed: the world's
+  // scheduler, told when a handler moved this vehicle's deadlines.
   VehicleRunner(std::string name, BridgeConfig config, boost::asio::io_context& io, Clock& clock,
-                sim::WorldSimulation& world, std::size_t index, const std::string& folder,
+                sim::WorldSimulation& world, std::size_t index, const std::string& folder, const std::string& pcap_path,
                 std::function<void()> deadlines_changed);
   ~VehicleRunner() override;
 
