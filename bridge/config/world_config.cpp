@@ -94,6 +94,15 @@ void check_wiring(const WorldConfig& w, const std::string& file, const std::vect
 
 }  // namespace
 
+bool is_world_file(const std::string& file) {
+  try {
+    const YAML::Node root = load_yaml_file(file);
+    return root.IsMap() && root["vehicles"];
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 WorldConfig load_world_config(const std::string& file, const std::vector<ConfigOverride>& overrides) {
   YAML::Node root = load_yaml_file(file);
   if (!root.IsMap()) throw ConfigError(file, line_of(root), "", "a world file is a mapping with `vehicles:` (and `environment:`)");

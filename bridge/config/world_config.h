@@ -22,6 +22,10 @@ struct WorldConfig {
 
 inline constexpr std::size_t kMaxWorldVehicles = 256;
 
+// Whether the file is a world file (a mapping with `vehicles:`); false for anything else
+// (the vehicle loader then says what is wrong with it).
+bool is_world_file(const std::string& file);
+
 // Throws ConfigError naming the file, line and key. `overrides` (--set) apply to every vehicle.
 WorldConfig load_world_config(const std::string& file, const std::vector<ConfigOverride>& overrides = {});
 

@@ -169,6 +169,23 @@ TEST(WorldRun, ConfigErrorsNameTheWorldFileAndLine) {
   EXPECT_NE(r.err.find("excludes"), std::string::npos) << r.err;
 }
 
+TEST(WorldRun, ConfigCheckReadsTheShippedWorlds) {
+  for (const char* world : {"two-lauvs", "mixed-fleet"}) {
+    const CommandResult r = run_command(fmt::format("'{}' config --check '{}'", lauv_hil(), source_path(std::string("config/worlds/") + world + ".yaml")));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("ok (a world of"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("  bravo: lauv-4fin, devices on can (vcan1)"), std::string::npos) << r.out;
+  }
+  // --world NAME finds config/worlds/NAME.yaml from anywhere (here: a fast run that fails only on the missing vcan0).
+  const CommandResult r = run_command(fmt::format("cd / && '{}' run --world two-lauvs --fast --duration 1 --quiet --control none --log-dir {}/run",
+                                                  lauv_hil(), fresh_dir("by-name")));
+  EXPECT_TRUE(r.exit_code == 5 || r.exit_code == 0) << r.err;
+  EXPECT_EQ(r.err.find("cannot open the file"), std::string::npos) << r.err;
+  if (r.exit_code == 5) {
+    EXPECT_NE(r.err.find("vehicle alpha: cannot open a CAN socket"), std::string::npos) << r.err;
+  }
+}
+
 // Real time: ctl finds the world, each vehicle by name; and alpha's modem pings bravo's.
 TEST(WorldRun, CtlTalksToOneVehicleAndTheModemsRangeEachOther) {
   const std::string dir = fresh_dir("ctl");
