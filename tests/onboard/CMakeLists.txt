@@ -3,6 +3,7 @@
 lauv_test(onboard_tests
   controller_test.cpp
   closed_loop_test.cpp
+  world_closed_loop_test.cpp
 )
 target_link_libraries(onboard_tests PRIVATE lauv_onboard_controller)
 
