@@ -25,7 +25,13 @@ void HilRunner::print_status(bool final_line) {
   if (!is_world()) {
     vehicles = vehicles_.front()->status_text(vehicles_.front()->totals(), info);
   } else {
+    // Compact: the first few vehicles on the line, the rest counted (ctl status lists them all).
+    constexpr std::size_t kVehiclesOnTheLine = 4;
     for (const auto& v : vehicles_) {
+      if (&v - &vehicles_.front() == static_cast<std::ptrdiff_t>(kVehiclesOnTheLine) && vehicles_.size() > kVehiclesOnTheLine + 1) {
+        vehicles += fmt::format(" | +{} more (ctl status)", vehicles_.size() - kVehiclesOnTheLine);
+        break;
+      }
       const auto& s = v->simulation().state();
       vehicles += fmt::format("{}{} {:.1f} m {:.2f} m/s {:.0f} deg {}", vehicles.empty() ? "" : " | ", v->name(), s.depth_m(), s.nu(0),
                               s.euler.psi_rad * kDegPerRad, v->link_status(v->totals()));

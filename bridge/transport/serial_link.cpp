@@ -130,6 +130,12 @@ class PtyLink : public SerialLink {
   int line_baud() const override { return baud_from_speed(last_speed_); }
 
   void poll() override {
+    // The driver's termios changes in wall time: looking more often than every 5 ms of wall
+    // time (fast mode steps far faster) would only cost an ioctl per step per pty. In real
+    // time every 10 ms step still looks.
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_poll_ < kPollPeriod) return;
+    last_poll_ = now;
     const unsigned speed = current_speed();
     if (speed != last_speed_) {
       last_speed_ = speed;
@@ -140,6 +146,9 @@ class PtyLink : public SerialLink {
   std::string describe() const override { return fmt::format("pty {} -> {}", symlink_, slave_name_); }
 
  private:
+  static constexpr std::chrono::milliseconds kPollPeriod{5};
+  std::chrono::steady_clock::time_point last_poll_{};
+
   unsigned current_speed() const {
     termios t{};
     if (tcgetattr(slave_fd_, &t) < 0) return last_speed_;
