@@ -30,6 +30,15 @@ add_custom_command(OUTPUT ${LAUV_MAN_PAGE_GZ}
   COMMENT "Compressing the man page")
 add_custom_target(lauv_man_page ALL DEPENDS ${LAUV_MAN_PAGE_GZ})
 install(FILES ${LAUV_MAN_PAGE_GZ} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+# The other installed programs' pages, the same way.
+foreach(program lauv-onboard-demo lauv-onboard-serial lauv-candump-decode)
+  set(page ${PROJECT_BINARY_DIR}/share/man/${program}.1)
+  configure_file(${PROJECT_SOURCE_DIR}/packaging/${program}.1.in ${page} @ONLY)
+  add_custom_command(OUTPUT ${page}.gz COMMAND gzip -9 -n -c ${page} > ${page}.gz DEPENDS ${page}
+    COMMENT "Compressing ${program}.1")
+  add_custom_target(${program}_man_page ALL DEPENDS ${page}.gz)
+  install(FILES ${page}.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+endforeach()
 install(FILES ${PROJECT_SOURCE_DIR}/packaging/lauv-hil.bash-completion
   DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME lauv-hil)
 install(FILES ${PROJECT_SOURCE_DIR}/packaging/lauv-hil@.service DESTINATION lib/systemd/system)

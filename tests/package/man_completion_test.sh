@@ -30,6 +30,19 @@ for sub in $subcommands; do
   done
 done
 
+# The other installed programs: a page each, rendering cleanly, with the version and every option of --help.
+for program in lauv-onboard-demo lauv-onboard-serial lauv-candump-decode; do
+  other=$(zcat "$prefix/share/man/man1/$program.1.gz") || { fail "no man page for $program"; continue; }
+  expect_eq "groff warnings ($program)" "" "$(groff -man -Tutf8 -ww -z <<<"$other" 2>&1)"
+  expect_contains "$program(1) version" "\"lauv-hil $("$prefix/bin/$program" --version | awk '{print $NF}')\"" "$other"
+  other_text=${other//\\-/-}
+  options=$("$prefix/bin/$program" --help | awk '/^Options:/ { on = 1; next } on && /^  -/ { n = split($1, a, ","); for (i = 1; i <= n; i++) print a[i] }' | sed 's/{.*//')
+  [[ -n $options ]] || fail "no options in $program --help"
+  for opt in $options; do
+    [[ $other_text == *"$opt"* ]] || fail "$program(1) does not mention '$opt'"
+  done
+done
+
 source "$prefix/share/bash-completion/completions/lauv-hil"
 complete_line() { COMP_WORDS=("$@"); COMP_CWORD=$(($# - 1)); COMPREPLY=(); _lauv_hil; echo "${COMPREPLY[*]}"; }
 expect_eq "complete 'lauv-hil '" "trim sim config run ctl jitter --help --version" "$(complete_line "$hil" "")"
