@@ -1,6 +1,6 @@
 # tests/package: install, package, man page, completion and the tools' --help, as a user meets them.
 # They copy what the build made (no rebuild): seconds each.
-foreach(script install_test deb_test man_completion_test)
+foreach(script install_test deb_test man_completion_test service_test)
   add_test(NAME package_${script} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script}.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(package_${script} PROPERTIES TIMEOUT 120)
 endforeach()
