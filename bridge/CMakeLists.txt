@@ -78,6 +78,8 @@ add_library(lauv_bridge_runtime STATIC
   runtime/serial_port_runtime.cpp
   runtime/event_rate_limiter.cpp
   runtime/serial_devices.cpp
+  runtime/replay_schedule.cpp
+  runtime/replayed_actuators.cpp
 )
 target_include_directories(lauv_bridge_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/logging)
 target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_config lauv_firmware_shim Boost::headers nlohmann_json::nlohmann_json PRIVATE lauv_version)
@@ -120,6 +122,7 @@ add_library(lauv_bridge_commands STATIC
   commands/run_command.cpp
   commands/ctl_command.cpp
   commands/jitter_command.cpp
+  commands/replay_command.cpp
 )
 target_include_directories(lauv_bridge_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_control)

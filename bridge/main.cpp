@@ -8,6 +8,7 @@
 #include "commands/config_command.h"
 #include "commands/ctl_command.h"
 #include "commands/jitter_command.h"
+#include "commands/replay_command.h"
 #include "commands/run_command.h"
 #include "commands/sim_command.h"
 #include "commands/trim_command.h"
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
   lauv::bridge::add_run_command(app, exit_code);
   lauv::bridge::add_ctl_command(app, exit_code);
   lauv::bridge::add_jitter_command(app, exit_code);
+  lauv::bridge::add_replay_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -38,6 +38,9 @@ lauv_test(bridge_config_tests bridge/simulation_config_test.cpp bridge/geomagnet
   bridge/serial_link_test.cpp bridge/serial_bounds_test.cpp bridge/event_rate_limiter_test.cpp bridge/log_text_test.cpp
   bridge/can_interface_info_test.cpp bridge/world_config_test.cpp bridge/can_controller_state_test.cpp)
 target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
+# issue 14: the restbus replay's schedule (times, node filter, loop, malformed input).
+lauv_test(replay_schedule_tests bridge/replay_schedule_test.cpp)
+target_link_libraries(replay_schedule_tests PRIVATE lauv_bridge_runtime lauv_bridge_analysis)
 # The device registry: one entry per twin, ids, short names, seeds, config paths.
 lauv_test(device_registry_tests bridge/device_registry_test.cpp)
 target_link_libraries(device_registry_tests PRIVATE lauv_bridge_runtime)
@@ -45,7 +48,7 @@ target_link_libraries(device_registry_tests PRIVATE lauv_bridge_runtime)
 lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp bridge/pcapng_writer_test.cpp)
 target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime lauv_bridge_analysis lauv_version)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
-  cli/daemon_inputs_test.cpp cli/speedup_test.cpp cli/world_run_test.cpp)
+  cli/daemon_inputs_test.cpp cli/speedup_test.cpp cli/world_run_test.cpp cli/replay_inputs_test.cpp)
 add_dependencies(cli_tests lauv-hil)
 
 # Device names in fault targets and ctl with devices_on: both, through `lauv-hil run`/`ctl` on

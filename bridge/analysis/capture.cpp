@@ -74,6 +74,7 @@ Capture parse_capture(std::string_view text, const std::string& source_name, con
       frame.data_length = parsed.frame.remote ? 0 : parsed.frame.len;
       frame.interface_index = capture_interface_index(capture, parsed.iface);
       capture.frames.push_back(frame);
+      if (options.keep_payloads) capture.payloads.push_back(parsed.frame.data);
       continue;
     }
     const std::string message = fmt::format("{}:{}: {}", source_name, line_number, error);

@@ -2,6 +2,7 @@
 // written: candump prints microseconds), interface, ID and length, in log order.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -24,6 +25,9 @@ struct Capture {
   std::string format = "candump";      // "candump", "pcap", "pcapng" (pcap_capture.h)
   std::vector<std::string> interfaces;  // in order of first appearance
   std::vector<CaptureFrame> frames;     // log order (not necessarily time order)
+  // The data bytes of frames[i] (zero-padded), only when read with keep_payloads (replay):
+  // the timing analysis needs none and a large capture stays smaller without them.
+  std::vector<std::array<std::uint8_t, 8>> payloads;
   std::uint64_t lines = 0;              // every line read, blank ones included (pcap: every packet)
   std::uint64_t other_packets = 0;      // pcap: error frames, packets of interfaces that are not CAN
   std::uint64_t bad_lines = 0;          // malformed lines skipped (only with skip_bad_lines)
@@ -45,6 +49,7 @@ inline constexpr std::size_t kMaxCaptureLineBytes = 4096;
 struct CaptureReadOptions {
   bool skip_bad_lines = false;  // count and skip malformed lines instead of failing
   std::size_t bad_line_examples = 5;
+  bool keep_payloads = false;  // fill Capture::payloads
 };
 
 // The index of the interface called name in capture.interfaces (added when new).

@@ -138,6 +138,12 @@ void PcapReader::packet(std::size_t offset, const Interface& interface, std::uin
   frame.data_length = remote ? 0 : length;
   frame.interface_index = capture_interface_index(capture_, interface.name);
   capture_.frames.push_back(frame);
+  if (options_.keep_payloads) {
+    std::array<std::uint8_t, 8> payload{};
+    for (std::size_t i = 0; i < frame.data_length; ++i)
+      payload[i] = static_cast<std::uint8_t>(data[png::kSocketCanHeaderBytes + i]);
+    capture_.payloads.push_back(payload);
+  }
 }
 
 void PcapReader::interface_description(std::size_t offset, std::size_t body, std::size_t body_end) {

@@ -57,7 +57,8 @@ std::vector<can_filter> CanBusRuntime::receive_filters() const {
 
 std::optional<std::string> CanBusRuntime::open() { return link_->open(); }
 
-void CanBusRuntime::start(bool) {
+void CanBusRuntime::start(bool quiet) {
+  quiet_ = quiet;
   // A bench's can0: its bit rate against the DBC's, its controller's state (vcan: nothing to check).
   // Error frames report the controller's state changes: events, the status line, the summary.
   link_->on_controller_state([this](const CanControllerStateTracker::Change& change) {
@@ -100,7 +101,13 @@ void CanBusRuntime::start(bool) {
                [this] { context_.world.deadlines_changed(); });
 }
 
-void CanBusRuntime::close() { link_->close(); }
+void CanBusRuntime::close() {
+  link_->close();
+  if (replay_ && !quiet_)
+    fmt::print(stderr, "lauv-hil: replay: {} frames replayed ({} passes started), {} not sent, {} late (> {:g} ms, worst {:.3f} ms)\n",
+               replay_counters_.sent, replay_->passes_started(), replay_counters_.not_sent, replay_counters_.late,
+               kReplayLate_s * 1e3, replay_counters_.max_late_s * 1e3);
+}
 
 void CanBusRuntime::power_on(double step_s) {
   for (auto& twin : twins_) {
@@ -186,9 +193,15 @@ void CanBusRuntime::queue_egress(TimedFrame f) {
   egress_.push(std::move(f));
 }
 
+void CanBusRuntime::set_replay(std::shared_ptr<ReplaySchedule> schedule) {
+  replay_ = std::move(schedule);
+  replayed_actuators_ = replay_ ? std::make_unique<ReplayedActuators>(dbc_, replay_->nodes()) : nullptr;
+}
+
 double CanBusRuntime::next_deadline_s() const {
   double t = kNothingDue_s;
   if (!egress_.empty()) t = egress_.top().t_s;
+  if (replay_) t = std::min(t, replay_->next_time_s());
   if (!delayed_ingress_.empty()) t = std::min(t, delayed_ingress_.top().t_s);
   return t;
 }
@@ -229,6 +242,19 @@ bool CanBusRuntime::run_due(double t_s) {
       }
     }
   }
+  // Recorded frames: as they were (no faults: those act on twins), in the same batch. A
+  // replayed actuator node's status moves the simulated actuator from the frame's time on.
+  while (replay_ && replay_->next_time_s() <= t_s && outgoing_.size() < max_frames) {
+    TimedFrame f{replay_->next_time_s(), sequence_++, replay_->next_frame(), true};
+    f.replayed = true;
+    replay_->pop();
+    shim::DeviceWorld w = context_.world.world_for("");
+    if (replayed_actuators_->apply(f.frame, w.setpoints)) {
+      ++replay_counters_.actuator_updates;
+      context_.world.input_taken(std::max(f.t_s, t_physics_s));
+    }
+    outgoing_.push_back(f);
+  }
   did = did || !outgoing_.empty();
   flush_outgoing();
   return did;
@@ -252,6 +278,14 @@ void CanBusRuntime::flush_outgoing() {
     if (outgoing_sent_[i] == SocketCanLink::kSent) {
       ++bus_.tx_frames;
       context_.logs.can_frame(frame_stamp_s, link_->interface(), f.frame, false, clock.realtime() ? now_s : f.t_s);
+    }
+    if (f.replayed) {
+      // Sent, or later by the link's retry queue (ENOBUFS): both are on the bus in order.
+      if (outgoing_sent_[i] == SocketCanLink::kSent || outgoing_sent_[i] == SocketCanLink::kQueued) ++replay_counters_.sent;
+      else ++replay_counters_.not_sent;
+      const double late_s = clock.realtime() ? now_s - f.t_s : 0.0;
+      if (late_s > kReplayLate_s) ++replay_counters_.late;
+      replay_counters_.max_late_s = std::max(replay_counters_.max_late_s, late_s);
     }
     if (f.fault_action != nullptr) {
       const FaultEngine::Entry* e = context_.faults->find(f.fault_id);
@@ -352,6 +386,27 @@ void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
               {"rx_budget_deferrals", link_->counters().rx_budget_deferrals},
               {"tx_queue_overflow", bus_.tx_queue_overflow},
               {"injections_clamped", bus_.injections_clamped}};
+  if (replay_) {
+    const ReplaySkipped& skipped = replay_->skipped();
+    j["replay"] = {{"file", replay_->source()},
+                   {"log_interface", replay_->interface()},
+                   {"nodes", replay_->nodes()},
+                   {"loop", replay_->loop()},
+                   {"frames_per_pass", replay_->entries().size()},
+                   {"passes", replay_->passes_started()},
+                   {"replayed_frames", replay_counters_.sent},
+                   {"not_sent", replay_counters_.not_sent},
+                   {"late", replay_counters_.late},
+                   {"late_threshold_s", kReplayLate_s},
+                   {"max_late_s", replay_counters_.max_late_s},
+                   {"actuator_updates", replay_counters_.actuator_updates},
+                   {"skipped", {{"other_nodes", skipped.other_nodes},
+                                {"by_node", skipped.by_node},
+                                {"unknown_id", skipped.unknown_id},
+                                {"remote", skipped.remote},
+                                {"other_interface", skipped.other_interface},
+                                {"bad_lines", skipped.bad_lines}}}};
+  }
   for (const auto& t : twins_) {
     const auto& c = t->counters();
     j["devices"][t->name()] = {{"state", static_cast<int>(t->state())},  {"frames_in", c.frames_in},

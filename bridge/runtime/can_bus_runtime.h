@@ -18,6 +18,8 @@
 #include "dbc.h"
 #include "faults/fault_engine.h"
 #include "runtime/bus_runtime.h"
+#include "runtime/replay_schedule.h"
+#include "runtime/replayed_actuators.h"
 #include "transport/socketcan_link.h"
 
 namespace lauv::bridge {
@@ -31,6 +33,15 @@ struct BusCounters {
   std::uint64_t not_for_a_twin = 0;    // a DBC message no twin receives (another device's)
   std::uint64_t tx_queue_overflow = 0;   // frames not queued: kMaxQueuedFrames were waiting already
   std::uint64_t injections_clamped = 0;  // fault-injected frames beyond what the bus carries in a step
+};
+
+// `lauv-hil replay`: the recorded frames this bus sent, and how late.
+struct ReplayCounters {
+  std::uint64_t sent = 0;     // on the bus and in can.log (` T`)
+  std::uint64_t not_sent = 0;  // the link refused them (tx_dropped counts them too)
+  std::uint64_t late = 0;     // sent more than kReplayLate_s after their recorded time (real time)
+  double max_late_s = 0.0;
+  std::uint64_t actuator_updates = 0;  // replayed status frames that moved the simulated actuators
 };
 
 class CanBusRuntime : public BusRuntime, public shim::FrameSink {
@@ -60,6 +71,13 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   std::size_t twin_count() const { return twins_.size(); }
   const std::string& interface() const { return link_->interface(); }
 
+  // Restbus replay: these recorded frames go out at their times beside the twins' (whose
+  // nodes the run does not wire). Set before start.
+  void set_replay(std::shared_ptr<ReplaySchedule> schedule);
+  const ReplayCounters& replay_counters() const { return replay_counters_; }
+  // A replayed frame sent later than this after its time is late (counted, the worst kept).
+  static constexpr double kReplayLate_s = 0.002;
+
   // Frames waiting to be sent (twins' frames at their times, faults' held frames): a bound on
   // memory, far above any real traffic (a 60 s delay fault on every twin frame fits).
   static constexpr std::size_t kMaxQueuedFrames = 1 << 17;
@@ -73,6 +91,7 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
     double t_arrival_s = 0.0;     // received commands: when they arrived (virtual)
     int fault_id = 0;
     const char* fault_action = nullptr;  // marked in faults.log when it is sent
+    bool replayed = false;               // from the replay schedule
     bool operator>(const TimedFrame& o) const { return t_s != o.t_s ? t_s > o.t_s : sequence > o.sequence; }
   };
   void build_twins(const BridgeConfig& config);
@@ -99,6 +118,10 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   std::uint64_t sequence_ = 0;
   bool first_command_seen_ = false;
   BusCounters bus_;
+  std::shared_ptr<ReplaySchedule> replay_;
+  std::unique_ptr<ReplayedActuators> replayed_actuators_;
+  ReplayCounters replay_counters_;
+  bool quiet_ = false;
 };
 
 }  // namespace lauv::bridge

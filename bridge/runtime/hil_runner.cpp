@@ -56,6 +56,10 @@ HilRunner::HilRunner(WorldConfig world, RunOptions options)
     world_csv_->append_now("t_sim_s,vehicle,x_m,y_m,depth_m,roll_deg,pitch_deg,heading_deg,u_m_s,v_m_s,w_m_s,seabed_contact,vehicle_contact\n");
     world_events_ = std::make_unique<LogFile>(folder_ + "/world-events.jsonl");
   }
+  if (options_.replay) {
+    if (is_world()) throw std::logic_error("replay runs in a world of one (--config)");
+    vehicles_.front()->set_replay(options_.replay);
+  }
   add_scenarios();
 }
 

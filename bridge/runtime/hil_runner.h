@@ -39,6 +39,8 @@ struct RunOptions {
   std::string control_socket;  // empty: <run folder>/control.sock; "none": no control socket
   std::string control_tcp;     // "127.0.0.1:PORT" to listen on loopback TCP too (empty: no)
   RealtimeRequest rt;          // --rt (SCHED_FIFO, mlockall), --rt-priority, --cpu
+  // `lauv-hil replay`: recorded frames on the CAN bus of a world of one (null: none).
+  std::shared_ptr<ReplaySchedule> replay;
 };
 
 class HilRunner : public ControlHandler {

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "config/config_error.h"
 #include "faults/scenario_loader.h"
@@ -138,6 +139,15 @@ void VehicleRunner::flush_logs() {
   logs_->flush();
   fault_marks_->flush();
   for (auto& runtime : runtimes_) runtime->flush_logs();
+}
+
+void VehicleRunner::set_replay(std::shared_ptr<ReplaySchedule> schedule) {
+  if (can_ == nullptr)
+    throw std::invalid_argument(fmt::format("replay puts frames on the CAN bus, but devices_on is '{}'", config_.devices_on));
+  logs_->event(0.0, "bridge", "replay",
+               fmt::format("{} frames of {} from {} ({}){}", schedule->entries().size(), fmt::join(schedule->nodes(), ","),
+                           schedule->source(), schedule->interface(), schedule->loop() ? ", looped" : ""));
+  can_->set_replay(std::move(schedule));
 }
 
 std::optional<std::string> VehicleRunner::open() {

@@ -66,6 +66,10 @@ class VehicleRunner : public DeviceWorldSource {
   void add_scenarios(const std::vector<std::string>& files);
   void add_fault(const FaultSpec& fault, const std::string& file);
 
+  // `lauv-hil replay`: the schedule's frames on this vehicle's CAN bus (std::invalid_argument
+  // when the run has no CAN bus).
+  void set_replay(std::shared_ptr<ReplaySchedule> schedule);
+
   std::optional<std::string> open();
   void start(bool quiet, bool realtime);
   void power_on(double step_s);
