@@ -96,6 +96,13 @@ add_dependencies(e2e_mission_tests lauv-hil lauv-onboard-demo)
 add_test(NAME e2e_mission COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_mission_tests>)
 set_tests_properties(e2e_mission PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml)
 
+# issue 14: restbus replay: a demo mission recorded, then flown again with its MCU frames replayed.
+add_executable(e2e_replay_tests e2e/replay_e2e_test.cpp)
+target_link_libraries(e2e_replay_tests PRIVATE lauv_test_support)
+add_dependencies(e2e_replay_tests lauv-hil lauv-onboard-demo)
+add_test(NAME e2e_replay COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_replay_tests>)
+set_tests_properties(e2e_replay PROPERTIES TIMEOUT 600 RESOURCE_LOCK realtime_uml)
+
 # A world of vehicles on two buses (vcan0, vcan1) and serial ptys, each flown by its own on-board process.
 add_executable(e2e_world_tests e2e/world_e2e_test.cpp)
 target_link_libraries(e2e_world_tests PRIVATE lauv_test_support)
