@@ -1,5 +1,6 @@
 #include "commands/replay_command.h"
 
+#include <algorithm>
 #include <memory>
 
 #include <fmt/format.h>
