@@ -81,7 +81,7 @@ TEST(ReplayEndToEnd, ReplayedMotorControllerFramesAreTheRecordedOnesAndTheMissio
   }
   const std::string bridge_out = read_file(dir + "/replayed/bridge.out");
   EXPECT_NE(bridge_out.find("lauv-hil: replaying "), std::string::npos) << bridge_out;
-  EXPECT_NE(bridge_out.find("twins off: can/motor_controller"), std::string::npos) << bridge_out;
+  EXPECT_NE(bridge_out.find("twins off: can/mcu"), std::string::npos) << bridge_out;
 
   // The mission completed with the replayed motor controller, whose frames the demo took intact.
   const auto mission = nlohmann::json::parse(read_file(dir + "/replayed/mission.json"));
