@@ -120,6 +120,7 @@ add_library(lauv_bridge_commands STATIC
   commands/sim_command.cpp
   commands/config_command.cpp
   commands/run_command.cpp
+  commands/daemon_options.cpp
   commands/ctl_command.cpp
   commands/jitter_command.cpp
   commands/replay_command.cpp

@@ -8,6 +8,7 @@
 
 #include "analysis/capture.h"
 #include "commands/cli_checks.h"
+#include "commands/daemon_options.h"
 #include "config/bridge_config.h"
 #include "config/data_paths.h"
 #include "control/loopback_address.h"
@@ -33,14 +34,8 @@ struct Options {
   std::string can;
   bool realtime = false;
   bool fast = false;
-  std::string log_dir;
-  std::string pcap;
-  double duration_s = 0.0;
-  bool quiet = false;
+  DaemonArgs daemon;
   std::optional<std::uint64_t> seed;
-  std::vector<std::string> scenarios;
-  std::string control_socket;
-  std::string control_tcp;
 };
 
 // The replayed nodes' twins are off: `enabled: false` for every registry entry on those DBC
@@ -81,7 +76,7 @@ int replay(const Options& opt) {
                  opt.input, node);
   }
   for (const auto& example : capture.bad_line_examples) fmt::print(stderr, "lauv-hil replay: skipped {}\n", example);
-  if (!opt.quiet) {
+  if (!opt.daemon.quiet) {
     const ReplaySkipped& s = schedule->skipped();
     fmt::print(stderr,
                "lauv-hil: replaying {} frames of {} from {} ({}, {:.3f} s{}); skipped {} of other nodes, {} of unknown IDs, {} "
@@ -93,13 +88,7 @@ int replay(const Options& opt) {
 
   RunOptions run;
   run.realtime = true;
-  run.duration_s = opt.duration_s;
-  run.quiet = opt.quiet;
-  run.log_dir = opt.log_dir;
-  run.pcap_path = opt.pcap;
-  run.scenario_files = opt.scenarios;
-  run.control_socket = opt.control_socket;
-  run.control_tcp = opt.control_tcp;
+  apply_daemon_options(opt.daemon, run);
   run.replay = std::move(schedule);
   HilRunner runner(std::move(config), run);
   return runner.run();
@@ -132,20 +121,9 @@ void add_replay_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--fast", opt->fast,
                 "refused: replay is for a live bus, where the recorded times are wall-clock times and the on-board "
                 "software must keep pace; in fast mode no twin reads the replayed frames and nothing live can keep up");
-  cmd->add_option("--log-dir", opt->log_dir, "run folder for the logs (default runs/run-<UTC time>)");
-  cmd->add_option("--pcap", opt->pcap, "also write every CAN frame of can.log to FILE as pcapng")->check(file_to_write());
-  cmd->add_option("--duration", opt->duration_s,
-                  "stop after this much virtual time [s] (default: until SIGINT/SIGTERM/SIGHUP; the twins go on after the log ends)")
-      ->check(finite_above(0.0, 1e9, "s"));
-  cmd->add_flag("--quiet", opt->quiet, "no live status line (for services)");
   cmd->add_option("--seed", opt->seed, "run seed for every random stream, faults included (default: the config's)")
       ->check(whole_number_64());
-  cmd->add_option("--scenario", opt->scenarios, "fault scenario YAML (repeatable; faults act on the live twins only)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--control", opt->control_socket,
-                  "control socket path (default <run folder>/control.sock, owner-only; 'none': no socket)");
-  cmd->add_option("--control-tcp", opt->control_tcp, "also listen for control on loopback TCP, HOST:PORT (port 0: any)")
-      ->check(CLI::Validator([](std::string& text) { return parse_host_port(text).error; }, "HOST:PORT"));
+  add_daemon_options(*cmd, opt->daemon, "; the twins go on after the log ends", "faults act on the live twins only");
   cmd->callback([opt, &exit_code] {
     if (opt->fast)
       throw CLI::ValidationError("--fast", "replay runs in real time only: the recorded times are wall-clock times on a live "

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "commands/cli_checks.h"
+#include "commands/daemon_options.h"
 #include "config/data_paths.h"
 #include "devices/device_registry.h"
 #include "config/bridge_config.h"
@@ -25,14 +26,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
     bool realtime = false;
     bool fast = false;
     double speedup = 1.0;
-    std::string log_dir;
-    std::string pcap;
-    double duration_s = 0.0;
-    bool quiet = false;
+    DaemonArgs daemon;
     std::optional<std::uint64_t> seed;
-    std::vector<std::string> scenarios;
-    std::string control_socket;
-    std::string control_tcp;
     bool rt = false;            // issue 6 (timing)
     int rt_priority = 80;
     std::optional<int> cpu;
@@ -56,22 +51,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "the on-board software must run at the same factor)")
       ->check(finite_in(0.1, 100.0, ""))
       ->excludes(fast);
-  cmd->add_option("--log-dir", opt->log_dir, "run folder for the logs (default runs/run-<UTC time>)");
-  cmd->add_option("--pcap", opt->pcap,
-                  "also write every CAN frame of can.log to FILE as pcapng (Wireshark/tshark: LINKTYPE_CAN_SOCKETCAN, "
-                  "direction, wall-clock stamps, the virtual time in each packet's comment)")
-      ->check(file_to_write());
-  cmd->add_option("--duration", opt->duration_s,
-                  "stop after this much virtual time [s] (default: until SIGINT/SIGTERM/SIGHUP)")
-      ->check(finite_above(0.0, 1e9, "s"));
-  cmd->add_flag("--quiet", opt->quiet, "no live status line (for services)");
   cmd->add_option("--seed", opt->seed, "run seed for every random stream, faults included (default: the config's)")
       ->check(whole_number_64());
-  cmd->add_option("--scenario", opt->scenarios, "fault scenario YAML (repeatable; see config/scenarios/)")->check(CLI::ExistingFile);
-  cmd->add_option("--control", opt->control_socket,
-                  "control socket path (default <run folder>/control.sock, owner-only; 'none': no socket)");
-  cmd->add_option("--control-tcp", opt->control_tcp, "also listen for control on loopback TCP, HOST:PORT (port 0: any)")
-      ->check(CLI::Validator([](std::string& text) { return parse_host_port(text).error; }, "HOST:PORT"));
+  add_daemon_options(*cmd, opt->daemon, "", "see config/scenarios/");
   // issue 6 (timing): the OS side of real time (bridge/time/realtime_setup.h).
   auto* rt_flag = cmd->add_flag("--rt", opt->rt,
                                 "real-time scheduling for bench HIL: SCHED_FIFO (--rt-priority) and mlockall; "
@@ -109,13 +91,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
                                                    "(serial.devices.{}.link: serial, {}) at its baud rate; use a pty or tcp link, or "
                                                    "--speedup <= 1",
                                                    opt->speedup, opt->speedup, e->id, e->key, e->serial_wiring(v.config).path));
-    run.duration_s = opt->duration_s;
-    run.quiet = opt->quiet;
-    run.log_dir = opt->log_dir;
-    run.pcap_path = opt->pcap;
-    run.scenario_files = opt->scenarios;
-    run.control_socket = opt->control_socket;
-    run.control_tcp = opt->control_tcp;
+    apply_daemon_options(opt->daemon, run);
     run.rt.fifo_and_lock = opt->rt;
     run.rt.priority = opt->rt_priority;
     run.rt.cpu = opt->cpu;
