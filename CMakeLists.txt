@@ -11,6 +11,8 @@ endif()
 option(LAUV_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(LAUV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LAUV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(LAUV_FULL_DEBUG_INFO "RelWithDebInfo with full debug info (-g); off: line tables only (-g1), backtraces keep file:line and the build is 30 % faster" OFF)
+option(LAUV_UNITY_BUILD "Compile the libraries and programs (not the tests) as unity batches: the first build in half the time" ON)
 option(LAUV_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; a build directory of its own: tools/fuzz)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -19,6 +21,11 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(NOT LAUV_FULL_DEBUG_INFO)
+  add_compile_options($<$<CONFIG:RelWithDebInfo>:-g1>)  # after CMake's -g, so it wins
+endif()
+# Static libraries do not wait for the libraries they link to: more of the build runs on both cores.
+set(CMAKE_OPTIMIZE_DEPENDENCIES ON)
 if(LAUV_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -48,6 +55,12 @@ configure_file(cmake/lauv_version.h.in ${PROJECT_BINARY_DIR}/generated/lauv_vers
 add_library(lauv_version INTERFACE)
 target_include_directories(lauv_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
 
+# Unity batches share the Asio/Eigen/json headers and their instantiations among 8 sources; the
+# fuzz build (tools/fuzz) turns them off, so every source still compiles on its own in CI.
+if(LAUV_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 add_subdirectory(sim-core)
 add_subdirectory(can-defs)
 add_subdirectory(firmware-shim)
@@ -55,6 +68,7 @@ add_subdirectory(tools/wmm-convert)
 add_subdirectory(bridge)
 add_subdirectory(tools)
 include(cmake/install.cmake)
+set(CMAKE_UNITY_BUILD OFF)
 
 if(LAUV_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "analysis/ms_text.h"
+
 namespace lauv::bridge::analysis {
 namespace {
 
@@ -40,8 +42,6 @@ Json message_json(const MessageReport& m) {
               {"missing_frames", judged ? Json(p.missing_frames) : Json(nullptr)},
               {"bursts", judged ? Json(p.bursts) : Json(nullptr)}};
 }
-
-std::string ms(double seconds) { return fmt::format("{:.3f}", seconds * 1e3); }
 
 }  // namespace
 
@@ -122,11 +122,11 @@ std::string capture_report_table(const CaptureReport& r) {
     const auto err = mean_error_percent(p);
     const bool judged = p.nominal_s.has_value();
     const bool has_periods = p.periods > 0;
-    auto period = [&](double s) { return has_periods ? ms(s) : std::string("-"); };
+    auto period = [&](double s) { return has_periods ? ms_text(s) : std::string("-"); };
     out += fmt::format(
         "{:<{}}  {:>8}  {:<{}}  {:>7}  {:>8}  {:>8}  {:>7}  {:>7}  {:>8}  {:>8}  {:>8}  {:>8}  {:>8}  {:>5}  {:>7}  {:>6}\n",
         m.interface, iface_width, id_text(m.id, m.extended), m.name.empty() ? "-" : m.name, name_width, p.frames,
-        judged ? ms(*p.nominal_s) : "-", period(p.mean_s), err ? fmt::format("{:+.2f}", *err) : "-",
+        judged ? ms_text(*p.nominal_s) : "-", period(p.mean_s), err ? fmt::format("{:+.2f}", *err) : "-",
         has_periods ? fmt::format("{:.3f}", p.stddev_s * 1e3) : "-", period(p.min_s), period(p.p50_s), period(p.p99_s),
         period(p.p999_s), period(p.max_s), judged ? fmt::format("{}", p.gaps) : "-",
         judged ? fmt::format("{}", p.missing_frames) : "-", judged ? fmt::format("{}", p.bursts) : "-");
@@ -143,7 +143,7 @@ std::string capture_report_table(const CaptureReport& r) {
     for (const auto& p : r.pairs) {
       out += fmt::format("{} -> {}: {} requests, {} answered, {} unanswered, {} unsolicited replies", p.spec.request.label,
                          p.spec.reply.label, p.requests, p.answered, p.unanswered, p.unsolicited_replies);
-      if (p.answered > 0) out += fmt::format("; p50 {}  p99 {}  max {}", ms(p.p50_s), ms(p.p99_s), ms(p.max_s));
+      if (p.answered > 0) out += fmt::format("; p50 {}  p99 {}  max {}", ms_text(p.p50_s), ms_text(p.p99_s), ms_text(p.max_s));
       out += "\n";
     }
   }

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "analysis/ms_text.h"
+
 namespace lauv::bridge::analysis {
 namespace {
 
@@ -50,8 +52,6 @@ TimingMetric parse_metric(const std::string& name, const Json& j, const std::str
   }
   return m;
 }
-
-std::string ms(double seconds) { return fmt::format("{:.3f}", seconds * 1e3); }
 
 }  // namespace
 
@@ -119,8 +119,8 @@ std::string timing_report_table(const TimingReport& r) {
   for (const auto& m : r.metrics) width = std::max(width, m.name.size());
   out += fmt::format("{:<{}}  {:>9}  {:>9}  {:>9}  {:>9}  {:>9}  {:>9}\n", "metric", width, "count", "mean", "p50", "p99", "p99.9", "max");
   for (const auto& m : r.metrics) {
-    out += fmt::format("{:<{}}  {:>9}  {:>9}  {:>9}  {:>9}  {:>9}  {:>9}\n", m.name, width, m.count, ms(m.mean_s), ms(m.p50_s),
-                       ms(m.p99_s), ms(m.p999_s), ms(m.max_s));
+    out += fmt::format("{:<{}}  {:>9}  {:>9}  {:>9}  {:>9}  {:>9}  {:>9}\n", m.name, width, m.count, ms_text(m.mean_s), ms_text(m.p50_s),
+                       ms_text(m.p99_s), ms_text(m.p999_s), ms_text(m.max_s));
   }
   if (!r.counters.empty()) {
     out += "counters:";

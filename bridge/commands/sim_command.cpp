@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "actuation.h"
+#include "angle_units.h"
 #include "commands/cli_checks.h"
 #include "config/data_paths.h"
 #include "config/simulation_config.h"
@@ -22,7 +23,7 @@
 namespace lauv::bridge {
 
 namespace {
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+using sim::kDegPerRad;
 constexpr int kExitDiverged = 4;
 // Bounds of the command line's inputs: well past the LAUV's own limits (fins stop at their
 // max_angle, the motor at max_rpm), within what the physics integrates.

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "angle_units.h"
 #include "commands/cli_checks.h"
 #include "config/data_paths.h"
 #include "config/simulation_config.h"
@@ -17,7 +18,7 @@
 namespace lauv::bridge {
 
 namespace {
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+using sim::kDegPerRad;
 constexpr int kExitNoEquilibrium = 3;
 
 struct TrimOptions {

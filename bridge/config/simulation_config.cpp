@@ -1,5 +1,6 @@
 #include "simulation_config.h"
 
+#include "angle_units.h"
 #include "bridge_config.h"
 #include "geomagnetic_field.h"
 
@@ -10,7 +11,7 @@
 namespace lauv::bridge {
 
 namespace {
-constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+using sim::kRadPerDeg;
 constexpr double kBig = 1e6;
 
 void noise_schema(ParamSchema& s, sim::NoiseParams& n, const std::string& unit, double max_value) {

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "angle_units.h"
 #include "fault_engine.h"
 #include "faults/scenario_loader.h"
 #include "kinematics.h"
@@ -9,7 +10,7 @@
 namespace lauv::bridge {
 
 namespace {
-constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+using sim::kRadPerDeg;
 
 // Adds delta (in the field's unit: m, m/s, deg, deg/s) to one field of the state.
 void offset_field(sim::VehicleState& s, int variable, double delta) {

@@ -74,6 +74,16 @@ void CanBusRuntime::start(bool quiet) {
     const Clock& clock = context_.clock;
     ++bus_.tx_frames;
     context_.logs.can_frame(clock.wall_now_s(), link_->interface(), frame, false, clock.now_s());
+    if (retry_waiting_.empty()) return;
+    const WaitingFrame waited = retry_waiting_.front();
+    retry_waiting_.pop_front();
+    if (waited.replayed) count_replayed(true, waited.t_s);
+  });
+  link_->on_dropped_later([this](std::size_t frames) {
+    for (; frames > 0 && !retry_waiting_.empty(); --frames) {
+      if (retry_waiting_.front().replayed) count_replayed(false, retry_waiting_.front().t_s);
+      retry_waiting_.pop_front();
+    }
   });
   link_->on_retry_overflow([this](std::size_t dropped) {
     context_.events.event(context_.clock.now_s(), "bus", "tx_retry_overflow",
@@ -279,20 +289,27 @@ void CanBusRuntime::flush_outgoing() {
       ++bus_.tx_frames;
       context_.logs.can_frame(frame_stamp_s, link_->interface(), f.frame, false, clock.realtime() ? now_s : f.t_s);
     }
-    if (f.replayed) {
-      // Sent, or later by the link's retry queue (ENOBUFS): both are on the bus in order.
-      if (outgoing_sent_[i] == SocketCanLink::kSent || outgoing_sent_[i] == SocketCanLink::kQueued) ++replay_counters_.sent;
-      else ++replay_counters_.not_sent;
-      const double late_s = clock.realtime() ? now_s - f.t_s : 0.0;
-      if (late_s > kReplayLate_s) ++replay_counters_.late;
-      replay_counters_.max_late_s = std::max(replay_counters_.max_late_s, late_s);
-    }
+    if (outgoing_sent_[i] == SocketCanLink::kQueued) retry_waiting_.push_back({f.replayed, f.t_s});
+    else if (f.replayed) count_replayed(outgoing_sent_[i] == SocketCanLink::kSent, f.t_s);
     if (f.fault_action != nullptr) {
       const FaultEngine::Entry* e = context_.faults->find(f.fault_id);
       fault_marks_.can(frame_stamp_s, f.t_s, link_->interface(), f.frame, true, f.fault_action, f.fault_id, e ? e->spec.name : "?");
     }
   }
   outgoing_.clear();
+}
+
+// A recorded frame went (at once or from the retry queue: in order either way), or never did.
+void CanBusRuntime::count_replayed(bool sent, double t_s) {
+  if (!sent) {
+    ++replay_counters_.not_sent;
+    return;
+  }
+  ++replay_counters_.sent;
+  const Clock& clock = context_.clock;
+  const double late_s = clock.realtime() ? clock.now_s() - t_s : 0.0;
+  if (late_s > kReplayLate_s) ++replay_counters_.late;
+  replay_counters_.max_late_s = std::max(replay_counters_.max_late_s, late_s);
 }
 
 void CanBusRuntime::describe_devices(FaultRunInfo& info) {
@@ -396,6 +413,8 @@ void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
                    {"passes", replay_->passes_started()},
                    {"replayed_frames", replay_counters_.sent},
                    {"not_sent", replay_counters_.not_sent},
+                   {"waiting", std::count_if(retry_waiting_.begin(), retry_waiting_.end(),
+                                             [](const WaitingFrame& w) { return w.replayed; })},
                    {"late", replay_counters_.late},
                    {"late_threshold_s", kReplayLate_s},
                    {"max_late_s", replay_counters_.max_late_s},

@@ -7,6 +7,7 @@
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
 #include <boost/asio.hpp>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <queue>
 #include <string>
@@ -37,8 +38,8 @@ struct BusCounters {
 
 // `lauv-hil replay`: the recorded frames this bus sent, and how late.
 struct ReplayCounters {
-  std::uint64_t sent = 0;     // on the bus and in can.log (` T`)
-  std::uint64_t not_sent = 0;  // the link refused them (tx_dropped counts them too)
+  std::uint64_t sent = 0;      // on the bus and in can.log (` T`), at once or from the link's retry queue
+  std::uint64_t not_sent = 0;  // the link refused them, or dropped them from its retry queue (tx_dropped counts them too)
   std::uint64_t late = 0;     // sent more than kReplayLate_s after their recorded time (real time)
   double max_late_s = 0.0;
   std::uint64_t actuator_updates = 0;  // replayed status frames that moved the simulated actuators
@@ -100,6 +101,7 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   void route_command(const can::CanFrame& frame, double t_arrival_s, double t_effect_s);
   void queue_egress(TimedFrame f);
   void flush_outgoing();
+  void count_replayed(bool sent, double t_s);
 
   const can::Database& dbc_;
   RuntimeContext& context_;
@@ -114,6 +116,13 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   std::vector<TimedFrame> outgoing_;
   std::vector<can::CanFrame> outgoing_frames_;
   std::vector<std::uint8_t> outgoing_sent_;
+  // The frames waiting in the link's retry queue, in its order: what each was, to count it
+  // when it goes (on_sent_later) or is dropped after all (on_dropped_later).
+  struct WaitingFrame {
+    bool replayed = false;
+    double t_s = 0.0;
+  };
+  std::deque<WaitingFrame> retry_waiting_;
   std::size_t max_injected_per_step_ = 1;  // the bus's capacity per step, in the shortest frames
   std::uint64_t sequence_ = 0;
   bool first_command_seen_ = false;

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "angle_units.h"
 #include "config/config_error.h"
 #include "faults/scenario_loader.h"
 #include "logging/log_text.h"
@@ -23,7 +24,7 @@ WorldConfig world_of_one(BridgeConfig config) {
   w.vehicles.push_back(WorldVehicle{"", std::move(config)});
   return w;
 }
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+using sim::kDegPerRad;
 }  // namespace
 
 HilRunner::HilRunner(BridgeConfig config, RunOptions options) : HilRunner(world_of_one(std::move(config)), std::move(options)) {}

@@ -7,13 +7,14 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "angle_units.h"
 #include "hil_runner.h"
 #include "logging/log_text.h"
 
 namespace lauv::bridge {
 
 namespace {
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+using sim::kDegPerRad;
 }
 
 void HilRunner::print_status(bool final_line) {

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "angle_units.h"
 #include "logging/log_text.h"
 #include "timing/timing_report.h"
 #include "vehicle_runner.h"
@@ -12,7 +13,7 @@
 namespace lauv::bridge {
 
 namespace {
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+using sim::kDegPerRad;
 }
 
 StatusTotals VehicleRunner::totals() const {

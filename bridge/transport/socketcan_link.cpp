@@ -108,7 +108,9 @@ void SocketCanLink::close() {
   retry_timer_.cancel();
   retry_armed_ = false;
   counters_.tx_dropped += retry_.size();  // waiting for a socket that is gone: never sent
+  const std::size_t never_sent = retry_.size();
   retry_.clear();
+  if (never_sent > 0 && on_dropped_later_) on_dropped_later_(never_sent);
   retry_overflowing_ = false;
   ++generation_;
   watching_ = false;
@@ -405,6 +407,7 @@ void SocketCanLink::retry() {
     }
     ++counters_.tx_dropped;  // refused for another reason: dropped, the next one tried
     retry_.pop_front();
+    if (on_dropped_later_) on_dropped_later_(1);
     if (n < 0 && link_gone(errno)) lose(std::strerror(errno));
   }
 }

@@ -52,6 +52,9 @@ class SocketCanLink {
   using SentLaterHandler = std::function<void(const can::CanFrame&)>;  // a frame of the retry queue went
   // The retry queue's bound reached: called at the first frame dropped, once until it drains.
   using RetryOverflowHandler = std::function<void(std::size_t dropped)>;
+  // Frames that waited in the retry queue and were dropped after all (the socket closed, or
+  // refused for another reason): the first `frames` of the queue, in its order.
+  using DroppedLaterHandler = std::function<void(std::size_t frames)>;
 
   SocketCanLink(boost::asio::io_context& io, std::string interface, std::vector<can_filter> filters);
   ~SocketCanLink();
@@ -84,6 +87,7 @@ class SocketCanLink {
   double retry_interval_s = 0.001;
   void on_sent_later(SentLaterHandler handler) { on_sent_later_ = std::move(handler); }
   void on_retry_overflow(RetryOverflowHandler handler) { on_retry_overflow_ = std::move(handler); }
+  void on_dropped_later(DroppedLaterHandler handler) { on_dropped_later_ = std::move(handler); }
   std::size_t retry_waiting() const { return retry_.size(); }
   void close();
   // Called when an error frame reports a new controller state (can_controller_state.h).
@@ -123,6 +127,7 @@ class SocketCanLink {
   StateHandler on_state_;
   SentLaterHandler on_sent_later_;
   RetryOverflowHandler on_retry_overflow_;
+  DroppedLaterHandler on_dropped_later_;
   std::deque<can::CanFrame> retry_;
   boost::asio::steady_timer retry_timer_;
   bool retry_armed_ = false;

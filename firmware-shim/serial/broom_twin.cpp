@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "big_endian.h"
 #include "sensor_models.h"
 
 namespace lauv::shim {
@@ -28,11 +29,7 @@ T saturate(double v) {
                                     static_cast<double>(std::numeric_limits<T>::max())));
 }
 
-void put_be16(std::vector<std::uint8_t>& out, std::int16_t v) {
-  const auto u = static_cast<std::uint16_t>(v);
-  out.push_back(static_cast<std::uint8_t>(u >> 8));
-  out.push_back(static_cast<std::uint8_t>(u & 0xFF));
-}
+void put_be_s16(std::vector<std::uint8_t>& out, std::int16_t v) { put_be16(out, static_cast<std::uint16_t>(v)); }
 
 void put_le16(std::vector<std::uint8_t>& out, int v) {
   const auto u = static_cast<std::uint16_t>(static_cast<std::int16_t>(v));
@@ -192,9 +189,9 @@ void BroomTwin::on_actuate(const lucl::Frame& f, double t_s, DeviceWorld& world)
   const bool legacy = std::lround(params_.firmware_major) == 1 && std::lround(params_.firmware_minor) == 0;
   const double speed_raw = rotation_sign() * world.actuators.propeller_rpm * params_.pole_pairs / 10.0;
   std::vector<std::uint8_t> payload;
-  put_be16(payload, saturate<std::int16_t>(e.motor_V / kVoltageLsb_V));
-  put_be16(payload, saturate<std::int16_t>(e.motor_A / (legacy ? kLegacyCurrentPerLsb_A : kCurrentPerLsb_A)));
-  put_be16(payload, saturate<std::int16_t>(speed_raw));
+  put_be_s16(payload, saturate<std::int16_t>(e.motor_V / kVoltageLsb_V));
+  put_be_s16(payload, saturate<std::int16_t>(e.motor_A / (legacy ? kLegacyCurrentPerLsb_A : kCurrentPerLsb_A)));
+  put_be_s16(payload, saturate<std::int16_t>(speed_raw));
   std::string decoded;
   if (decoding()) {
     const auto be16 = [&](std::size_t i) { return static_cast<std::int16_t>((payload[i] << 8) | payload[i + 1]); };
@@ -225,7 +222,7 @@ void BroomTwin::on_state(const lucl::Frame& f, double t_s, DeviceWorld& world) {
       saturate<std::uint8_t>(params_.mcu_supply_voltage_V / kMcuVoltageLsb_V),
       saturate<std::uint8_t>(e.bus_V / kBridgeVoltageLsb_V),
   };
-  put_be16(payload, saturate<std::int16_t>(e.bridge_A / kBridgeCurrentPerLsb_A));
+  put_be_s16(payload, saturate<std::int16_t>(e.bridge_A / kBridgeCurrentPerLsb_A));
   std::string decoded;
   if (decoding()) {
     const auto s8 = [&](std::size_t i) { return static_cast<int>(static_cast<std::int8_t>(payload[i])); };

@@ -6,13 +6,14 @@
 
 #include <fmt/format.h>
 
+#include "big_endian.h"
 #include "keller_crc.h"
+#include "standard_gravity.h"
 
 namespace lauv::shim {
 
 namespace {
 constexpr double kPaPerBar = 1.0e5;
-constexpr double kStandardGravity_m_s2 = 9.80665;  // DUNE's constant
 constexpr std::size_t kMinFrameBytes = 4;          // ADDR FUNC CRC_H CRC_L
 constexpr std::size_t kMaxRequestBytes = 16;       // longer than any request a Keller device takes
 
@@ -20,15 +21,6 @@ constexpr std::size_t kMaxRequestBytes = 16;       // longer than any request a 
 constexpr std::uint8_t kDeviceClass = 5, kDeviceGroup = 20, kFirmwareYear = 10, kFirmwareWeek = 20, kBufferLength = 10;
 
 std::uint8_t u8(unsigned v) { return static_cast<std::uint8_t>(v & 0xFFu); }
-
-void put_be32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(u8(v >> shift));
-}
-
-float get_be_float(const std::uint8_t* p) {
-  const std::uint32_t bits = (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
-  return std::bit_cast<float>(bits);
-}
 
 // Valid request lengths per function (F95 has an optional 4-byte set-point).
 const char* channel_name(std::uint8_t channel) {

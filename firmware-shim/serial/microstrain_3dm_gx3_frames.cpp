@@ -1,23 +1,10 @@
 #include "microstrain_3dm_gx3_frames.h"
 
-#include <bit>
+#include "big_endian.h"
 
 namespace lauv::shim {
 
 namespace {
-std::uint8_t u8(unsigned v) { return static_cast<std::uint8_t>(v & 0xFFu); }
-
-void put_be16(std::vector<std::uint8_t>& out, std::uint16_t v) {
-  out.push_back(u8(v >> 8u));
-  out.push_back(u8(v));
-}
-
-void put_be32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(u8(v >> shift));
-}
-
-void put_float(std::vector<std::uint8_t>& out, float v) { put_be32(out, std::bit_cast<std::uint32_t>(v)); }
-
 void append_checksum(std::vector<std::uint8_t>& frame) { put_be16(frame, gx3_checksum(frame.data(), frame.size())); }
 }  // namespace
 
@@ -51,10 +38,10 @@ std::vector<std::uint8_t> gx3_cc_reply(const Gx3Measurement& m) {
   std::vector<std::uint8_t> f;
   f.reserve(gx3::kCcReplyBytes);
   f.push_back(gx3::kAccelRateMagOrientation);
-  for (const float v : m.acceleration_g) put_float(f, v);
-  for (const float v : m.angular_rate_rad_s) put_float(f, v);
-  for (const float v : m.magnetic_field_G) put_float(f, v);
-  for (const float v : m.orientation) put_float(f, v);
+  for (const float v : m.acceleration_g) put_be_float(f, v);
+  for (const float v : m.angular_rate_rad_s) put_be_float(f, v);
+  for (const float v : m.magnetic_field_G) put_be_float(f, v);
+  for (const float v : m.orientation) put_be_float(f, v);
   put_be32(f, m.timer_ticks);
   append_checksum(f);
   return f;

@@ -5,10 +5,12 @@
 
 #include <fmt/format.h>
 
+#include "big_endian.h"
+#include "standard_gravity.h"
+
 namespace lauv::shim {
 
 namespace {
-constexpr double kStandardGravity_m_s2 = 9.80665;  // the device reports g, DUNE multiplies by this
 constexpr double kGaussPerTesla = 1.0e4;
 
 struct CommandSpec {
@@ -29,8 +31,6 @@ const CommandSpec* command_spec(std::uint8_t command) {
     default: return nullptr;
   }
 }
-
-std::uint16_t be16(const std::uint8_t* p) { return static_cast<std::uint16_t>((p[0] << 8) | p[1]); }
 
 // +0.0f for -0.0f: the device's own arithmetic never yields a signed zero for a level unit.
 float to_float(double v) { return static_cast<float>(v) + 0.0f; }
@@ -121,15 +121,15 @@ void Microstrain3dmGx3Twin::handle_command(const std::uint8_t* command, double t
             decoded_text("E9 reply firmware {}", static_cast<std::uint32_t>(params_.firmware_version)));
       return;
     case gx3::kReadEeprom: {
-      const std::uint16_t address = be16(command + 2);
+      const std::uint16_t address = get_be16(command + 2);
       decoded_request(t_s, "E5 EEPROM read 0x{:04X}", address);
       reply(gx3_eeprom_reply(gx3::kReadEeprom, eeprom_word(address)), t_s,
             decoded_text("E5 reply 0x{:04X} = 0x{:04X}", address, eeprom_word(address)));
       return;
     }
     case gx3::kWriteEeprom: {
-      const auto address = static_cast<std::uint16_t>(be16(command + 4) & ~1u);
-      const std::uint16_t word = be16(command + 6);
+      const auto address = static_cast<std::uint16_t>(get_be16(command + 4) & ~1u);
+      const std::uint16_t word = get_be16(command + 6);
       eeprom_[address] = word;
       log_event(t_s, "eeprom_write", fmt::format("0x{:04X} = 0x{:04X}", address, word));
       decoded_request(t_s, "E4 EEPROM write 0x{:04X} = 0x{:04X}", address, word);

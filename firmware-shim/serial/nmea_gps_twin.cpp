@@ -6,10 +6,12 @@
 
 #include <fmt/format.h>
 
+#include "angle_units.h"
+
 namespace lauv::shim {
 
 namespace {
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+using sim::kDegPerRad;
 constexpr double kKnotsPerMetrePerSecond = 3600.0 / 1852.0;
 constexpr double kKmhPerMetrePerSecond = 3.6;
 

@@ -7,11 +7,13 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "angle_units.h"
+
 namespace lauv::shim {
 
 namespace {
 
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+using sim::kDegPerRad;
 constexpr double kRawCurrentPerMa = 1.0 / 3.0;  // current ADC counts per mA (bench tool layout)
 constexpr double kFeedbackFullScale = 1024.0;   // feedback ADC across the full travel
 

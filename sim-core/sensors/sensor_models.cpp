@@ -4,11 +4,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "angle_units.h"
+
 namespace lauv::sim {
 
 namespace {
 constexpr double kEarthRadius_m = 6378137.0;  // WGS-84 equatorial; flat-earth is fine over a few km
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 std::array<NoisyChannel, 12> ahrs_channels(const AhrsParams& p, std::uint64_t seed) {
   auto ch = [&](const NoiseParams& n, const char* name) { return NoisyChannel(n, derive_seed(seed, name)); };

@@ -8,7 +8,7 @@
 namespace lauv::onboard_serial {
 
 namespace {
-constexpr std::uint8_t kCmdVersion = 0x00, kCmdState = 0x01, kCmdActuate = 0x02;
+constexpr std::uint8_t kBroomCmdVersion = 0x00, kBroomCmdState = 0x01, kBroomCmdActuate = 0x02;
 constexpr std::uint8_t kModeRpm = 3;
 constexpr int kSetpointLimit = 511;  // 10-bit two's complement
 
@@ -117,8 +117,8 @@ void BroomClient::start_up(double timeout_s) {
   while (!version) {
     if (monotonic_now_s() >= deadline_s)
       throw DeviceError("broom", fmt::format("no VERSION reply within {:.0f} s", timeout_s));
-    link_.send(kCmdVersion);
-    version = link_.await(kCmdVersion, 1.0);
+    link_.send(kBroomCmdVersion);
+    version = link_.await(kBroomCmdVersion, 1.0);
   }
   std::string version_text = "invalid";
   const auto& v = version->payload;
@@ -136,7 +136,7 @@ void BroomClient::start_up(double timeout_s) {
 }
 
 void BroomClient::handle(const LuclFrame& frame, double now_s) {
-  if (frame.command == kCmdActuate) {
+  if (frame.command == kBroomCmdActuate) {
     if (frame.payload.size() == 6) {
       BroomActuateReply r;
       r.t_s = now_s;
@@ -149,7 +149,7 @@ void BroomClient::handle(const LuclFrame& frame, double now_s) {
     } else {
       ++wrong_length_;  // still the awaited reply
     }
-  } else if (frame.command == kCmdState) {
+  } else if (frame.command == kBroomCmdState) {
     if (frame.payload.size() == 8) {
       const auto& p = frame.payload;
       BroomStateReply s;
@@ -184,17 +184,17 @@ void BroomClient::service(double now_s) {
   if (awaiting_) return;
   if (now_s >= next_actuate_s_) {
     const auto payload = broom_actuate_payload(rpm_setpoint_, settings_);
-    link_.send(kCmdActuate, {payload[0], payload[1]});
+    link_.send(kBroomCmdActuate, {payload[0], payload[1]});
     ++actuates_;
-    awaiting_ = kCmdActuate;
+    awaiting_ = kBroomCmdActuate;
     await_deadline_s_ = now_s + settings_.reply_timeout_s;
     next_actuate_s_ += settings_.actuate_period_s;
     if (next_actuate_s_ < now_s) next_actuate_s_ = now_s + settings_.actuate_period_s;  // a slow reply stretches the tick
     return;
   }
   if (now_s >= next_state_s_) {  // after the tick's ACTUATE exchange
-    link_.send(kCmdState, {error_mask_});
-    awaiting_ = kCmdState;
+    link_.send(kBroomCmdState, {error_mask_});
+    awaiting_ = kBroomCmdState;
     await_deadline_s_ = now_s + settings_.reply_timeout_s;
     next_state_s_ = now_s + settings_.state_period_s;
   }

@@ -9,8 +9,8 @@
 namespace lauv::onboard_serial {
 
 namespace {
-constexpr std::uint8_t kCmdVersion = 0xE9, kCmdReadWord = 0xE5, kCmdWriteWord = 0xE4, kCmdSoftReset = 0xFE,
-                       kCmdSample = 0xCC;
+constexpr std::uint8_t kGx3CmdVersion = 0xE9, kGx3CmdReadWord = 0xE5, kGx3CmdWriteWord = 0xE4, kGx3CmdSoftReset = 0xFE,
+                       kGx3CmdSample = 0xCC;
 constexpr std::uint16_t kHardIronFirstAddress = 0x0400;
 constexpr double kStandardGravity_m_s2 = 9.80665;
 constexpr double kTimerHz = 62500.0;
@@ -30,7 +30,7 @@ bool gx3_checksum_ok(const std::vector<std::uint8_t>& reply) {
 }
 
 std::optional<Gx3Sample> parse_gx3_cc_frame(const std::vector<std::uint8_t>& frame, double t_s) {
-  if (frame.size() != kGx3CcReplyBytes || frame[0] != kCmdSample || !gx3_checksum_ok(frame)) return std::nullopt;
+  if (frame.size() != kGx3CcReplyBytes || frame[0] != kGx3CmdSample || !gx3_checksum_ok(frame)) return std::nullopt;
   Gx3Sample s;
   s.t_s = t_s;
   for (std::size_t i = 0; i < 3; ++i) {
@@ -71,7 +71,7 @@ bool Gx3Client::hard_iron_matches() {
   bool matches = true;
   for (std::size_t k = 0; k < settings_.hard_iron_words.size(); ++k) {
     const auto address = static_cast<std::uint16_t>(kHardIronFirstAddress + 2 * k);
-    const auto reply = command({kCmdReadWord, 0x00, static_cast<std::uint8_t>(address >> 8),
+    const auto reply = command({kGx3CmdReadWord, 0x00, static_cast<std::uint8_t>(address >> 8),
                                 static_cast<std::uint8_t>(address & 0xFF)}, 5, 1.0);
     if (!reply) return false;
     const auto word = static_cast<std::uint16_t>(((*reply)[1] << 8) | (*reply)[2]);
@@ -84,7 +84,7 @@ void Gx3Client::start_up(double timeout_s) {
   const double deadline_s = monotonic_now_s() + timeout_s;
   for (int attempt = 0;; ++attempt) {
     std::optional<std::vector<std::uint8_t>> version;
-    while (!(version = command({kCmdVersion}, 7, 1.0))) {
+    while (!(version = command({kGx3CmdVersion}, 7, 1.0))) {
       if (monotonic_now_s() >= deadline_s)
         throw DeviceError("ahrs", fmt::format("activation timeout - synchronize with device on {} (no valid E9 reply "
                                               "within {:.0f} s)", port_.path(), timeout_s));
@@ -98,12 +98,12 @@ void Gx3Client::start_up(double timeout_s) {
     for (std::size_t k = 0; k < settings_.hard_iron_words.size(); ++k) {
       const auto address = static_cast<std::uint16_t>(kHardIronFirstAddress + 2 * k);
       const std::uint16_t value = settings_.hard_iron_words[k];
-      if (!command({kCmdWriteWord, 0xC1, 0x29, 0x00, static_cast<std::uint8_t>(address >> 8),
+      if (!command({kGx3CmdWriteWord, 0xC1, 0x29, 0x00, static_cast<std::uint8_t>(address >> 8),
                     static_cast<std::uint8_t>(address & 0xFF), static_cast<std::uint8_t>(value >> 8),
                     static_cast<std::uint8_t>(value & 0xFF)}, 5, 1.0))
         throw DeviceError("ahrs", fmt::format("no reply to the EEPROM write at 0x{:04X}", address));
     }
-    port_.write_all(std::vector<std::uint8_t>{kCmdSoftReset, 0x9E, 0x3A});
+    port_.write_all(std::vector<std::uint8_t>{kGx3CmdSoftReset, 0x9E, 0x3A});
     log_.write("startup", {{"device", "ahrs"}, {"step", "hard-iron written, soft reset"}});
     port_.close();
     sleep_s(settings_.boot_wait_s);
@@ -137,7 +137,7 @@ void Gx3Client::service(double now_s) {
   }
   if (now_s < next_poll_s_) return;
   rx_.clear();
-  port_.write_all(std::vector<std::uint8_t>{kCmdSample});
+  port_.write_all(std::vector<std::uint8_t>{kGx3CmdSample});
   polling_ = true;
   poll_sent_s_ = now_s;
   ++polls_;

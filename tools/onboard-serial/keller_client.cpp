@@ -14,7 +14,7 @@ constexpr std::uint8_t kInitialise = 48, kSerialNumber = 69, kReadChannel = 73, 
 constexpr std::uint8_t kChannelP1 = 1, kChannelTob1 = 4;
 constexpr std::uint8_t kExceptionNotInitialised = 32;
 constexpr std::size_t kFrameOverhead = 4;  // ADDR FUNC CRC_H CRC_L
-constexpr float kStandardGravity_m_s2 = 9.80665f;
+constexpr float kStandardGravityFloat_m_s2 = 9.80665f;  // in float, as the driver computes depth
 
 float be_float(const std::uint8_t* p) {
   const std::uint32_t bits =
@@ -49,7 +49,7 @@ std::vector<std::uint8_t> keller_frame(std::uint8_t function, const std::vector<
 }
 
 float keller_depth_m(float p1_bar, float water_density_kg_m3) {
-  return p1_bar * 100000.0f / (kStandardGravity_m_s2 * water_density_kg_m3);
+  return p1_bar * 100000.0f / (kStandardGravityFloat_m_s2 * water_density_kg_m3);
 }
 
 KellerClient::KellerClient(SerialPort& port, const KellerSettings& settings, RunLog& log)

@@ -9,8 +9,8 @@
 namespace lauv::onboard_serial {
 
 namespace {
-constexpr std::uint8_t kCmdState = 0x01, kCmdParamsCon = 0x02, kCmdParamsEff = 0x04, kCmdServoSet = 0x09,
-                       kCmdCheckFuses = 0x0C;
+constexpr std::uint8_t kScrtCmdState = 0x01, kScrtCmdParamsCon = 0x02, kScrtCmdParamsEff = 0x04, kScrtCmdServoSet = 0x09,
+                       kScrtCmdCheckFuses = 0x0C;
 constexpr std::size_t kStateBlockBytes = 12;
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
@@ -30,22 +30,22 @@ Scrtv4Client::Scrtv4Client(SerialPort& port, const Scrtv4Settings& settings, Run
 
 bool Scrtv4Client::start_up_pass() {
   const double wait_s = settings_.step_timeout_s;
-  link_.send(kCmdState, {0});
-  link_.send(kCmdCheckFuses);
-  const auto fuses = link_.await(kCmdCheckFuses, wait_s);
+  link_.send(kScrtCmdState, {0});
+  link_.send(kScrtCmdCheckFuses);
+  const auto fuses = link_.await(kScrtCmdCheckFuses, wait_s);
   if (!fuses) return false;
   if (!fuses->payload.empty() && fuses->payload[0] != 0)
     log_.write("warning", {{"device", "scrtv4"}, {"what", "CHECK_FUSES reports blown fuses"}});
 
-  link_.send(kCmdParamsCon);
-  const auto constants = link_.await(kCmdParamsCon, wait_s);
+  link_.send(kScrtCmdParamsCon);
+  const auto constants = link_.await(kScrtCmdParamsCon, wait_s);
   if (!constants) return false;
   if (constants->payload.size() < 7)
     throw DeviceError("scrtv4", fmt::format("PARAMS_CON has {} bytes, expected 7", constants->payload.size()));
   limits_.demand_resolution = constants->payload[6];
 
-  link_.send(kCmdParamsEff);
-  const auto effective = link_.await(kCmdParamsEff, wait_s);
+  link_.send(kScrtCmdParamsEff);
+  const auto effective = link_.await(kScrtCmdParamsEff, wait_s);
   if (!effective) return false;
   if (effective->payload.size() < 34)
     throw DeviceError("scrtv4", fmt::format("PARAMS_EFF has {} bytes, expected at least 34", effective->payload.size()));
@@ -60,8 +60,8 @@ bool Scrtv4Client::start_up_pass() {
   }
   command({0.0, 0.0, 0.0, 0.0});
 
-  link_.send(kCmdState, {settings_.state_rate_Hz});
-  return link_.await(kCmdState, wait_s).has_value();
+  link_.send(kScrtCmdState, {settings_.state_rate_Hz});
+  return link_.await(kScrtCmdState, wait_s).has_value();
 }
 
 void Scrtv4Client::start_up(double timeout_s) {
@@ -85,14 +85,14 @@ void Scrtv4Client::command(const ServoAngles& angles_rad) {
   for (std::size_t i = 0; i < kServoCount; ++i) {
     const std::uint8_t demand = scrtv4_demand(angles_rad[i], settings_.servo_directions[i], limits_.excursion_min_deg[i],
                                               limits_.excursion_max_deg[i], limits_.demand_resolution);
-    link_.send(kCmdServoSet, {static_cast<std::uint8_t>(i), demand});
+    link_.send(kScrtCmdServoSet, {static_cast<std::uint8_t>(i), demand});
     ++servo_sets_;
   }
 }
 
 void Scrtv4Client::service(double now_s) {
   for (const auto& frame : link_.receive_now()) {
-    if (frame.command != kCmdState) continue;
+    if (frame.command != kScrtCmdState) continue;
     if (frame.payload.size() < kServoCount * kStateBlockBytes) {
       ++short_state_frames_;  // DUNE would parse stale bytes; we refuse them
       continue;

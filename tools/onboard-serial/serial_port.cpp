@@ -38,6 +38,16 @@ speed_t termios_speed(int baud) {
 double monotonic_now_s() { return clock_s(CLOCK_MONOTONIC); }
 double wall_now_s() { return clock_s(CLOCK_REALTIME); }
 
+void sleep_until_monotonic_s(double t_s) {
+  if (t_s <= monotonic_now_s()) return;
+  timespec ts{};
+  const double whole = static_cast<double>(static_cast<long>(t_s));
+  ts.tv_sec = static_cast<time_t>(whole);
+  ts.tv_nsec = static_cast<long>((t_s - whole) * 1e9);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
 void sleep_s(double seconds) {
   if (seconds > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
 }

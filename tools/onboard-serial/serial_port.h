@@ -19,6 +19,8 @@ class DeviceError : public std::runtime_error {
 
 double monotonic_now_s();
 double wall_now_s();  // CLOCK_REALTIME, the clock of lauv-hil's truth.csv t_wall_s column
+// Sleeps until monotonic_now_s() reaches t_s (an absolute deadline: no drift over many periods).
+void sleep_until_monotonic_s(double t_s);
 
 class SerialPort {
  public:

@@ -69,17 +69,6 @@ class RawCanSocket {
   int fd_ = -1;
 };
 
-void sleep_until_monotonic(double t_s) {
-  while (true) {
-    const double left = t_s - monotonic_now_s();
-    if (left <= 0) return;
-    timespec ts{};
-    ts.tv_sec = static_cast<time_t>(left);
-    ts.tv_nsec = static_cast<long>((left - static_cast<double>(ts.tv_sec)) * 1e9);
-    nanosleep(&ts, nullptr);
-  }
-}
-
 }  // namespace
 
 nlohmann::ordered_json run_can_commander(const CanCommandSettings& s) {
@@ -110,7 +99,7 @@ nlohmann::ordered_json run_can_commander(const CanCommandSettings& s) {
   int sent = 0, failed = 0;
   const double t0 = monotonic_now_s() + 0.02;
   for (long k = 0; k < periods; ++k) {
-    sleep_until_monotonic(t0 + static_cast<double>(k) * period_s + phase(rng));
+    onboard_serial::sleep_until_monotonic_s(t0 + static_cast<double>(k) * period_s + phase(rng));
     can::CanFrame f = can::make_frame(command);
     can::encode(command.signal("RpmSetpoint"), s.rpm, f.data.data());
     can::encode(command.signal("Enable"), 1, f.data.data());

@@ -20,17 +20,6 @@ namespace {
 
 using onboard_serial::monotonic_now_s;
 
-void sleep_until_monotonic(double t_s) {
-  const double now = monotonic_now_s();
-  if (t_s <= now) return;
-  timespec ts{};
-  const double whole = static_cast<double>(static_cast<long>(t_s));
-  ts.tv_sec = static_cast<time_t>(whole);
-  ts.tv_nsec = static_cast<long>((t_s - whole) * 1e9);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
-
 // One reply as it arrived.
 struct Reply {
   std::vector<std::uint8_t> bytes;
@@ -86,7 +75,7 @@ nlohmann::ordered_json run_serial_poller(const SerialPollSettings& s) {
     answered = whole_cc_reply(read_reply(fd, kReplyBytes, monotonic_now_s() + 0.1));
   }
   if (!answered) throw std::runtime_error(fmt::format("{}: no whole CC reply within {} s", s.tty, s.boot_timeout_s));
-  sleep_until_monotonic(monotonic_now_s() + 0.05);  // let a late tail of that reply arrive, then drop it
+  onboard_serial::sleep_until_monotonic_s(monotonic_now_s() + 0.05);  // let a late tail of that reply arrive, then drop it
   port.flush_input();
 
   std::mt19937_64 rng(s.seed);
@@ -104,7 +93,7 @@ nlohmann::ordered_json run_serial_poller(const SerialPollSettings& s) {
       ++skipped;
       continue;
     }
-    sleep_until_monotonic(t_poll);
+    onboard_serial::sleep_until_monotonic_s(t_poll);
     port.write_all(poll_cc);
     const double t_written = monotonic_now_s();
     ++sent;
