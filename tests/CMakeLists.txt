@@ -161,6 +161,10 @@ add_test(NAME e2e_replay_enobufs COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/replay_enobufs.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
   $<TARGET_FILE:lauv_sendmmsg_enobufs>)
 set_tests_properties(e2e_replay_enobufs PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+# issue 14: replay --speedup 4 --rt: the recorded frames in a quarter of the wall time.
+add_test(NAME e2e_replay_pacing COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/replay_pacing.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
+set_tests_properties(e2e_replay_pacing PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
 # issue 14: the CAN controller's state from error frames put on vcan0 (events, status, summary).
 add_test(NAME e2e_can_controller_state COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_controller_state.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)

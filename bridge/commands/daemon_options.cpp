@@ -1,7 +1,12 @@
 #include "commands/daemon_options.h"
 
+#include <sched.h>
+
+#include <fmt/format.h>
+
 #include "commands/cli_checks.h"
 #include "control/loopback_address.h"
+#include "devices/device_registry.h"
 
 namespace lauv::bridge {
 
@@ -30,6 +35,42 @@ void apply_daemon_options(const DaemonArgs& args, RunOptions& run) {
   run.scenario_files = args.scenarios;
   run.control_socket = args.control_socket;
   run.control_tcp = args.control_tcp;
+}
+
+CLI::Option* add_pacing_options(CLI::App& cmd, PacingArgs& args) {
+  CLI::Option* speedup =
+      cmd.add_option("--speedup", args.speedup,
+                     "real time at F x the vehicle's pace, 0.1..100 (virtual time, twins' periods and byte pacing scale; "
+                     "the on-board software must run at the same factor)")
+          ->check(finite_in(0.1, 100.0, ""));
+  // issue 6 (timing): the OS side of real time (bridge/time/realtime_setup.h).
+  auto* rt_flag = cmd.add_flag("--rt", args.rt,
+                               "real-time scheduling for bench HIL: SCHED_FIFO (--rt-priority) and mlockall; "
+                               "a clear warning and the run goes on where the OS refuses");
+  cmd.add_option("--rt-priority", args.rt_priority, "SCHED_FIFO priority with --rt (1..99)")
+      ->check(CLI::Range(1, 99))
+      ->needs(rt_flag)
+      ->capture_default_str();
+  cmd.add_option("--cpu", args.cpu, "pin the bridge to this CPU (sched_setaffinity; e.g. one kept free with isolcpus=)")
+      ->check(CLI::Range(0, CPU_SETSIZE - 1));  // what a cpu_set_t holds
+  return speedup;
+}
+
+void apply_pacing_options(const PacingArgs& args, const WorldConfig& world, RunOptions& run) {
+  // A real UART carries its baud rate in wall time: F times the device's bytes do not fit.
+  if (args.speedup > 1.0)
+    for (const auto& v : world.vehicles)
+      for (const DeviceEntry* e : wired_devices(v.config))
+        if (e->bus == DeviceBus::kSerial && e->serial_wiring(v.config).link == "serial")
+          throw CLI::ValidationError("--speedup",
+                                     fmt::format("{} needs every serial line to run {} x faster, but {} is a real UART "
+                                                 "(serial.devices.{}.link: serial, {}) at its baud rate; use a pty or tcp link, or "
+                                                 "--speedup <= 1",
+                                                 args.speedup, args.speedup, e->id, e->key, e->serial_wiring(v.config).path));
+  run.speedup = args.speedup;
+  run.rt.fifo_and_lock = args.rt;
+  run.rt.priority = args.rt_priority;
+  run.rt.cpu = args.cpu;
 }
 
 }  // namespace lauv::bridge

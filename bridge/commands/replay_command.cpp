@@ -35,6 +35,7 @@ struct Options {
   bool realtime = false;
   bool fast = false;
   DaemonArgs daemon;
+  PacingArgs pacing;
   std::optional<std::uint64_t> seed;
 };
 
@@ -86,11 +87,14 @@ int replay(const Options& opt) {
                off.empty() ? "none" : fmt::format("{}", fmt::join(off, ", ")));
   }
 
+  WorldConfig world;
+  world.vehicles.push_back(WorldVehicle{"", std::move(config)});
   RunOptions run;
   run.realtime = true;
   apply_daemon_options(opt.daemon, run);
+  apply_pacing_options(opt.pacing, world, run);
   run.replay = std::move(schedule);
-  HilRunner runner(std::move(config), run);
+  HilRunner runner(std::move(world), run);
   return runner.run();
 }
 
@@ -124,6 +128,7 @@ void add_replay_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", opt->seed, "run seed for every random stream, faults included (default: the config's)")
       ->check(whole_number_64());
   add_daemon_options(*cmd, opt->daemon, "; the twins go on after the log ends", "faults act on the live twins only");
+  add_pacing_options(*cmd, opt->pacing);  // --speedup F: the log's times pass F times faster too
   cmd->callback([opt, &exit_code] {
     if (opt->fast)
       throw CLI::ValidationError("--fast", "replay runs in real time only: the recorded times are wall-clock times on a live "

@@ -25,12 +25,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
     std::string can;
     bool realtime = false;
     bool fast = false;
-    double speedup = 1.0;
     DaemonArgs daemon;
+    PacingArgs pacing;
     std::optional<std::uint64_t> seed;
-    bool rt = false;            // issue 6 (timing)
-    int rt_priority = 80;
-    std::optional<int> cpu;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("run", "Be the LAUV's hardware: physics + device twins on SocketCAN and serial lines");
@@ -46,24 +43,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto* rt = cmd->add_flag("--realtime", opt->realtime, "pace virtual time to the wall clock (the default)");
   auto* fast = cmd->add_flag("--fast", opt->fast, "no pacing: as fast as the CPU goes (tests, Monte Carlo)");
   rt->excludes(fast);
-  cmd->add_option("--speedup", opt->speedup,
-                  "real time at F x the vehicle's pace, 0.1..100 (virtual time, twins' periods and byte pacing scale; "
-                  "the on-board software must run at the same factor)")
-      ->check(finite_in(0.1, 100.0, ""))
-      ->excludes(fast);
   cmd->add_option("--seed", opt->seed, "run seed for every random stream, faults included (default: the config's)")
       ->check(whole_number_64());
   add_daemon_options(*cmd, opt->daemon, "", "see config/scenarios/");
-  // issue 6 (timing): the OS side of real time (bridge/time/realtime_setup.h).
-  auto* rt_flag = cmd->add_flag("--rt", opt->rt,
-                                "real-time scheduling for bench HIL: SCHED_FIFO (--rt-priority) and mlockall; "
-                                "a clear warning and the run goes on where the OS refuses");
-  cmd->add_option("--rt-priority", opt->rt_priority, "SCHED_FIFO priority with --rt (1..99)")
-      ->check(CLI::Range(1, 99))
-      ->needs(rt_flag)
-      ->capture_default_str();
-  cmd->add_option("--cpu", opt->cpu, "pin the bridge to this CPU (sched_setaffinity; e.g. one kept free with isolcpus=)")
-      ->check(CLI::Range(0, CPU_SETSIZE - 1));  // what a cpu_set_t holds
+  add_pacing_options(*cmd, opt->pacing)->excludes(fast);
   cmd->callback([opt, &exit_code] {
     const std::vector<ConfigOverride> overrides = parse_overrides(opt->overrides);
     WorldConfig world_config;
@@ -80,21 +63,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
     }
     RunOptions run;
     run.realtime = !opt->fast;
-    run.speedup = opt->speedup;
-    // A real UART carries its baud rate in wall time: F times the device's bytes do not fit.
-    if (opt->speedup > 1.0)
-      for (const auto& v : world_config.vehicles)
-        for (const DeviceEntry* e : wired_devices(v.config))
-          if (e->bus == DeviceBus::kSerial && e->serial_wiring(v.config).link == "serial")
-            throw CLI::ValidationError("--speedup",
-                                       fmt::format("{} needs every serial line to run {} x faster, but {} is a real UART "
-                                                   "(serial.devices.{}.link: serial, {}) at its baud rate; use a pty or tcp link, or "
-                                                   "--speedup <= 1",
-                                                   opt->speedup, opt->speedup, e->id, e->key, e->serial_wiring(v.config).path));
     apply_daemon_options(opt->daemon, run);
-    run.rt.fifo_and_lock = opt->rt;
-    run.rt.priority = opt->rt_priority;
-    run.rt.cpu = opt->cpu;
+    apply_pacing_options(opt->pacing, world_config, run);
     HilRunner runner(std::move(world_config), run);
     exit_code = runner.run();
   });

@@ -299,6 +299,20 @@ void CanBusRuntime::flush_outgoing() {
   outgoing_.clear();
 }
 
+std::optional<nlohmann::ordered_json> CanBusRuntime::replay_status() const {
+  if (!replay_) return std::nullopt;
+  const auto waiting = std::count_if(retry_waiting_.begin(), retry_waiting_.end(), [](const WaitingFrame& w) { return w.replayed; });
+  return nlohmann::ordered_json{{"nodes", replay_->nodes()},
+                                {"pass", replay_->passes_started()},
+                                {"frames_per_pass", replay_->entries().size()},
+                                {"replayed_frames", replay_counters_.sent},
+                                {"not_sent", replay_counters_.not_sent},
+                                {"waiting", waiting},
+                                {"late", replay_counters_.late},
+                                {"max_late_s", replay_counters_.max_late_s},
+                                {"actuator_updates", replay_counters_.actuator_updates}};
+}
+
 // A recorded frame went (at once or from the retry queue: in order either way), or never did.
 void CanBusRuntime::count_replayed(bool sent, double t_s) {
   if (!sent) {
@@ -413,8 +427,7 @@ void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
                    {"passes", replay_->passes_started()},
                    {"replayed_frames", replay_counters_.sent},
                    {"not_sent", replay_counters_.not_sent},
-                   {"waiting", std::count_if(retry_waiting_.begin(), retry_waiting_.end(),
-                                             [](const WaitingFrame& w) { return w.replayed; })},
+                   {"waiting", replay_status()->at("waiting")},
                    {"late", replay_counters_.late},
                    {"late_threshold_s", kReplayLate_s},
                    {"max_late_s", replay_counters_.max_late_s},

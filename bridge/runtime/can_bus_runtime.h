@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <queue>
 #include <string>
 #include <unordered_map>
@@ -76,6 +77,8 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   // nodes the run does not wire). Set before start.
   void set_replay(std::shared_ptr<ReplaySchedule> schedule);
   const ReplayCounters& replay_counters() const { return replay_counters_; }
+  // `ctl status` while replaying: the pass, the frames replayed, refused, waiting and late so far.
+  std::optional<nlohmann::ordered_json> replay_status() const;
   // A replayed frame sent later than this after its time is late (counted, the worst kept).
   static constexpr double kReplayLate_s = 0.002;
 

@@ -68,6 +68,8 @@ nlohmann::ordered_json VehicleRunner::status_json(const WorldRunInfo& info, doub
                                   {"events_suppressed", device_events_->suppressed()},
                                   {"faults_active", active},
                                   {"faults_total", faults_->faults().size()}});
+  if (can_ != nullptr)
+    if (auto replay = can_->replay_status()) j["replay"] = std::move(*replay);
   return j;
 }
 
