@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # tools_help_test.sh SOURCE_DIR: every script in tools/ answers --help and -h with its usage
 # (exit 0, stdout starting "usage: ...NAME") instead of starting its job: the programs a job
-# would start (cmake, apt-get, sudo, dpkg-query, gnuplot, linux, ip, modprobe, cyclictest, clang)
+# would start (cmake, apt-get, sudo, dpkg-query, gnuplot, linux, ip, modprobe, cyclictest, clang, debootstrap)
 # are stubs on PATH that log being called, and that log must stay empty.
 set -uo pipefail
 source_dir=$(cd "$1" && pwd)
@@ -10,7 +10,7 @@ source "$here/check.sh"
 tmp=$(mktemp -d /tmp/lauv-tools-help.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 mkdir "$tmp/stubs"
-for program in cmake ctest apt-get sudo dpkg-query gnuplot linux ip modprobe insmod cyclictest clang clang++ stress-ng; do
+for program in cmake ctest apt-get sudo dpkg-query gnuplot linux ip modprobe insmod cyclictest clang clang++ stress-ng debootstrap chroot mount; do
   printf '#!/bin/sh\necho "%s $*" >>"%s/started"\nexit 99\n' "$program" "$tmp" >"$tmp/stubs/$program"
   chmod +x "$tmp/stubs/$program"
 done
