@@ -43,7 +43,10 @@ VehicleRunner::VehicleRunner(std::string name, BridgeConfig config, boost::asio:
     runtimes_.push_back(std::move(can));
   }
   if (config_.devices_on == "serial" || config_.devices_on == "both")
-    for (auto& port : make_serial_ports(config_, io, logs_->folder(), *context_)) runtimes_.push_back(std::move(port));
+    for (auto& port : make_serial_ports(config_, io, logs_->folder(), *context_)) {
+      if (auto* modem = dynamic_cast<shim::MicroModemTwin*>(&port->twin())) micromodems_.push_back(modem);
+      runtimes_.push_back(std::move(port));
+    }
   build_faults();
 }
 
@@ -118,21 +121,10 @@ void VehicleRunner::end_step(double dt_s) {
   logs_->truth(s.time_s, clock_.wall_at_s(s.time_s), s, simulation.actuators());
 }
 
-std::vector<shim::MicroModemTwin*> VehicleRunner::micromodems() {
-  std::vector<shim::MicroModemTwin*> modems;
-  for (auto& runtime : runtimes_)
-    if (auto* port = dynamic_cast<SerialPortRuntime*>(runtime.get()))
-      if (auto* modem = dynamic_cast<shim::MicroModemTwin*>(&port->twin())) modems.push_back(modem);
-  return modems;
-}
-
-std::optional<shim::AcousticPeer> VehicleRunner::acoustic_identity() {
-  const auto modems = micromodems();
-  if (modems.empty()) return std::nullopt;
-  const auto& p = config_.serial.umodem_params;
-  const sim::VehicleState& s = world_.vehicle(index_).state();
-  return shim::AcousticPeer{name_, modems.front()->address(),
-                            s.position_ned_m + s.body_to_earth * sim::Vector3(p.transducer_x_m, p.transducer_y_m, p.transducer_z_m)};
+std::optional<shim::AcousticPeer> VehicleRunner::acoustic_identity() const {
+  if (micromodems_.empty()) return std::nullopt;
+  const shim::MicroModemTwin& modem = *micromodems_.front();
+  return shim::AcousticPeer{name_, modem.address(), modem.transducer_ned_m(world_.vehicle(index_).state())};
 }
 
 void VehicleRunner::flush_logs() {

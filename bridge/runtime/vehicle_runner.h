@@ -86,8 +86,8 @@ class VehicleRunner : public DeviceWorldSource {
   // The acoustic world: the other vehicles' modems (set by the world each step), this
   // vehicle's modems (for the peers list and the pings between vehicles).
   void set_acoustic_peers(std::vector<shim::AcousticPeer> peers) { peers_ = std::move(peers); }
-  std::vector<shim::MicroModemTwin*> micromodems();
-  std::optional<shim::AcousticPeer> acoustic_identity();  // the first Micro-Modem: address and transducer now
+  const std::vector<shim::MicroModemTwin*>& micromodems() const { return micromodems_; }
+  std::optional<shim::AcousticPeer> acoustic_identity() const;  // the first Micro-Modem: address and transducer now
 
   // DeviceWorldSource, for the runtimes.
   shim::DeviceWorld world_for(const std::string& device) override;
@@ -131,6 +131,7 @@ class VehicleRunner : public DeviceWorldSource {
   std::unique_ptr<RuntimeContext> context_;
   CanBusRuntime* can_ = nullptr;  // in runtimes_, when CAN twins are wired
   std::vector<std::unique_ptr<BusRuntime>> runtimes_;
+  std::vector<shim::MicroModemTwin*> micromodems_;  // the serial runtimes' Micro-Modem twins (world acoustics)
   std::unique_ptr<FaultEngine> faults_;
 };
 

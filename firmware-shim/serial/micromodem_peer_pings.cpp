@@ -39,7 +39,7 @@ void MicroModemTwin::start_peer_ping(const AcousticPeer& peer, int source_addres
 void MicroModemTwin::advance_peer_pings(double t_s, const DeviceWorld& world) {
   next_sample_.valid = true;
   next_sample_.t_s = t_s;
-  next_sample_.transducer_ned_m = transducer_ned_m(world);
+  next_sample_.transducer_ned_m = transducer_ned_m(world.truth);
   next_sample_.peers.assign(world.acoustic_peers.begin(), world.acoustic_peers.end());
   // The first sample, or time going back: this step alone is the segment.
   const bool segment_known = last_sample_.valid && last_sample_.t_s <= t_s;

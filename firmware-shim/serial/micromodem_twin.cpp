@@ -147,9 +147,9 @@ void MicroModemTwin::reply_error(double t_s, int code, const std::string& text) 
   queue(t_s + params_.reply_latency_s, fmt::format("CAERR,{},NMEA,{},{}", hhmmss(t_s, 0), code, text));
 }
 
-sim::Vector3 MicroModemTwin::transducer_ned_m(const DeviceWorld& world) const {
+sim::Vector3 MicroModemTwin::transducer_ned_m(const sim::VehicleState& truth) const {
   const sim::Vector3 offset(params_.transducer_x_m, params_.transducer_y_m, params_.transducer_z_m);
-  return world.truth.position_ned_m + world.truth.body_to_earth * offset;
+  return truth.position_ned_m + truth.body_to_earth * offset;
 }
 
 double MicroModemTwin::acoustic_start_s(double t_s) const { return std::max(t_s, channel_free_s_); }
@@ -276,7 +276,7 @@ void MicroModemTwin::propagate(AcousticReply& r, double t_s, double dt_s, const 
   if (r.beacon_id < 0 || r.lost || r.arrived) return;
   const double t_end = t_s + dt_s;
   const double c = std::max(1.0, world.environment.sound_speed_m_s);
-  const sim::Vector3 transducer = transducer_ned_m(world);
+  const sim::Vector3 transducer = transducer_ned_m(world.truth);
   if (!r.launched) {
     if (r.t_query_s >= t_end) return;
     const double outbound_m = (r.beacon_ned_m - transducer).norm();

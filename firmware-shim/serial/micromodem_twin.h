@@ -151,6 +151,8 @@ class MicroModemTwin : public SerialTwin {
   std::vector<PingDelivery> take_pings_delivered();
 
   int address() const;
+  // Where the transducer is when the vehicle is in this state (its body offset from the CB).
+  sim::Vector3 transducer_ned_m(const sim::VehicleState& truth) const;
   const std::map<std::string, long>& nvram() const { return nvram_; }
   static constexpr const char* kFirmwareVersion = "0.93.0.30";
 
@@ -212,7 +214,6 @@ class MicroModemTwin : public SerialTwin {
   void advance_peer_pings(double t_s, const DeviceWorld& world);
   void follow_peer_ping(PeerPing& ping, const AcousticSample& from, const AcousticSample& to, double c_m_s);
   void propagate(AcousticReply& reply, double t_s, double dt_s, const DeviceWorld& world) const;
-  sim::Vector3 transducer_ned_m(const DeviceWorld& world) const;
   double acoustic_start_s(double t_s) const;  // the channel is free (one transmission at a time)
   void schedule_transmission(double t_s, double tx_delay_s, double duration_s, int nbytes);
 

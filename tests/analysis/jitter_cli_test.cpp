@@ -12,18 +12,14 @@
 #include "logging/pcapng_blocks.h"
 #include "run_command.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/lauv-jitter-" + name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-jitter-" + name); }
 
-void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using lauv::test::write_file;
 
 // AHRS_Euler (0x020, 20 ms) for 1 s with frames 10 and 11 lost (one 60 ms gap) and one extra
 // frame 3 ms after frame 30 (a burst); OBC_LblPingReq (0x012) / LBL_Range (0x060) pairs with
@@ -59,7 +55,7 @@ std::string jitter(const std::string& args) { return binary_path("lauv-hil") + "
 
 TEST(JitterCli, JsonReportOfASyntheticCapture) {
   const std::string dir = fresh_dir("json");
-  write(dir + "/can.log", synthetic_capture());
+  write_file(dir + "/can.log", synthetic_capture());
   const auto r = run_command(jitter(fmt::format("{}/can.log --dbc {} --json --pair OBC_LblPingReq:LBL_Range", dir,
                                                 source_path("can-defs/lauv.dbc"))));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -119,7 +115,7 @@ TEST(JitterCli, JsonReportOfASyntheticCapture) {
 
 TEST(JitterCli, TableNamesMessagesAndTheBusLoad) {
   const std::string dir = fresh_dir("table");
-  write(dir + "/can.log", synthetic_capture());
+  write_file(dir + "/can.log", synthetic_capture());
   const auto r = run_command(jitter(fmt::format("{}/can.log --dbc {} --bitrate 250000", dir, source_path("can-defs/lauv.dbc"))));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("AHRS_Euler"), std::string::npos) << r.out;
@@ -133,7 +129,7 @@ TEST(JitterCli, TableNamesMessagesAndTheBusLoad) {
 TEST(JitterCli, MalformedLineNamesFileAndLineUnlessSkipped) {
   const std::string dir = fresh_dir("malformed");
   const std::string log = dir + "/bad.log";
-  write(log, "(1.000000) vcan0 020#00\n(1.020000) vcan0 020#00\n(1.040000) vcan0 020#0\n(1.060000) vcan0 020#00\n");
+  write_file(log, "(1.000000) vcan0 020#00\n(1.020000) vcan0 020#00\n(1.040000) vcan0 020#0\n(1.060000) vcan0 020#00\n");
   const auto r = run_command(jitter(log));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find(log + ":3:"), std::string::npos) << r.err;
@@ -181,7 +177,7 @@ TEST(JitterCli, MissingFileAndBadArguments) {
   EXPECT_NE(missing.err.find("/nonexistent/can.log: no such file"), std::string::npos) << missing.err;
 
   const std::string dir = fresh_dir("args");
-  write(dir + "/can.log", synthetic_capture());
+  write_file(dir + "/can.log", synthetic_capture());
   const auto bad_pair = run_command(jitter(dir + "/can.log --pair LBL_Range"));
   EXPECT_EQ(bad_pair.exit_code, 2);
   EXPECT_NE(bad_pair.err.find("REQUEST:REPLY"), std::string::npos) << bad_pair.err;
@@ -196,7 +192,7 @@ TEST(JitterCli, MissingFileAndBadArguments) {
 TEST(JitterCli, PngPlotsPerMessage) {
   if (bridge::analysis::find_gnuplot().empty()) GTEST_SKIP() << "gnuplot not installed";
   const std::string dir = fresh_dir("png");
-  write(dir + "/can.log", synthetic_capture());
+  write_file(dir + "/can.log", synthetic_capture());
   const auto r = run_command(jitter(fmt::format("{0}/can.log --dbc {1} --png {0}/plots", dir, source_path("can-defs/lauv.dbc"))));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("wrote 8 plots"), std::string::npos) << r.out;  // 4 messages x (histogram, period)
@@ -213,7 +209,7 @@ TEST(JitterCli, PngPlotsPerMessage) {
 
 TEST(JitterCli, PngWithoutGnuplotIsAClearError) {
   const std::string dir = fresh_dir("nognuplot");
-  write(dir + "/can.log", synthetic_capture());
+  write_file(dir + "/can.log", synthetic_capture());
   const auto r = run_command(fmt::format("PATH=/nonexistent {} {}/can.log --png {}/plots", jitter(""), dir, dir));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("needs gnuplot"), std::string::npos) << r.err;

@@ -14,23 +14,14 @@
 #include "analysis/timing_file.h"
 #include "run_command.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::bridge {
 namespace {
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/lauv-timing-" + name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-timing-" + name); }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using lauv::test::read_file;
 
 TEST(LatencyHistogramBuckets, EdgesAreContiguousAndHitsSumToTheCount) {
   LatencyHistogram h;
@@ -79,7 +70,7 @@ TEST(TimingReport, WritesJsonAndCsvWithNonEmptyBucketsOnly) {
   const std::string dir = fresh_dir("write");
   TwoMetrics m;
   write_timing_files(dir, {{"step_lateness", &m.lateness}, {"step_compute", &m.compute}}, {{"steps", 100}, {"overruns", 2}});
-  const auto j = nlohmann::json::parse(slurp(dir + "/timing.json"));
+  const auto j = nlohmann::json::parse(read_file(dir + "/timing.json"));
   ASSERT_TRUE(j["metrics"].is_object());
   ASSERT_EQ(j["metrics"].size(), 2u);
   const auto& lateness = j["metrics"]["step_lateness"];
@@ -100,7 +91,7 @@ TEST(TimingReport, WritesJsonAndCsvWithNonEmptyBucketsOnly) {
   EXPECT_EQ(j["counters"]["steps"], 100);
   EXPECT_EQ(j["counters"]["overruns"], 2);
 
-  const std::string csv = slurp(dir + "/timing.csv");
+  const std::string csv = read_file(dir + "/timing.csv");
   std::istringstream lines(csv);
   std::string line;
   std::getline(lines, line);

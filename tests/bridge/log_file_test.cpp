@@ -18,25 +18,16 @@
 
 #include "logging/log_file.h"
 #include "logging/run_logs.h"
+#include "test_files.h"
 
 namespace lauv::bridge {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/lauv-log-file-" + name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-log-file-" + name); }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using lauv::test::read_file;
 
 TEST(LogFile, WritesExactlyTheBytesAppendedInOrder) {
   const std::string dir = fresh_dir("exact");

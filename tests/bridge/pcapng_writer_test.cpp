@@ -17,6 +17,7 @@
 #include "logging/can_pcap_log.h"
 #include "logging/pcapng_blocks.h"
 #include "logging/run_logs.h"
+#include "test_files.h"
 
 namespace lauv::bridge {
 namespace {
@@ -45,12 +46,7 @@ can::CanFrame frame(std::uint32_t id, std::vector<std::uint8_t> data, bool exten
   return f;
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using lauv::test::read_file;
 
 TEST(PcapngBlocks, SectionHeaderIsLittleEndianVersion1WithTheApplication) {
   std::string out;

@@ -11,6 +11,7 @@
 
 #include "run_command.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
@@ -20,18 +21,9 @@ namespace fs = std::filesystem;
 std::string lauv_hil() { return binary_path("lauv-hil") + " "; }
 
 // A fresh folder per test (ctest runs the tests of this binary in parallel processes).
-std::string fresh_dir() {
-  const std::string dir = (fs::path(::testing::TempDir()) / ("lauv-config-files-" + std::string(::testing::UnitTest::GetInstance()
-                                                                                        ->current_test_info()
-                                                                                        ->name())))
-                              .lexically_normal()
-                              .string();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string fresh_dir() { return lauv::test::fresh_test_dir("lauv-config-files-" + lauv::test::current_test_name()); }
 
-void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using lauv::test::write_file;
 
 int count_of(const std::string& text, const std::string& needle) {
   int n = 0;
@@ -41,7 +33,7 @@ int count_of(const std::string& text, const std::string& needle) {
 
 TEST(ConfigExtends, AFileExtendingItselfIsACycleNotACrash) {
   const std::string dir = fresh_dir();
-  write(dir + "/self.yaml", "extends: self.yaml\n");
+  write_file(dir + "/self.yaml", "extends: self.yaml\n");
   const auto r = run_command(lauv_hil() + "config --check " + dir + "/self.yaml");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(fmt::format("config error: {0}/self.yaml:1: 'extends': a cycle of extends: {0}/self.yaml -> {0}/self.yaml",
@@ -52,8 +44,8 @@ TEST(ConfigExtends, AFileExtendingItselfIsACycleNotACrash) {
 
 TEST(ConfigExtends, TwoFilesExtendingEachOtherAreACycle) {
   const std::string dir = fresh_dir();
-  write(dir + "/a.yaml", "# a\nextends: b.yaml\n");
-  write(dir + "/b.yaml", "extends: ./a.yaml\n");  // another spelling of the same file
+  write_file(dir + "/a.yaml", "# a\nextends: b.yaml\n");
+  write_file(dir + "/b.yaml", "extends: ./a.yaml\n");  // another spelling of the same file
   for (const char* via : {"config --check", "trim --delta-s 0.01 --config", "sim --config", "run --fast --config"}) {
     const auto r = run_command(lauv_hil() + via + " " + dir + "/a.yaml");
     EXPECT_EQ(r.exit_code, 2) << via << "\n" << r.err;
@@ -68,7 +60,7 @@ TEST(ConfigExtends, ALongLegalChainIsReadOnceEachAndTooLongIsAnError) {
   fs::copy_file(source_path("config/lauv.yaml"), dir + "/level0.yaml");
   // 16 files in all: level15 -> level14 -> ... -> level0 (the complete config).
   for (int i = 1; i <= 15; ++i)
-    write(fmt::format("{}/level{}.yaml", dir, i), fmt::format("extends: level{}.yaml\nsimulation:\n  seed: {}\n", i - 1, i));
+    write_file(fmt::format("{}/level{}.yaml", dir, i), fmt::format("extends: level{}.yaml\nsimulation:\n  seed: {}\n", i - 1, i));
   auto r = run_command(lauv_hil() + "config --check " + dir + "/level15.yaml");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (int i = 0; i <= 15; ++i) EXPECT_EQ(count_of(r.out, fmt::format("/level{}.yaml", i)), i == 15 ? 2 : 1) << r.out;
@@ -77,7 +69,7 @@ TEST(ConfigExtends, ALongLegalChainIsReadOnceEachAndTooLongIsAnError) {
   r = run_command(lauv_hil() + "sim --duration 0.01 --json --config " + dir + "/level15.yaml");
   EXPECT_EQ(r.exit_code, 0) << r.err;
 
-  write(dir + "/level16.yaml", "extends: level15.yaml\n");
+  write_file(dir + "/level16.yaml", "extends: level15.yaml\n");
   r = run_command(lauv_hil() + "config --check " + dir + "/level16.yaml");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("'extends': more than 16 files in the chain of extends: " + dir + "/level16.yaml -> " + dir +
@@ -89,7 +81,7 @@ TEST(ConfigExtends, ALongLegalChainIsReadOnceEachAndTooLongIsAnError) {
 TEST(ConfigExtends, AMissingOrFolderBaseNamesTheLine) {
   const std::string dir = fresh_dir();
   fs::create_directories(dir + "/sub");
-  write(dir + "/top.yaml", "\nextends: sub\n");
+  write_file(dir + "/top.yaml", "\nextends: sub\n");
   const auto r = run_command(lauv_hil() + "config --check " + dir + "/top.yaml");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(dir + "/top.yaml:2: 'extends': not a file: " + dir + "/sub"), std::string::npos) << r.err;
@@ -119,8 +111,8 @@ const char* const kAliasBomb =
 
 TEST(ConfigFile, AliasesAreRefusedWithTheirLine) {
   const std::string dir = fresh_dir();
-  write(dir + "/bomb.yaml", std::string("extends: ") + source_path("config/lauv.yaml") + "\n" + kAliasBomb);
-  write(dir + "/self.yaml", "extends: " + source_path("config/lauv.yaml") + "\nvehicle: &v\n  name: *v\n");
+  write_file(dir + "/bomb.yaml", std::string("extends: ") + source_path("config/lauv.yaml") + "\n" + kAliasBomb);
+  write_file(dir + "/self.yaml", "extends: " + source_path("config/lauv.yaml") + "\nvehicle: &v\n  name: *v\n");
   auto r = run_command(lauv_hil() + "config --check " + dir + "/bomb.yaml");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(dir + "/bomb.yaml:3: a YAML alias (*name) is not accepted"), std::string::npos) << r.err;
@@ -128,7 +120,7 @@ TEST(ConfigFile, AliasesAreRefusedWithTheirLine) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(dir + "/self.yaml:3: a YAML alias (*name) is not accepted"), std::string::npos) << r.err;
   // A scenario file too.
-  write(dir + "/scenario.yaml", "faults:\n  - &f {kind: drop, target: {link: can}, params: {probability: 0.5}}\n  - *f\n");
+  write_file(dir + "/scenario.yaml", "faults:\n  - &f {kind: drop, target: {link: can}, params: {probability: 0.5}}\n  - *f\n");
   r = run_command(lauv_hil() + "run --fast --duration 1 --set devices_on=serial --set serial.tty_dir=" + dir +
                   "/tty --log-dir " + dir + "/run --control none --scenario " + dir + "/scenario.yaml --config " +
                   source_path("config/lauv.yaml"));
@@ -138,7 +130,7 @@ TEST(ConfigFile, AliasesAreRefusedWithTheirLine) {
 
 TEST(ConfigFile, DeepNestingOrAnEndlessFileIsAClearError) {
   const std::string dir = fresh_dir();
-  write(dir + "/deep.yaml", "extends: " + source_path("config/lauv.yaml") + "\nvehicle: " + std::string(5000, '[') +
+  write_file(dir + "/deep.yaml", "extends: " + source_path("config/lauv.yaml") + "\nvehicle: " + std::string(5000, '[') +
                                 std::string(5000, ']') + "\n");
   auto r = run_command(lauv_hil() + "config --check " + dir + "/deep.yaml");
   EXPECT_EQ(r.exit_code, 2) << r.err;
@@ -146,7 +138,7 @@ TEST(ConfigFile, DeepNestingOrAnEndlessFileIsAClearError) {
   r = run_command(lauv_hil() + "config --check /dev/zero");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_EQ(r.err, "config error: /dev/zero:0: larger than 16 MiB: not a file lauv-hil reads\n");
-  write(dir + "/zero.yaml", "extends: /dev/zero\n");
+  write_file(dir + "/zero.yaml", "extends: /dev/zero\n");
   r = run_command(lauv_hil() + "config --check " + dir + "/zero.yaml");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(dir + "/zero.yaml:1: 'extends': not a file: /dev/zero"), std::string::npos) << r.err;
@@ -154,7 +146,7 @@ TEST(ConfigFile, DeepNestingOrAnEndlessFileIsAClearError) {
 
 TEST(ConfigFile, AnUnknownKeyAddedByAnExtendingFileNamesItsLine) {
   const std::string dir = fresh_dir();
-  write(dir + "/merge.yaml", "extends: " + source_path("config/lauv.yaml") + "\n\n<<: {a: 1}\n");
+  write_file(dir + "/merge.yaml", "extends: " + source_path("config/lauv.yaml") + "\n\n<<: {a: 1}\n");
   const auto r = run_command(lauv_hil() + "config --check " + dir + "/merge.yaml");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(dir + "/merge.yaml:3: '<<': unknown key"), std::string::npos) << r.err;
@@ -162,7 +154,7 @@ TEST(ConfigFile, AnUnknownKeyAddedByAnExtendingFileNamesItsLine) {
 
 TEST(ConfigFile, AMappingUsedAsAKeyIsAnErrorNotAnAbort) {
   const std::string dir = fresh_dir();
-  write(dir + "/key.yaml", "extends: " + source_path("config/lauv.yaml") + "\n? [a, b]\n: 1\n");
+  write_file(dir + "/key.yaml", "extends: " + source_path("config/lauv.yaml") + "\n? [a, b]\n: 1\n");
   const auto r = run_command(lauv_hil() + "config --check " + dir + "/key.yaml");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(dir + "/key.yaml:2: a key must be a plain name"), std::string::npos) << r.err;
@@ -181,12 +173,12 @@ TEST(ConfigDbcPath, ARelativeDbcIsFoundNextToTheFileThatNamesIt) {
   fs::create_directories(dir + "/bus");
   fs::create_directories(dir + "/mine");
   fs::copy_file(source_path("can-defs/lauv.dbc"), dir + "/bus/bench.dbc");
-  write(dir + "/bus/base.yaml", "extends: " + source_path("config/lauv.yaml") + "\ncan:\n  dbc: bench.dbc\n");
-  write(dir + "/mine/top.yaml", "extends: ../bus/base.yaml\n");
+  write_file(dir + "/bus/base.yaml", "extends: " + source_path("config/lauv.yaml") + "\ncan:\n  dbc: bench.dbc\n");
+  write_file(dir + "/mine/top.yaml", "extends: ../bus/base.yaml\n");
   auto r = run_command(serial_run(dir, dir + "/mine/top.yaml"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
 
-  write(dir + "/mine/wrong.yaml", "extends: ../bus/base.yaml\ncan:\n  dbc: missing.dbc\n");
+  write_file(dir + "/mine/wrong.yaml", "extends: ../bus/base.yaml\ncan:\n  dbc: missing.dbc\n");
   r = run_command(serial_run(dir, dir + "/mine/wrong.yaml"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find(dir + "/mine/missing.dbc"), std::string::npos) << r.err;

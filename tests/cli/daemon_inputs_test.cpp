@@ -18,21 +18,14 @@
 #include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string fresh_dir() {
-  const std::string dir = (fs::path(::testing::TempDir()) /
-                           ("lauv-daemon-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name())))
-                              .lexically_normal()
-                              .string();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string fresh_dir() { return lauv::test::fresh_test_dir("lauv-daemon-" + lauv::test::current_test_name()); }
 
 std::vector<std::string> daemon_argv(const std::string& dir, const std::string& run_name) {
   return {binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--set", "devices_on=serial",
@@ -88,7 +81,7 @@ TEST(DaemonSignals, ASocketLeftBySigkillIsReplacedAtTheNextStart) {
   EXPECT_TRUE(fs::exists(dir + "/second/summary.json"));
 }
 
-void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using lauv::test::write_file;
 
 TEST(DaemonInputs, ScenarioCurrentAndLeakBeyondThePhysicsAreRefusedAtTheirLine) {
   const std::string dir = fresh_dir();
@@ -109,7 +102,7 @@ TEST(DaemonInputs, ScenarioCurrentAndLeakBeyondThePhysicsAreRefusedAtTheirLine) 
        "30 m is out of range [-2, 2]"},
   };
   for (const auto& c : cases) {
-    write(dir + "/s.yaml", fmt::format("name: limits\nfaults:\n  - {}\n", c.fault));
+    write_file(dir + "/s.yaml", fmt::format("name: limits\nfaults:\n  - {}\n", c.fault));
     const auto r = run_command(fmt::format("{} run --fast --duration 1 --config {} --set devices_on=serial --set "
                                            "serial.tty_dir={}/tty --log-dir {}/run --control none --scenario {}/s.yaml",
                                            binary_path("lauv-hil"), source_path("config/lauv.yaml"), dir, dir, dir));
@@ -118,7 +111,7 @@ TEST(DaemonInputs, ScenarioCurrentAndLeakBeyondThePhysicsAreRefusedAtTheirLine) 
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.fault << "\n" << r.err;
   }
   // The most the physics is allowed, together, for 20 s: no divergence.
-  write(dir + "/max.yaml",
+  write_file(dir + "/max.yaml",
         "faults:\n"
         "  - {kind: current, params: {current_ned_m_s: [3, 4, 0]}}\n"
         "  - {kind: leak, params: {rate_N_s: 100, max_N: 500, position_m: [2, 2, 2]}}\n");
@@ -132,7 +125,7 @@ TEST(DaemonInputs, LiveFaultsAndSetGoThroughTheSameLimits) {
   const std::string dir = fresh_dir();
   ChildProcess daemon(daemon_argv(dir, "run"), dir + "/daemon.out");
   ASSERT_TRUE(answers(dir, daemon)) << read_file(dir + "/daemon.out");
-  write(dir + "/leak.yaml", "kind: leak\nparams:\n  rate_N_s: 1e6\n  max_N: 50\n  position_m: [0, 0, 0]\n");
+  write_file(dir + "/leak.yaml", "kind: leak\nparams:\n  rate_N_s: 1e6\n  max_N: 50\n  position_m: [0, 0, 0]\n");
   auto r = run_command(ctl(dir, "add-fault --file " + dir + "/leak.yaml"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("'params.rate_N_s': fault 'leak': 1000000 is out of range [0, 100]"), std::string::npos) << r.err;
@@ -156,8 +149,8 @@ TEST(DaemonInputs, AliasesInAnAddFaultFileAreRefusedBeforeSending) {
   bomb += "  a: &a [x, x, x, x, x, x, x, x, x, x]\n";
   for (char c = 'b'; c <= 'z'; ++c)
     bomb += fmt::format("  {0}: &{0} [*{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}]\n", c, char(c - 1));
-  write(dir + "/bomb.yaml", bomb);
-  write(dir + "/self.yaml", "kind: drop\ntarget: &t {link: can, again: *t}\n");
+  write_file(dir + "/bomb.yaml", bomb);
+  write_file(dir + "/self.yaml", "kind: drop\ntarget: &t {link: can, again: *t}\n");
   // No daemon: the client refuses before it connects (a connection attempt would be exit 3).
   auto r = run_command(ctl(dir, "add-fault --file " + dir + "/bomb.yaml"));
   EXPECT_EQ(r.exit_code, 2) << r.err;

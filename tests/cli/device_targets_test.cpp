@@ -20,30 +20,18 @@
 #include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string fresh_dir() {
-  const std::string dir = (fs::path(::testing::TempDir()) /
-                           ("lauv-targets-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name())))
-                              .lexically_normal()
-                              .string();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string fresh_dir() { return lauv::test::fresh_test_dir("lauv-targets-" + lauv::test::current_test_name()); }
 
-void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using lauv::test::write_file;
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using lauv::test::read_file;
 
 // `lauv-hil run` with both buses wired, 4 s in fast mode, seed 3.
 std::string fast_run(const std::string& dir, const std::string& run_name, const std::string& extra) {
@@ -64,7 +52,7 @@ std::vector<std::string> marks_of(const std::string& faults_log, int fault_id) {
 
 TEST(DeviceTargets, AShortNameOfTwoWiredDevicesIsRefusedAtItsLineListingThem) {
   const std::string dir = fresh_dir();
-  write(dir + "/s.yaml",
+  write_file(dir + "/s.yaml",
         "name: tilt\n"
         "faults:\n"
         "  - name: roll-bias\n"
@@ -78,7 +66,7 @@ TEST(DeviceTargets, AShortNameOfTwoWiredDevicesIsRefusedAtItsLineListingThem) {
             std::string::npos)
       << r.err;
   // A name nothing in the run answers to: refused the same way, listing what the run has.
-  write(dir + "/none.yaml", "faults:\n  - {name: x, kind: silence, target: {device: sonar}}\n");
+  write_file(dir + "/none.yaml", "faults:\n  - {name: x, kind: silence, target: {device: sonar}}\n");
   const auto none = run_command(fast_run(dir, "none", "--scenario " + dir + "/none.yaml"));
   EXPECT_EQ(none.exit_code, 2) << none.err;
   EXPECT_NE(none.err.find(dir + "/none.yaml:2: fault 'x': this run has no device 'sonar' (it has: can/mcu, can/scu, can/ahrs, "
@@ -90,7 +78,7 @@ TEST(DeviceTargets, AShortNameOfTwoWiredDevicesIsRefusedAtItsLineListingThem) {
 
 TEST(DeviceTargets, TheFullIdReachesItsOneDeviceAndAnOldNameWorksWhereItIsUnique) {
   const std::string dir = fresh_dir();
-  write(dir + "/ids.yaml",
+  write_file(dir + "/ids.yaml",
         "faults:\n"
         "  - {name: nmea-garbage, kind: garbage, target: {device: serial/gps}, params: {rate_hz: 10}, trigger: {at_s: 1}}\n"
         "  - {name: can-gps-drop, kind: drop, target: {device: can/gps}, params: {probability: 1}, trigger: {at_s: 1}}\n");
@@ -106,7 +94,7 @@ TEST(DeviceTargets, TheFullIdReachesItsOneDeviceAndAnOldNameWorksWhereItIsUnique
     EXPECT_NE(line.find(" dropped "), std::string::npos) << line;
   }
   // With the serial GPS switched off, `gps` (today's name) is the CAN GPS alone.
-  write(dir + "/old.yaml",
+  write_file(dir + "/old.yaml",
         "faults:\n  - {name: old-name, kind: drop, target: {device: gps}, params: {probability: 1}, trigger: {at_s: 1}}\n");
   const auto old = run_command(fast_run(dir, "old", "--set serial.devices.gps.enabled=false --scenario " + dir + "/old.yaml"));
   ASSERT_EQ(old.exit_code, 0) << old.err;

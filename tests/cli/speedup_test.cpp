@@ -15,18 +15,14 @@
 #include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = (fs::path(::testing::TempDir()) / ("lauv-speedup-" + name)).lexically_normal().string();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-speedup-" + name); }
 
 std::string run_line(const std::string& dir, const std::string& extra) {
   return fmt::format("'{}' run --config '{}' --set devices_on=serial --set serial.tty_dir={}/tty --log-dir {}/run --quiet "

@@ -22,20 +22,16 @@
 #include "pty_driver.h"
 #include "run_command.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = (fs::path(::testing::TempDir()) / ("lauv-world-" + name)).lexically_normal().string();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-world-" + name); }
 
-void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using lauv::test::write_file;
 
 // A vehicle's own keys, the same in a world entry and in a config file of its own.
 std::string vehicle_keys(const std::string& dir, const std::string& name, int seed, const std::string& position,
@@ -69,12 +65,12 @@ TEST(WorldRun, FarApartEachVehicleLogsWhatItLogsAloneAndAFaultOnOneLeavesTheOthe
   const std::string dir = fresh_dir("far");
   const std::string alpha = vehicle_keys(dir, "alpha", 11, "[0.0, 0.0, 5.0]", 0.0, 1.5, 1);
   const std::string bravo = vehicle_keys(dir, "bravo", 12, "[500.0, 300.0, 8.0]", 90.0, 1.2, 2);
-  write(dir + "/world.yaml", "vehicles:\n" + as_entry("alpha", alpha) + as_entry("bravo", bravo));
-  write(dir + "/alpha.yaml", alpha);
-  write(dir + "/bravo.yaml", bravo);
+  write_file(dir + "/world.yaml", "vehicles:\n" + as_entry("alpha", alpha) + as_entry("bravo", bravo));
+  write_file(dir + "/alpha.yaml", alpha);
+  write_file(dir + "/bravo.yaml", bravo);
   const std::string jam = "    kind: fin_stuck\n    params: {angle_deg: 8}\n    trigger: {at_s: 2}\n";
-  write(dir + "/jam-alpha.yaml", "faults:\n  - name: jam\n    target: {vehicle: alpha, fin: 1}\n" + jam);
-  write(dir + "/jam.yaml", "faults:\n  - name: jam\n    target: {fin: 1}\n" + jam);
+  write_file(dir + "/jam-alpha.yaml", "faults:\n  - name: jam\n    target: {vehicle: alpha, fin: 1}\n" + jam);
+  write_file(dir + "/jam.yaml", "faults:\n  - name: jam\n    target: {fin: 1}\n" + jam);
   const std::string common = "--fast --duration 20 --quiet --control none";
   const auto run = [&](const std::string& what) {
     const CommandResult r = run_command(fmt::format("'{}' run {} {}", lauv_hil(), common, what));
@@ -110,7 +106,7 @@ TEST(WorldRun, FarApartEachVehicleLogsWhatItLogsAloneAndAFaultOnOneLeavesTheOthe
 
 TEST(WorldRun, HeadOnAtTheSameDepthTheyTouchAndBothLogTheContact) {
   const std::string dir = fresh_dir("head-on");
-  write(dir + "/world.yaml", "vehicles:\n" + as_entry("alpha", vehicle_keys(dir, "alpha", 1, "[0.0, 0.0, 5.0]", 0.0, 1.5, 1)) +
+  write_file(dir + "/world.yaml", "vehicles:\n" + as_entry("alpha", vehicle_keys(dir, "alpha", 1, "[0.0, 0.0, 5.0]", 0.0, 1.5, 1)) +
                                  as_entry("bravo", vehicle_keys(dir, "bravo", 2, "[4.0, 0.0, 5.0]", 180.0, 1.5, 2)));
   const CommandResult r =
       run_command(fmt::format("'{}' run --world {}/world.yaml --fast --duration 5 --quiet --control none --log-dir {}/run", lauv_hil(), dir, dir));
@@ -143,22 +139,22 @@ TEST(WorldRun, HeadOnAtTheSameDepthTheyTouchAndBothLogTheContact) {
 
 TEST(WorldRun, ConfigErrorsNameTheWorldFileAndLine) {
   const std::string dir = fresh_dir("errors");
-  write(dir + "/twins.yaml", "vehicles:\n" + as_entry("alpha", vehicle_keys(dir, "a", 1, "[0.0, 0.0, 1.0]", 0.0, 0.0, 1)) +
+  write_file(dir + "/twins.yaml", "vehicles:\n" + as_entry("alpha", vehicle_keys(dir, "a", 1, "[0.0, 0.0, 1.0]", 0.0, 0.0, 1)) +
                                  as_entry("alpha", vehicle_keys(dir, "b", 2, "[9.0, 0.0, 1.0]", 0.0, 0.0, 2)));
   CommandResult r = run_command(fmt::format("'{}' run --world {}/twins.yaml --fast --duration 1", lauv_hil(), dir));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("twins.yaml:6"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("two vehicles are named 'alpha'"), std::string::npos) << r.err;
   // Both on one pty folder.
-  write(dir + "/one-folder.yaml", "vehicles:\n" + as_entry("alpha", vehicle_keys(dir, "x", 1, "[0.0, 0.0, 1.0]", 0.0, 0.0, 1)) +
+  write_file(dir + "/one-folder.yaml", "vehicles:\n" + as_entry("alpha", vehicle_keys(dir, "x", 1, "[0.0, 0.0, 1.0]", 0.0, 0.0, 1)) +
                                       as_entry("bravo", vehicle_keys(dir, "x", 2, "[9.0, 0.0, 1.0]", 0.0, 0.0, 2)));
   r = run_command(fmt::format("'{}' run --world {}/one-folder.yaml --fast --duration 1", lauv_hil(), dir));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("both put their ptys in"), std::string::npos) << r.err;
   // A fault without its vehicle in a world.
-  write(dir + "/world.yaml", "vehicles:\n" + as_entry("alpha", vehicle_keys(dir, "a", 1, "[0.0, 0.0, 1.0]", 0.0, 0.0, 1)) +
+  write_file(dir + "/world.yaml", "vehicles:\n" + as_entry("alpha", vehicle_keys(dir, "a", 1, "[0.0, 0.0, 1.0]", 0.0, 0.0, 1)) +
                                  as_entry("bravo", vehicle_keys(dir, "b", 2, "[9.0, 0.0, 1.0]", 0.0, 0.0, 2)));
-  write(dir + "/jam.yaml", "faults:\n  - name: jam\n    kind: fin_stuck\n    target: {fin: 1}\n    params: {angle_deg: 8}\n");
+  write_file(dir + "/jam.yaml", "faults:\n  - name: jam\n    kind: fin_stuck\n    target: {fin: 1}\n    params: {angle_deg: 8}\n");
   r = run_command(fmt::format("'{0}' run --world {1}/world.yaml --scenario {1}/jam.yaml --fast --duration 1", lauv_hil(), dir));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("jam.yaml:2"), std::string::npos) << r.err;
@@ -189,7 +185,7 @@ TEST(WorldRun, ConfigCheckReadsTheShippedWorlds) {
 // Real time: ctl finds the world, each vehicle by name; and alpha's modem pings bravo's.
 TEST(WorldRun, CtlTalksToOneVehicleAndTheModemsRangeEachOther) {
   const std::string dir = fresh_dir("ctl");
-  write(dir + "/world.yaml", "vehicles:\n" + as_entry("alpha", vehicle_keys(dir, "alpha", 1, "[0.0, 0.0, 5.0]", 0.0, 0.0, 1)) +
+  write_file(dir + "/world.yaml", "vehicles:\n" + as_entry("alpha", vehicle_keys(dir, "alpha", 1, "[0.0, 0.0, 5.0]", 0.0, 0.0, 1)) +
                                  as_entry("bravo", vehicle_keys(dir, "bravo", 2, "[600.0, 0.0, 5.0]", 0.0, 0.0, 2)));
   ChildProcess daemon({lauv_hil(), "run", "--world", dir + "/world.yaml", "--quiet", "--log-dir", dir + "/run"}, dir + "/daemon.out");
   const std::string ctl = fmt::format("'{}' ctl --run-dir {}/run ", lauv_hil(), dir);

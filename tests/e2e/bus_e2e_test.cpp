@@ -26,6 +26,7 @@
 #include "run_command.h"
 #include "test_can_socket.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
@@ -37,11 +38,7 @@ const can::Database& dbc() {
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/lauv-e2e-" + name;
-  run_command("rm -rf " + dir + " && mkdir -p " + dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-e2e-" + name); }
 
 // lauv-hil run in the background, stopped with SIGTERM at the end of the test.
 struct Bridge {

@@ -27,6 +27,7 @@
 #include "run_command.h"
 #include "test_can_socket.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
@@ -42,13 +43,9 @@ double wall_now_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/lauv-e2e-faults-" + name;
-  run_command("rm -rf " + dir + " && mkdir -p " + dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-e2e-faults-" + name); }
 
-void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using lauv::test::write_file;
 
 struct Seen {
   double t_wall_s;

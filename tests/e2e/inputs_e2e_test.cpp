@@ -26,18 +26,14 @@
 #include "pty_driver.h"
 #include "run_command.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/lauv-inputs-" + name + "-" + std::to_string(::getpid());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-inputs-" + name + "-" + std::to_string(::getpid())); }
 
 // Every line of events.jsonl parsed (a test failure names the line that is not JSON).
 std::vector<nlohmann::json> read_events(const std::string& path) {

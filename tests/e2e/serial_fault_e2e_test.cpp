@@ -42,6 +42,7 @@
 #include "run_command.h"
 #include "test_paths.h"
 #include "truth_log.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
@@ -60,13 +61,9 @@ const bridge::BridgeConfig& shipped_config() {
   return c;
 }
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/lauv-e2e-serial-faults-" + name;
-  run_command("rm -rf " + dir + " && mkdir -p " + dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-e2e-serial-faults-" + name); }
 
-void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using lauv::test::write_file;
 
 // `lauv-hil run` with devices_on: serial and only the given devices enabled.
 std::vector<std::string> run_argv(const std::string& dir, const std::vector<std::string>& devices,

@@ -19,17 +19,14 @@
 #include "dbc.h"
 #include "run_command.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
 
-void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using lauv::test::write_file;
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/lauv-e2e-world-" + name;
-  run_command("rm -rf " + dir + " && mkdir -p " + dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-e2e-world-" + name); }
 
 // The interfaces of every frame in a can.log ("(stamp) IFACE ID#DATA T|R").
 std::vector<std::string> interfaces_in(const std::string& can_log) {
@@ -42,7 +39,7 @@ std::vector<std::string> interfaces_in(const std::string& can_log) {
 
 TEST(WorldEndToEnd, TwoVehiclesOnTwoBusesFlyTheirMissionsBesideASerialOne) {
   const std::string dir = fresh_dir("missions");
-  write(dir + "/world.yaml", fmt::format(R"(environment:
+  write_file(dir + "/world.yaml", fmt::format(R"(environment:
   seabed_enabled: true
   seabed_depth_m: 40.0
 vehicles:
@@ -103,7 +100,7 @@ vehicles:
 // alpha and bravo run at each other at 5 m; each one's AHRS_Accel on its own bus shows the knock.
 TEST(WorldEndToEnd, AContactShowsInBothVehiclesAhrsFrames) {
   const std::string dir = fresh_dir("contact");
-  write(dir + "/world.yaml", fmt::format(R"(vehicles:
+  write_file(dir + "/world.yaml", fmt::format(R"(vehicles:
   - name: alpha
     extends: {0}/config/lauv.yaml
     can: {{interface: vcan0}}

@@ -68,11 +68,4 @@ int ChildProcess::stop(int signal_number, double timeout_s) {
   return wait(timeout_s);
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace lauv::test

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "test_files.h"  // read_file, as before
+
 namespace lauv::test {
 
 class ChildProcess {
@@ -28,7 +30,5 @@ class ChildProcess {
   int status_ = -1;
   bool exited_ = false;
 };
-
-std::string read_file(const std::string& path);
 
 }  // namespace lauv::test

@@ -17,16 +17,12 @@
 #include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"
+#include "test_files.h"
 
 namespace lauv::test {
 namespace {
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/lauv-run-timing-" + name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-run-timing-" + name); }
 
 std::string run_line(const std::string& dir, const std::string& extra) {
   return fmt::format("{} run --config {} --set devices_on=serial --set serial.tty_dir={}/tty --log-dir {}/run --control none {}",
