@@ -37,8 +37,18 @@ void SerialPortRuntime::start(bool quiet) {
       },
       [this](SerialLinkEvent e, const std::string& detail) {
         context_.events.event(context_.clock.now_s(), twin_->name(), to_string(e), detail);
-        if (e == SerialLinkEvent::kPeerOpened) reopened_ = true;
-        if (e == SerialLinkEvent::kBaudChanged) changed_baud_ = std::atoi(detail.c_str());
+        // At once: bytes the new opener writes come after this (the link reports the open
+        // first) and the device's replies to them must not be discarded with the old port's.
+        if (e == SerialLinkEvent::kPeerOpened) twin_->on_port_reopened(context_.clock.now_s());
+        if (e == SerialLinkEvent::kBaudChanged) {
+          // The line now runs at the driver's speed (a mismatch with the device would garble it
+          // on a real UART; the twin decides what it does about it). At once, as a reopen.
+          const int baud = std::atoi(detail.c_str());
+          if (baud > 0) {
+            pacer_.set_baud(baud);
+            twin_->on_baud_changed(baud, context_.clock.now_s());
+          }
+        }
         if (e == SerialLinkEvent::kFlushed) pacer_.clear();  // what the driver flushed never arrives
       });
   if (!quiet) fmt::print(stderr, "lauv-hil: {} on {}\n", twin_->name(), link_->describe());
@@ -76,19 +86,9 @@ SerialPortCounters SerialPortRuntime::counters() const {
   return c;
 }
 
-void SerialPortRuntime::begin_step(double t_s) {
+void SerialPortRuntime::begin_step(double /*t_s*/) {
+  // The pty's opens, closes and speed changes (a link of its own reports them as they come).
   link_->poll();
-  if (reopened_) {
-    reopened_ = false;
-    twin_->on_port_reopened(t_s);
-  }
-  if (changed_baud_ > 0) {
-    // The line now runs at the driver's speed (a mismatch with the device would garble it
-    // on a real UART; the twin decides what it does about it).
-    pacer_.set_baud(changed_baud_);
-    twin_->on_baud_changed(changed_baud_, t_s);
-    changed_baud_ = 0;
-  }
 }
 
 void SerialPortRuntime::take_received(double t_s) {

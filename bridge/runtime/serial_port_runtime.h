@@ -113,8 +113,6 @@ class SerialPortRuntime : public BusRuntime, public shim::ByteSink {
   std::vector<ByteChunk> delayed_ingress_;  // driver bytes a delay fault holds back
   std::vector<std::uint8_t> egress_scratch_;
   bool first_request_seen_ = false;
-  bool reopened_ = false;
-  int changed_baud_ = 0;
 };
 
 }  // namespace lauv::bridge

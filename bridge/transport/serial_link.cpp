@@ -110,7 +110,8 @@ class PtyLink : public SerialLink {
     on_bytes_ = std::move(on_bytes);
     on_event_ = std::move(on_event);
     read_master();
-    if (notify_.is_open()) read_notify();
+    // The slave's opens and closes: read when the master has bytes (before them) and at each
+    // poll(), never by a read of their own, which the loop could run after the bytes.
   }
 
   void write(const std::uint8_t* data, std::size_t n) override {
@@ -136,11 +137,8 @@ class PtyLink : public SerialLink {
     const auto now = std::chrono::steady_clock::now();
     if (now - last_poll_ < kPollPeriod) return;
     last_poll_ = now;
-    const unsigned speed = current_speed();
-    if (speed != last_speed_) {
-      last_speed_ = speed;
-      if (on_event_) on_event_(SerialLinkEvent::kBaudChanged, std::to_string(baud_from_speed(speed)));
-    }
+    drain_notify_now();
+    check_speed_now();
   }
 
   std::string describe() const override { return fmt::format("pty {} -> {}", symlink_, slave_name_); }
@@ -163,6 +161,11 @@ class PtyLink : public SerialLink {
         return;
       }
       if (n > 0) {
+        // The driver opened the slave and set its speed before it wrote these bytes: the open
+        // (already queued on the inotify descriptor) and the speed are reported first, so
+        // neither a reopen nor a baud change discards them.
+        drain_notify_now();
+        check_speed_now();
         // Packet mode: a status byte first; 0 means data follows.
         const std::uint8_t status = buffer_[0];
         if (status == TIOCPKT_DATA) {
@@ -176,21 +179,36 @@ class PtyLink : public SerialLink {
     });
   }
 
-  void read_notify() {
-    notify_.async_read_some(boost::asio::buffer(notify_buffer_), [this](const boost::system::error_code& ec, std::size_t n) {
-      if (ec) return;
-      std::size_t at = 0;
-      while (at + sizeof(inotify_event) <= n) {
-        inotify_event ev{};
-        std::memcpy(&ev, notify_buffer_.data() + at, sizeof ev);
-        if (on_event_) {
-          if (ev.mask & IN_OPEN) on_event_(SerialLinkEvent::kPeerOpened, slave_name_);
-          if (ev.mask & IN_CLOSE) on_event_(SerialLinkEvent::kPeerClosed, slave_name_);
-        }
-        at += sizeof(inotify_event) + ev.len;
+  void check_speed_now() {
+    const unsigned speed = current_speed();
+    if (speed != last_speed_) {
+      last_speed_ = speed;
+      if (on_event_) on_event_(SerialLinkEvent::kBaudChanged, std::to_string(baud_from_speed(speed)));
+    }
+  }
+
+  // The open/close events queued now, without waiting for the loop to get to them.
+  void drain_notify_now() {
+    if (!notify_.is_open()) return;
+    pollfd p{notify_.native_handle(), POLLIN, 0};
+    while (::poll(&p, 1, 0) > 0 && (p.revents & POLLIN)) {
+      const ssize_t n = ::read(notify_.native_handle(), notify_buffer_.data(), notify_buffer_.size());
+      if (n <= 0) return;
+      dispatch_notify(static_cast<std::size_t>(n));
+    }
+  }
+
+  void dispatch_notify(std::size_t n) {
+    std::size_t at = 0;
+    while (at + sizeof(inotify_event) <= n) {
+      inotify_event ev{};
+      std::memcpy(&ev, notify_buffer_.data() + at, sizeof ev);
+      if (on_event_) {
+        if (ev.mask & IN_OPEN) on_event_(SerialLinkEvent::kPeerOpened, slave_name_);
+        if (ev.mask & IN_CLOSE) on_event_(SerialLinkEvent::kPeerClosed, slave_name_);
       }
-      read_notify();
-    });
+      at += sizeof(inotify_event) + ev.len;
+    }
   }
 
   boost::asio::io_context& io_;

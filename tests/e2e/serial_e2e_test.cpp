@@ -19,6 +19,7 @@
 
 #include "child_process.h"
 #include "run_command.h"
+#include "test_files.h"
 #include "test_paths.h"
 
 namespace lauv::test {
@@ -182,6 +183,41 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   const std::string events = read_file(dir + "/run/events.jsonl");
   EXPECT_NE(events.find("port_opened"), std::string::npos);
   EXPECT_NE(events.find("port_closed"), std::string::npos);
+}
+
+// A driver that writes the moment it has opened the port (as DUNE's drivers do) gets its reply.
+// Found on a fresh machine under load: the pty's open was reported after the bytes, and the
+// "reopen" it caused at the next step discarded the reply queued for them. The reply latency
+// at its maximum (50 ms, five steps) leaves a step between request and reply every time.
+TEST(SerialEndToEnd, BytesWrittenRightAfterTheOpenAreAnswered) {
+  const std::string dir = lauv::test::fresh_test_dir("lauv-e2e-serial-open-write");
+  const std::string tty = dir + "/tty";
+  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--set",
+                       "devices_on=serial", "--set", "serial.tty_dir=" + tty, "--set",
+                       "serial.devices.keller.reply_latency_s=0.05", "--log-dir", dir + "/run", "--quiet"},
+                      dir + "/bridge.out");
+  // Past the Keller's boot (it ignores the line while it boots): the daemon's virtual time.
+  const std::string ctl = binary_path("lauv-hil") + " ctl --run-dir " + dir + "/run --json ";
+  const auto t_sim_s = [&] {
+    const auto reply = nlohmann::json::parse(run_command(ctl + "status").out, nullptr, false);
+    return reply.is_object() && reply.contains("result") ? reply["result"].value("t_sim_s", 0.0) : 0.0;
+  };
+  for (int i = 0; i < 1200 && t_sim_s() < 1.0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_GE(t_sim_s(), 1.0) << read_file(dir + "/bridge.out");
+
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    const int keller = open_like_a_driver(tty + "/keller", B9600);
+    ASSERT_GE(keller, 0);
+    const std::uint8_t f48[] = {0xFA, 0x30, 0x04, 0x43};
+    ASSERT_EQ(::write(keller, f48, sizeof f48), 4);
+    // The echo and the whole 10-byte F48 reply.
+    const std::string reply = read_bytes(keller, 14);
+    ::close(keller);
+    ASSERT_EQ(reply.size(), 14u) << "attempt " << attempt << "\n" << read_file(dir + "/run/serial-keller.log");
+    EXPECT_EQ(static_cast<std::uint8_t>(reply[4]), 0xFA);
+    EXPECT_EQ(static_cast<std::uint8_t>(reply[5]), 0x30);
+  }
+  EXPECT_EQ(bridge.stop(SIGTERM), 0);
 }
 
 }  // namespace
