@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "serial_twin.h"
+#include "test_paths.h"
 #include "vehicle_fixture.h"
 
 namespace lauv::test {
@@ -118,7 +119,7 @@ struct CaptureLine {
 };
 
 inline std::vector<CaptureLine> read_capture(const std::string& device) {
-  std::ifstream in("/work/shared/protocols/captures/" + device + ".txt");
+  std::ifstream in(source_path("tests/serial/data/" + device + ".txt"));  // copies of the protocol specs' captures
   EXPECT_TRUE(in.good()) << "capture " << device << " missing";
   std::vector<CaptureLine> lines;
   std::string line;

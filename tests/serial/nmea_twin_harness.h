@@ -14,6 +14,7 @@
 
 #include "nmea.h"
 #include "serial_twin.h"
+#include "test_paths.h"
 #include "vehicle_fixture.h"
 
 namespace lauv::test::nmea_twins {
@@ -132,7 +133,7 @@ struct CaptureRecord {
 };
 
 inline std::vector<CaptureRecord> load_capture(const std::string& device) {
-  std::ifstream in("/work/shared/protocols/captures/" + device + ".txt");
+  std::ifstream in(source_path("tests/serial/data/" + device + ".txt"));  // copies of the protocol specs' captures
   std::vector<CaptureRecord> records;
   char section = '?';
   std::string line;

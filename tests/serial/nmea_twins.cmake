@@ -1,5 +1,5 @@
 # The NMEA-0183-style twins: the shared sentence layer, the WHOI Micro-Modem (LBL) and the
-# u-blox GPS. The capture tests read /work/shared/protocols/captures/{umodem,gps}.txt.
+# u-blox GPS. The capture tests read tests/serial/data/{umodem,gps}.txt (copies of the protocol specs' captures).
 lauv_test(nmea_twins_tests
   ${CMAKE_CURRENT_LIST_DIR}/nmea_sentence_test.cpp
   ${CMAKE_CURRENT_LIST_DIR}/umodem_vectors_test.cpp
