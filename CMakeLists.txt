@@ -56,7 +56,8 @@ add_library(lauv_version INTERFACE)
 target_include_directories(lauv_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
 
 # Unity batches share the Asio/Eigen/json headers and their instantiations among 8 sources; the
-# fuzz build (tools/fuzz) turns them off, so every source still compiles on its own in CI.
+# fuzz build (tools/fuzz) turns them off, so the sources of the libraries it links (all but the
+# commands and the programs' own files) still compile on their own in CI.
 if(LAUV_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
   set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
