@@ -22,12 +22,12 @@ constexpr std::uint8_t kDeviceClass = 5, kDeviceGroup = 20, kFirmwareYear = 10, 
 
 std::uint8_t u8(unsigned v) { return static_cast<std::uint8_t>(v & 0xFFu); }
 
-// Valid request lengths per function (F95 has an optional 4-byte set-point).
 const char* channel_name(std::uint8_t channel) {
   static constexpr const char* kNames[] = {"CH0", "P1", "P2", "T", "TOB1", "TOB2"};
   return channel < 6 ? kNames[channel] : "?";
 }
 
+// Valid request lengths per function (F95 has an optional 4-byte set-point).
 std::vector<std::size_t> request_lengths(std::uint8_t function) {
   switch (static_cast<KellerFunction>(function)) {
     case KellerFunction::kInitialise:

@@ -18,6 +18,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_facts.h"
 #include "child_process.h"
 #include "pty_driver.h"
 #include "run_command.h"
@@ -189,12 +190,10 @@ TEST(WorldRun, CtlTalksToOneVehicleAndTheModemsRangeEachOther) {
                                  as_entry("bravo", vehicle_keys(dir, "bravo", 2, "[600.0, 0.0, 5.0]", 0.0, 0.0, 2)));
   ChildProcess daemon({lauv_hil(), "run", "--world", dir + "/world.yaml", "--quiet", "--log-dir", dir + "/run"}, dir + "/daemon.out");
   const std::string ctl = fmt::format("'{}' ctl --run-dir {}/run ", lauv_hil(), dir);
-  // The fact to wait for: the control socket answers (polled, 60 s at most on a loaded machine).
-  CommandResult status;
-  for (int i = 0; i < 1200 && !(status = run_command(ctl + "--json status")).out.size(); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  ASSERT_EQ(status.exit_code, 0) << status.err << read_file(dir + "/daemon.out");
-  const nlohmann::json world = nlohmann::json::parse(status.out)["result"];
+  // The fact to wait for: the control socket answers (60 s at most on a loaded machine).
+  nlohmann::json world;
+  ASSERT_TRUE(wait_until([&] { return (world = ctl_result(dir + "/run", "status")).is_object(); }, 60.0))
+      << read_file(dir + "/daemon.out");
   ASSERT_EQ(world["vehicles"].size(), 2u);
   EXPECT_EQ(world["vehicles"][1]["vehicle"], "bravo");
   const CommandResult bravo = run_command(ctl + "--json --vehicle bravo status");
@@ -221,14 +220,14 @@ TEST(WorldRun, CtlTalksToOneVehicleAndTheModemsRangeEachOther) {
   const int bravo_modem = open_like_a_driver(dir + "/tty-bravo/umodem", B19200);
   ASSERT_GE(alpha_modem, 0);
   ASSERT_GE(bravo_modem, 0);
-  // The fact to wait for: the modems have booted (0.5 s of virtual time); polled, 60 s at most.
-  bool booted = false;
-  for (int i = 0; i < 1200 && !booted; ++i) {
-    const CommandResult s = run_command(ctl + "--json --vehicle alpha status");
-    booted = s.exit_code == 0 && nlohmann::json::parse(s.out)["result"]["t_sim_s"].get<double>() > 1.0;
-    if (!booted) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  ASSERT_TRUE(booted) << read_file(dir + "/daemon.out");
+  // The fact to wait for: the modems have booted (0.5 s of virtual time); 60 s at most.
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const nlohmann::json alpha = ctl_result(dir + "/run", "--vehicle alpha status");
+        return alpha.is_object() && alpha.value("t_sim_s", 0.0) > 1.0;
+      },
+      60.0))
+      << read_file(dir + "/daemon.out");
   write_all(alpha_modem, std::string("$CCMPC,1,2\r\n"));
   const auto read_until_match = [](int fd, const std::regex& pattern, std::smatch& m, std::string& text) {
     for (int i = 0; i < 300; ++i) {  // 30 s at most

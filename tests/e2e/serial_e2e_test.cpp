@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bridge_facts.h"
 #include "child_process.h"
 #include "run_command.h"
 #include "test_files.h"
@@ -197,13 +198,7 @@ TEST(SerialEndToEnd, BytesWrittenRightAfterTheOpenAreAnswered) {
                        "serial.devices.keller.reply_latency_s=0.05", "--log-dir", dir + "/run", "--quiet"},
                       dir + "/bridge.out");
   // Past the Keller's boot (it ignores the line while it boots): the daemon's virtual time.
-  const std::string ctl = binary_path("lauv-hil") + " ctl --run-dir " + dir + "/run --json ";
-  const auto t_sim_s = [&] {
-    const auto reply = nlohmann::json::parse(run_command(ctl + "status").out, nullptr, false);
-    return reply.is_object() && reply.contains("result") ? reply["result"].value("t_sim_s", 0.0) : 0.0;
-  };
-  for (int i = 0; i < 1200 && t_sim_s() < 1.0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  ASSERT_GE(t_sim_s(), 1.0) << read_file(dir + "/bridge.out");
+  ASSERT_TRUE(wait_for_sim_time(dir + "/run", 1.0, 60.0)) << read_file(dir + "/bridge.out");
 
   for (int attempt = 0; attempt < 5; ++attempt) {
     const int keller = open_like_a_driver(tty + "/keller", B9600);
