@@ -46,6 +46,7 @@ add_dependencies(lauv_bridge_config lauv_magnetic_model)
 
 add_library(lauv_bridge_runtime STATIC
   time/clock.cpp
+  time/clock_step_watch.cpp
   time/realtime_setup.cpp
   timing/latency_histogram.cpp
   timing/timing_report.cpp

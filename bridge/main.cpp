@@ -2,6 +2,8 @@
 // Exit statuses (README "Commands"): 0 ok, 1 runtime error, 2 bad config or arguments,
 // 3 no equilibrium (trim), 4 diverged (sim, run), 5 a link cannot be opened (run); `ctl`
 // has its own (0 ok, 1 error reply, 2 usage, 3 cannot connect, 4 no reply in time).
+#include <csignal>
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -24,6 +26,9 @@ constexpr int kExitDiverged = 4;
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A write to a pipe or FIFO whose reader quit (--pcap into tshark) is EPIPE, reported and
+  // counted as every write error is, not a silent death by SIGPIPE.
+  std::signal(SIGPIPE, SIG_IGN);
   CLI::App app{"lauv-hil: hardware-in-the-loop bridge for the LAUV AUV"};
   app.require_subcommand(1);
   app.set_version_flag("--version", lauv::version_line("lauv-hil"));

@@ -36,7 +36,7 @@ lauv_test(sim_core_tests
   sim-core/trim_test.cpp
 )
 lauv_test(bridge_config_tests bridge/simulation_config_test.cpp bridge/geomagnetic_field_test.cpp bridge/latency_histogram_test.cpp
-  bridge/serial_link_test.cpp bridge/serial_bounds_test.cpp bridge/event_rate_limiter_test.cpp bridge/log_text_test.cpp
+  bridge/serial_link_test.cpp bridge/tcp_serial_link_test.cpp bridge/serial_bounds_test.cpp bridge/event_rate_limiter_test.cpp bridge/log_text_test.cpp
   bridge/can_interface_info_test.cpp bridge/world_config_test.cpp bridge/can_controller_state_test.cpp)
 target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
 # issue 14: the restbus replay's schedule (times, node filter, loop, malformed input).
@@ -170,6 +170,9 @@ set_tests_properties(e2e_replay_pacing PROPERTIES TIMEOUT 300 RESOURCE_LOCK real
 add_test(NAME e2e_can_controller_state COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_controller_state.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
 set_tests_properties(e2e_can_controller_state PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+add_test(NAME e2e_can_error_storm COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_error_storm.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
+set_tests_properties(e2e_can_error_storm PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
 
 # Each serial twin through its pty, this process playing the on-board driver from the spec
 # (one lauv-hil per test, only that device enabled; gtest_discover_tests runs them in parallel).
@@ -213,5 +216,15 @@ set_tests_properties(e2e_can_flood PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime
 
 # Input on arrival (issue 10): a poll's reply at arrival + latency, a command acting from
 # its arrival time; the daemon in real time on ptys, this process as the driver.
+# Peers outside the daemon (TCP clients of a serial line, a --pcap FIFO's reader) end only
+# themselves: the TCP cases on the host, the FIFO's (CAN frames) on vcan0.
+add_executable(e2e_outside_peers_tests e2e/outside_peers_e2e_test.cpp)
+target_link_libraries(e2e_outside_peers_tests PRIVATE lauv_test_support)
+add_dependencies(e2e_outside_peers_tests lauv-hil)
+add_test(NAME e2e_outside_peers_tcp COMMAND e2e_outside_peers_tests --gtest_filter=-*Fifo*)
+add_test(NAME e2e_outside_peers_fifo
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_outside_peers_tests> --gtest_filter=*Fifo*)
+set_tests_properties(e2e_outside_peers_tcp e2e_outside_peers_fifo PROPERTIES TIMEOUT 300)
+
 lauv_test(e2e_arrival_timing_tests e2e/arrival_timing_e2e_test.cpp)
 add_dependencies(e2e_arrival_timing_tests lauv-hil)

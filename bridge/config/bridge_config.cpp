@@ -18,7 +18,14 @@ ParamSchema& serial_wiring_section(ParamSchema& devices, const std::string& key,
   s.text("path", &w.path, "pty: symlink (relative: under serial.tty_dir); serial: the port's device").defaulted(w.path);
   s.number("baud", &w.baud, 0, 4e6, "bit/s", "line speed (byte pacing); 0: the device's default").defaulted(fmt::format("{}", w.baud));
   s.text("tcp_address", &w.tcp_address, "tcp: address to listen on (loopback by default)").defaulted(w.tcp_address);
-  s.number("tcp_port", &w.tcp_port, 0, 65535, "", "tcp: port to listen on").defaulted(fmt::format("{}", w.tcp_port));
+  s.number("tcp_port", &w.tcp_port, 0, 65535, "", "tcp: port to listen on (0: one the kernel picks, printed and logged)")
+      .defaulted(fmt::format("{}", w.tcp_port));
+  s.text("tcp_clients", &w.tcp_clients, "tcp: a second client while one is connected is refused or replaces it",
+         {"refuse", "replace"})
+      .defaulted(w.tcp_clients);
+  s.boolean("tcp_allow_remote", &w.tcp_allow_remote,
+            "tcp: allow a non-loopback tcp_address (anyone who reaches it drives the device: no authentication)")
+      .defaulted(w.tcp_allow_remote ? "true" : "false");
   return s;
 }
 

@@ -40,6 +40,8 @@ struct SerialDeviceWiring {
   double baud = 0;           // 0: the device's own default
   std::string tcp_address = "127.0.0.1";
   double tcp_port = 0;
+  std::string tcp_clients = "refuse";  // a second client while one is connected: refuse | replace
+  bool tcp_allow_remote = false;       // listen on a non-loopback address (the line has no authentication)
 };
 
 struct SerialWiring {

@@ -40,9 +40,30 @@ ControlServer::ControlServer(boost::asio::io_context& io, ControlHandler& handle
       unix_acceptor_(io),
       tcp_acceptor_(io),
       unix_retry_timer_(io),
-      tcp_retry_timer_(io) {}
+      tcp_retry_timer_(io) {
+  context_->over_total_budget = [this] { drop_oldest_unread_sessions(); };
+}
 
-ControlServer::~ControlServer() { close(); }
+// Many clients that never read: the one whose replies have waited longest goes first, until
+// all unsent replies fit the total cap again (each drop counted).
+void ControlServer::drop_oldest_unread_sessions() {
+  while (context_->pending_reply_bytes > kMaxTotalPendingReplyBytes) {
+    std::shared_ptr<ControlSession> oldest;
+    for (const auto& weak : sessions_) {
+      const auto s = weak.lock();
+      if (!s || s->stopped() || s->pending_reply_bytes() == 0) continue;
+      if (!oldest || s->waiting_since() < oldest->waiting_since()) oldest = s;
+    }
+    if (!oldest) return;
+    ++context_->counters.dropped_over_total_budget;
+    oldest->stop();
+  }
+}
+
+ControlServer::~ControlServer() {
+  close();
+  context_->over_total_budget = nullptr;  // sessions may outlive the server
+}
 
 std::optional<std::string> ControlServer::listen_unix(const std::string& path) {
   if (unix_acceptor_.is_open()) return fmt::format("the control socket already listens on {}", unix_path_);

@@ -35,11 +35,13 @@ class ControlServer {
   // Stops listening, drops every client, removes the socket file. Idempotent.
   void close();
   const ControlCounters& counters() const { return context_->counters; }
+  std::size_t pending_reply_bytes() const { return context_->pending_reply_bytes; }  // all sessions' unsent replies
 
  private:
   void accept_unix();
   void accept_tcp();
   void start_session(ControlSession::Socket socket);
+  void drop_oldest_unread_sessions();
   // After an accept error other than cancellation (EMFILE...): try again a bit later.
   void retry_later(boost::asio::steady_timer& timer, void (ControlServer::*accept)());
 

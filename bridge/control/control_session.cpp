@@ -24,6 +24,9 @@ void ControlSession::stop() {
   boost::system::error_code ignored;
   socket_.shutdown(Socket::shutdown_both, ignored);
   socket_.close(ignored);  // the outbox stays: a cancelled write may still name its buffer
+  context_->pending_reply_bytes -= outbox_bytes_;  // never sent now
+  outbox_bytes_ = 0;
+  waiting_since_ = 0;
 }
 
 void ControlSession::read_more() {
@@ -85,8 +88,14 @@ void ControlSession::queue_reply(std::string line) {
     stop();
     return;
   }
+  if (outbox_bytes_ == 0) waiting_since_ = ++context_->reply_sequence;
   outbox_bytes_ += line.size();
+  context_->pending_reply_bytes += line.size();
   outbox_.push_back(std::move(line));
+  if (context_->pending_reply_bytes > kMaxTotalPendingReplyBytes && context_->over_total_budget) {
+    context_->over_total_budget();  // may stop this session too
+    if (stopped_) return;
+  }
   if (!writing_) write_next();
 }
 
@@ -105,7 +114,10 @@ void ControlSession::write_next() {
                                return;
                              }
                              self->outbox_bytes_ -= self->outbox_.front().size();
+                             self->context_->pending_reply_bytes -= self->outbox_.front().size();
                              self->outbox_.pop_front();
+                             // The next reply has waited since the one just sent was queued at the latest.
+                             if (self->outbox_.empty()) self->waiting_since_ = 0;
                              self->write_next();
                            });
 }

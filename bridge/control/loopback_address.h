@@ -16,6 +16,8 @@ struct LoopbackAddress {
 };
 
 LoopbackAddress parse_loopback_address(const std::string& text);
+// 127.0.0.0/8, ::1 or ::ffff:127.x.y.z.
+bool is_loopback_address(const boost::asio::ip::address& address);
 
 // "HOST:PORT" as --control-tcp and `ctl --tcp` take it: 127.0.0.1:7000, localhost:7000,
 // [::1]:7000 (an IPv6 address in brackets, as in URLs). The port is decimal, 0..65535

@@ -1,10 +1,12 @@
 #include "log_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -13,7 +15,26 @@ namespace {
 
 constexpr std::size_t kHandOverBytes = std::size_t{1} << 15;
 
+// A FIFO (--pcap into a live tshark/Wireshark) blocks the open until a reader comes: say so
+// rather than hang silently. A stop signal interrupts the wait (Asio's handler has no SA_RESTART).
+int open_fifo_for_writing(const std::string& path) {
+  int fd = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0 && errno == ENXIO) {
+    std::fprintf(stderr, "lauv-hil: waiting for a reader of the FIFO %s (e.g. tshark -i %s; SIGINT to give up)\n",
+                 path.c_str(), path.c_str());
+    fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0 && errno == EINTR) throw std::runtime_error("stopped while waiting for a reader of the FIFO " + path);
+  }
+  if (fd < 0) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  // The writer thread writes blocking; a reader that quits is EPIPE, a write error like any other.
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  return fd;
+}
+
 int open_log(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISFIFO(st.st_mode)) return open_fifo_for_writing(path);
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
   return fd;

@@ -64,9 +64,21 @@ void CanBusRuntime::start(bool quiet) {
   link_->on_controller_state([this](const CanControllerStateTracker::Change& change) {
     const std::string detail =
         fmt::format("{}: {} -> {} ({})", link_->interface(), to_string(change.from), to_string(change.to), change.detail);
-    if (change.to == CanControllerState::kBusOff)
-      fmt::print(stderr, "lauv-hil: warning: {}: the bridge's frames do not reach the bus until the controller restarts\n", detail);
-    context_.logs.event(context_.clock.now_s(), "bus", "can_state", detail);
+    const double t_s = context_.clock.now_s();
+    if (change.to == CanControllerState::kBusOff) {
+      if (t_s >= next_bus_off_warning_s_) {
+        const std::string held =
+            bus_off_warnings_held_ > 0 ? fmt::format(" ({} more bus-offs in the second before)", bus_off_warnings_held_) : "";
+        fmt::print(stderr, "lauv-hil: warning: {}: the bridge's frames do not reach the bus until the controller restarts{}\n",
+                   detail, held);
+        bus_off_warnings_held_ = 0;
+        next_bus_off_warning_s_ = t_s + 1.0;
+      } else {
+        ++bus_off_warnings_held_;
+      }
+    }
+    // Rate-limited like the twins' events: a storm costs a bounded number of lines, counted.
+    context_.events.event(t_s, "bus", "can_state", detail);
   });
   // The interface's transmit queue full (ENOBUFS): the link's retry queue sends the frame
   // later, in order; it reaches can.log when it went. Beyond the queue's bound: dropped.
@@ -131,7 +143,7 @@ void CanBusRuntime::on_frame(const ReceivedCanFrame& rx) {
   const Clock& clock = context_.clock;
   // Real time: the kernel's receive stamp, and its virtual time; fast mode: virtual now.
   const double stamp_s = clock.realtime() ? rx.wall_time_s : clock.wall_now_s();
-  const double t_arrival_s = clock.realtime() ? clock.virtual_of_wall_s(rx.wall_time_s) : clock.now_s();
+  const double t_arrival_s = clock.realtime() ? arrival_time_s(rx.wall_time_s) : clock.now_s();
   context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, true, t_arrival_s);  // received: ` R`
   // The physics has reached t_physics: a command cannot act before it (a late read).
   const double t_physics_s = context_.world.world_for("").truth.time_s;
@@ -146,6 +158,20 @@ void CanBusRuntime::on_frame(const ReceivedCanFrame& rx) {
       delayed_ingress_.push(held);
     }
   }
+}
+
+// A kernel stamp is CLOCK_REALTIME; the mapping to virtual time holds from the last resync.
+// A frame cannot have arrived after it was read: a stamp that maps later (the clock was set
+// forward since the resync) is the time it was read. The clock is read only for a stamp later
+// than the last reading — once per burst, as a frame read later has a later stamp.
+double CanBusRuntime::arrival_time_s(double kernel_stamp_s) {
+  const double t_s = context_.clock.virtual_of_wall_s(kernel_stamp_s);
+  if (t_s <= read_now_s_) return t_s;
+  read_now_s_ = context_.clock.now_s();
+  constexpr double kStampSlack_s = 1e-3;  // the two clocks' slew between resyncs, far below this
+  if (t_s <= read_now_s_ + kStampSlack_s) return t_s;
+  ++bus_.rx_stamps_after_read;
+  return read_now_s_;
 }
 
 void CanBusRuntime::route_command(const can::CanFrame& frame, double t_arrival_s, double t_effect_s) {
@@ -417,6 +443,7 @@ void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
               {"rx_budget_deferrals", link_->counters().rx_budget_deferrals},
               {"tx_queue_overflow", bus_.tx_queue_overflow},
               {"injections_clamped", bus_.injections_clamped}};
+  if (context_.clock.realtime()) j["bus"]["rx_stamps_after_read"] = bus_.rx_stamps_after_read;
   if (replay_) {
     const ReplaySkipped& skipped = replay_->skipped();
     j["replay"] = {{"file", replay_->source()},

@@ -35,6 +35,9 @@ struct BusCounters {
   std::uint64_t not_for_a_twin = 0;    // a DBC message no twin receives (another device's)
   std::uint64_t tx_queue_overflow = 0;   // frames not queued: kMaxQueuedFrames were waiting already
   std::uint64_t injections_clamped = 0;  // fault-injected frames beyond what the bus carries in a step
+  // Kernel receive stamps that map to after the frame was read (CLOCK_REALTIME set since the
+  // mapping's last resync): the frame arrived when it was read.
+  std::uint64_t rx_stamps_after_read = 0;
 };
 
 // `lauv-hil replay`: the recorded frames this bus sent, and how late.
@@ -101,6 +104,7 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   void build_twins(const BridgeConfig& config);
   std::vector<can_filter> receive_filters() const;
   void on_frame(const ReceivedCanFrame& rx);
+  double arrival_time_s(double kernel_stamp_s);
   void route_command(const can::CanFrame& frame, double t_arrival_s, double t_effect_s);
   void queue_egress(TimedFrame f);
   void flush_outgoing();
@@ -129,11 +133,16 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   std::size_t max_injected_per_step_ = 1;  // the bus's capacity per step, in the shortest frames
   std::uint64_t sequence_ = 0;
   bool first_command_seen_ = false;
+  double read_now_s_ = 0.0;  // virtual now, read when a stamp seemed later than the last reading
   BusCounters bus_;
   std::shared_ptr<ReplaySchedule> replay_;
   std::unique_ptr<ReplayedActuators> replayed_actuators_;
   ReplayCounters replay_counters_;
   bool quiet_ = false;
+  // An error-frame storm (a bench bus flapping into bus-off thousands of times a second):
+  // the BUS-OFF warning on stderr at most once a second, the rest counted into the next one.
+  double next_bus_off_warning_s_ = 0.0;
+  std::uint64_t bus_off_warnings_held_ = 0;
 };
 
 }  // namespace lauv::bridge

@@ -35,6 +35,7 @@ HilRunner::HilRunner(WorldConfig world, RunOptions options)
       clock_(options_.realtime, options_.speedup),
       timer_(io_, clock_, [this] { wake(); }),
       signals_(io_, SIGINT, SIGTERM, SIGHUP),  // each a clean stop: logs flushed, summary written, exit 0
+      clock_step_watch_(io_),
       world_(world_config_.vehicles.at(0).config.simulation.environment, world_config_.vehicles.at(0).config.simulation.step_s) {
   check_command_table();
   folder_ = create_run_folder(options_.log_dir);
@@ -256,10 +257,20 @@ void HilRunner::flush_logs() {
 void HilRunner::housekeeping() {
   flush_logs();
   report_log_write_failures();
-  if (Clock::realtime_now_s() >= next_status_wall_s_) {
+  if (Clock::monotonic_now_ns() >= next_status_ns_) {
     print_status(false);
-    next_status_wall_s_ = Clock::realtime_now_s() + options_.status_period_s;
+    next_status_ns_ = Clock::monotonic_now_ns() + static_cast<std::int64_t>(options_.status_period_s * 1e9);
   }
+}
+
+void HilRunner::on_clock_step() {
+  const double jump_s = clock_.resync();
+  const std::string what = fmt::format(
+      "CLOCK_REALTIME was set ({:+.3f} s): the wall stamps in the logs follow it from here, the loop and the virtual "
+      "times do not",
+      jump_s);
+  if (!options_.quiet) fmt::print(stderr, "{}lauv-hil: warning: {}\n", ::isatty(STDERR_FILENO) != 0 ? "\r\033[K" : "", what);
+  event_all(now_s(), "clock_step", what);
 }
 
 void HilRunner::stop(const std::string& why) {
@@ -272,7 +283,8 @@ void HilRunner::stop(const std::string& why) {
 }
 
 WorldRunInfo HilRunner::run_info() const {
-  return WorldRunInfo{options_.realtime, clock_.speedup(), paused_, steps_done_, max_lateness_s_, rt_outcome_};
+  return WorldRunInfo{options_.realtime, clock_.speedup(), paused_,  steps_done_,
+                      max_lateness_s_,   clock_step_watch_.steps(), rt_outcome_};
 }
 
 int HilRunner::run() {
@@ -303,6 +315,10 @@ int HilRunner::run() {
   }
   if (is_world()) route_acoustics();  // the peers of the first step
   clock_.start();
+  if (options_.realtime) {
+    if (const auto error = clock_step_watch_.start([this] { on_clock_step(); }))
+      fmt::print(stderr, "lauv-hil: warning: {} (a step of the system clock is then seen only at the next physics step)\n", *error);
+  }
   running_ = true;
   // The twins' first frames (heartbeats at power-on) before the first step.
   for (auto& v : vehicles_) v->power_on(step_s());
@@ -314,6 +330,7 @@ int HilRunner::run() {
     run_fast();
   }
   running_ = false;
+  clock_step_watch_.stop();
   flush_logs();
   for (auto& v : vehicles_) v->write_timing(run_info());
   for (auto& v : vehicles_) v->logs().sync();  // the events above; everything handed to the log writer is written

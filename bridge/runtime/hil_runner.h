@@ -22,6 +22,7 @@
 #include "runtime/deadline_timer.h"
 #include "runtime/vehicle_runner.h"
 #include "time/clock.h"
+#include "time/clock_step_watch.h"
 #include "time/realtime_setup.h"
 #include "world_simulation.h"
 
@@ -76,6 +77,7 @@ class HilRunner : public ControlHandler {
   void flush_logs();
   void housekeeping();  // log flushes, write-failure reports, the status line
   void stop(const std::string& why);
+  void on_clock_step();  // CLOCK_REALTIME was set: the wall stamps follow it, the loop does not
   void event_all(double t_s, const std::string& kind, const std::string& detail);
   void set_paused(bool paused);
   void open_control();
@@ -112,6 +114,7 @@ class HilRunner : public ControlHandler {
   Clock clock_;
   DeadlineTimer timer_;
   boost::asio::signal_set signals_;
+  ClockStepWatch clock_step_watch_;
   std::string folder_;  // the run folder (a world: each vehicle in its own folder under it)
   sim::WorldSimulation world_;
   std::vector<std::unique_ptr<VehicleRunner>> vehicles_;
@@ -124,7 +127,7 @@ class HilRunner : public ControlHandler {
   RealtimeOutcome rt_outcome_;  // what --rt / --cpu applied, and what the OS refused
   long long steps_done_ = 0;
   double max_lateness_s_ = 0.0;
-  double next_status_wall_s_ = 0.0;
+  std::int64_t next_status_ns_ = 0;  // CLOCK_MONOTONIC: a clock step neither stops nor floods the status line
   std::size_t reported_write_failures_ = 0;
   std::size_t reported_dropping_logs_ = 0;
   bool running_ = false;

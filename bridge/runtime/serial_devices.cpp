@@ -12,7 +12,14 @@ namespace lauv::bridge {
 namespace {
 std::unique_ptr<SerialLink> make_link(const SerialWiring& wiring, const SerialDeviceWiring& w, boost::asio::io_context& io,
                                       int baud) {
-  if (w.link == "tcp") return make_tcp_server_link(io, w.tcp_address, static_cast<int>(w.tcp_port));
+  if (w.link == "tcp") {
+    TcpServerOptions options;
+    options.bind_address = w.tcp_address;
+    options.port = static_cast<int>(w.tcp_port);
+    options.clients = w.tcp_clients == "replace" ? TcpClientPolicy::kReplace : TcpClientPolicy::kRefuse;
+    options.allow_remote = w.tcp_allow_remote;
+    return make_tcp_server_link(io, std::move(options));
+  }
   if (w.link == "serial") return make_serial_port_link(io, w.path, baud);
   const std::filesystem::path p(w.path);
   return make_pty_link(io, p.is_absolute() ? w.path : (std::filesystem::path(wiring.tty_dir) / p).string(), baud);

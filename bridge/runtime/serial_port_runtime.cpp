@@ -289,6 +289,15 @@ void SerialPortRuntime::devices_json(nlohmann::ordered_json& list) const {
                   {"bad_requests", c.bad_requests}});
 }
 
+namespace {
+void add_client_counters(nlohmann::ordered_json& j, const SerialLinkCounters& c) {
+  j["clients_accepted"] = c.clients_accepted;
+  j["clients_refused"] = c.clients_refused;
+  j["client_errors"] = c.client_errors;
+  j["accept_errors"] = c.accept_errors;
+}
+}  // namespace
+
 void SerialPortRuntime::links_json(nlohmann::ordered_json& list) const {
   const auto& c = link_->counters();
   const SerialPortCounters pc = counters();
@@ -304,6 +313,7 @@ void SerialPortRuntime::links_json(nlohmann::ordered_json& list) const {
                   {"tx_overflow_blocks", pc.tx_overflow_blocks},
                   {"tx_queue_max_bytes", pc.tx_queue_max_bytes},
                   {"delayed_dropped_bytes", pc.delayed_dropped_bytes}});
+  if (link_->counts_clients()) add_client_counters(list.back(), c);
 }
 
 void SerialPortRuntime::summary_json(nlohmann::ordered_json& j) const {
@@ -322,6 +332,7 @@ void SerialPortRuntime::summary_json(nlohmann::ordered_json& j) const {
   sj["tx_overflow_blocks"] = pc.tx_overflow_blocks;
   sj["tx_queue_max_bytes"] = pc.tx_queue_max_bytes;
   sj["delayed_dropped_bytes"] = pc.delayed_dropped_bytes;
+  if (link_->counts_clients()) add_client_counters(sj, lc);
 }
 
 }  // namespace lauv::bridge

@@ -38,6 +38,7 @@ struct WorldRunInfo {
   bool paused = false;
   long long steps = 0;
   double max_lateness_s = 0.0;
+  std::uint64_t clock_steps = 0;  // CLOCK_REALTIME set during the run (date -s, NTP steps)
   RealtimeOutcome rt;
 };
 

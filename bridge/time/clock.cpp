@@ -22,8 +22,11 @@ void Clock::start() {
   resync();
 }
 
-void Clock::resync() {
-  if (realtime_) wall_at_zero_s_ = realtime_now_s() - wall_elapsed_s() / speedup_;
+double Clock::resync() {
+  if (!realtime_) return 0.0;
+  const double before_s = wall_at_zero_s_;
+  wall_at_zero_s_ = realtime_now_s() - wall_elapsed_s() / speedup_;
+  return wall_at_zero_s_ - before_s;
 }
 
 double Clock::wall_elapsed_s() const {

@@ -39,9 +39,10 @@ class Clock {
   // fast mode answers virtual now. No clock read: a flood's frames cost none (on some
   // kernels, User-Mode Linux's, a clock read is a system call).
   double virtual_of_wall_s(double wall_s) const { return realtime_ ? (wall_s - wall_at_zero_s_) * speedup_ : fast_now_s_; }
-  // Takes the CLOCK_REALTIME of virtual time 0 anew (the runner does it once a step: the two
-  // clocks drift apart by NTP's slew at most, microseconds a step).
-  void resync();
+  // Takes the CLOCK_REALTIME of virtual time 0 anew (the runner does it once a step, and at
+  // once when CLOCK_REALTIME is set: ClockStepWatch). Returns how far it moved: NTP's slew,
+  // microseconds a step; a clock step, its size.
+  double resync();
 
   // CLOCK_MONOTONIC nanoseconds at which virtual time t_s is due.
   std::int64_t deadline_ns(double t_s) const { return start_ns_ + static_cast<std::int64_t>(t_s / speedup_ * 1e9); }

@@ -1,6 +1,8 @@
 #include "serial_link.h"
 
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/file.h>
 #include <sys/inotify.h>
 #include <sys/ioctl.h>
@@ -17,6 +19,8 @@
 
 #include <fmt/format.h>
 
+#include "control/loopback_address.h"
+
 namespace lauv::bridge {
 
 const char* to_string(SerialLinkEvent e) {
@@ -26,6 +30,8 @@ const char* to_string(SerialLinkEvent e) {
     case SerialLinkEvent::kFlushed: return "port_flushed";
     case SerialLinkEvent::kBaudChanged: return "baud_changed";
     case SerialLinkEvent::kError: return "link_error";
+    case SerialLinkEvent::kListening: return "tcp_listening";
+    case SerialLinkEvent::kPeerRefused: return "tcp_client_refused";
   }
   return "?";
 }
@@ -314,28 +320,36 @@ class SerialPortLink : public SerialLink {
   EventHandler on_event_;
 };
 
-// TCP server: one client at a time (a new one replaces the old, like a device's single port).
+// TCP server: one client at a time, like a device's single port. A second client is refused
+// (or takes the line, TcpClientPolicy::kReplace). Whatever a peer does — reset before it is
+// served, vanish mid-write — ends that peer only, counted and logged; the run goes on.
 class TcpServerLink : public SerialLink {
  public:
-  TcpServerLink(boost::asio::io_context& io, std::string address, int port)
-      : io_(io), address_(std::move(address)), port_(port), acceptor_(io) {}
+  TcpServerLink(boost::asio::io_context& io, TcpServerOptions options)
+      : io_(io), options_(std::move(options)), port_(options_.port), acceptor_(io), accept_retry_(io) {}
 
   std::optional<std::string> open() override {
     boost::system::error_code ec;
-    const auto address = boost::asio::ip::make_address(address_, ec);
-    if (ec) return fmt::format("bad TCP bind address '{}'", address_);
-    const boost::asio::ip::tcp::endpoint endpoint(address, static_cast<unsigned short>(port_));
+    const auto address = boost::asio::ip::make_address(options_.bind_address, ec);
+    if (ec) return fmt::format("bad TCP bind address '{}' (an IP address: 127.0.0.1, ::1, ...)", options_.bind_address);
+    if (!options_.allow_remote && !is_loopback_address(address))
+      return fmt::format("refusing to listen on {}: a serial line over TCP has no authentication, so it listens on "
+                         "loopback only (127.0.0.0/8, ::1) unless tcp_allow_remote: true",
+                         options_.bind_address);
+    const boost::asio::ip::tcp::endpoint endpoint(address, static_cast<unsigned short>(options_.port));
     acceptor_.open(endpoint.protocol(), ec);
     if (!ec) acceptor_.set_option(boost::asio::ip::tcp::acceptor::reuse_address(true), ec);
     if (!ec) acceptor_.bind(endpoint, ec);
     if (!ec) acceptor_.listen(1, ec);
-    if (ec) return fmt::format("cannot listen on {}:{}: {}", address_, port_, ec.message());
+    if (!ec) port_ = acceptor_.local_endpoint(ec).port();  // the kernel's choice for port 0
+    if (ec) return fmt::format("cannot listen on {}:{}: {}", options_.bind_address, options_.port, ec.message());
     return std::nullopt;
   }
 
   void start(BytesHandler on_bytes, EventHandler on_event) override {
     on_bytes_ = std::move(on_bytes);
     on_event_ = std::move(on_event);
+    if (on_event_) on_event_(SerialLinkEvent::kListening, endpoint_text());
     accept();
   }
 
@@ -352,7 +366,7 @@ class TcpServerLink : public SerialLink {
       const std::size_t w = client_->write_some(boost::asio::buffer(data, n), ec);
       if (ec && ec != boost::asio::error::would_block && ec != boost::asio::error::try_again) {
         counters_.bytes_dropped += n;
-        drop_client(ec.message());
+        drop_client_after_error(ec.message());
         return;
       }
       counters_.bytes_out += w;
@@ -366,26 +380,86 @@ class TcpServerLink : public SerialLink {
   }
 
   static constexpr std::size_t kMaxPendingBytes = 64 * 1024;
+  // accept() out of descriptors (EMFILE, ENFILE) or memory: wait before the next try, as
+  // the pending connection stays queued and an immediate retry would only spin.
+  static constexpr auto kAcceptRetryDelay = std::chrono::milliseconds(100);
 
   int line_baud() const override { return 0; }
-  std::string describe() const override { return fmt::format("tcp {}:{}", address_, port_); }
+  std::string describe() const override { return "tcp " + endpoint_text(); }
+  bool counts_clients() const override { return true; }
 
  private:
+  std::string endpoint_text() const {
+    return options_.bind_address.find(':') != std::string::npos ? fmt::format("[{}]:{}", options_.bind_address, port_)
+                                                                 : fmt::format("{}:{}", options_.bind_address, port_);
+  }
+
+  static bool out_of_resources(const boost::system::error_code& ec) {
+    return ec == boost::asio::error::no_descriptors || ec.value() == ENFILE || ec == boost::asio::error::no_buffer_space ||
+           ec == boost::asio::error::no_memory;
+  }
+
   void accept() {
     auto socket = std::make_shared<boost::asio::ip::tcp::socket>(io_);
     acceptor_.async_accept(*socket, [this, socket](const boost::system::error_code& ec) {
       if (ec == boost::asio::error::operation_aborted) return;
-      if (!ec) {
-        if (client_) drop_client("replaced by a new connection");
-        socket->set_option(boost::asio::ip::tcp::no_delay(true));
-        boost::system::error_code ignored;
-        socket->non_blocking(true, ignored);
-        client_ = socket;
-        if (on_event_) on_event_(SerialLinkEvent::kPeerOpened, socket->remote_endpoint().address().to_string());
-        read(socket);
+      if (ec) {
+        ++counters_.accept_errors;
+        if (on_event_) on_event_(SerialLinkEvent::kError, "accept: " + ec.message());
+        if (out_of_resources(ec)) {
+          accept_retry_.expires_after(kAcceptRetryDelay);
+          accept_retry_.async_wait([this](const boost::system::error_code& wait_ec) {
+            if (!wait_ec) accept();
+          });
+          return;
+        }
+      } else {
+        take(socket);
       }
       accept();
     });
+  }
+
+  void take(const std::shared_ptr<boost::asio::ip::tcp::socket>& socket) {
+    boost::system::error_code ec;
+    const auto peer = socket->remote_endpoint(ec);
+    if (ec) {  // reset (or gone) before we got to it: nobody to serve
+      ++counters_.client_errors;
+      if (on_event_) on_event_(SerialLinkEvent::kPeerRefused, "a client gone before it was served: " + ec.message());
+      socket->close(ec);
+      return;
+    }
+    const std::string who = fmt::format("{}:{}", peer.address().to_string(), peer.port());
+    if (client_ && options_.clients == TcpClientPolicy::kRefuse) {
+      ++counters_.clients_refused;
+      if (on_event_)
+        on_event_(SerialLinkEvent::kPeerRefused,
+                  fmt::format("{} refused: {} has the line (one client at a time; tcp_clients: replace lets the newest take it)",
+                              who, client_who_));
+      socket->close(ec);
+      return;
+    }
+    if (client_) drop_client(fmt::format("replaced by {} (tcp_clients: replace)", who));
+    socket->set_option(boost::asio::ip::tcp::no_delay(true), ec);
+    socket->non_blocking(true, ec);
+    keep_alive(*socket);
+    ++counters_.clients_accepted;
+    client_ = socket;
+    client_who_ = who;
+    if (on_event_) on_event_(SerialLinkEvent::kPeerOpened, who);
+    read(socket);
+  }
+
+  // A client whose host vanished (cable, crash) sends no FIN; with one client at a time it
+  // would hold the line for good. Keepalive probes end it within about 20 s of silence.
+  static void keep_alive(boost::asio::ip::tcp::socket& socket) {
+    boost::system::error_code ec;
+    socket.set_option(boost::asio::socket_base::keep_alive(true), ec);
+    const int fd = socket.native_handle();
+    const int idle_s = 10, interval_s = 5, probes = 2;
+    ::setsockopt(fd, IPPROTO_TCP, TCP_KEEPIDLE, &idle_s, sizeof idle_s);
+    ::setsockopt(fd, IPPROTO_TCP, TCP_KEEPINTVL, &interval_s, sizeof interval_s);
+    ::setsockopt(fd, IPPROTO_TCP, TCP_KEEPCNT, &probes, sizeof probes);
   }
 
   void write_next() {
@@ -404,11 +478,16 @@ class TcpServerLink : public SerialLink {
                                counters_.bytes_out += written;
                                if (ec) {
                                  counters_.bytes_dropped += bytes->size() - written;
-                                 drop_client(ec.message());
+                                 drop_client_after_error(ec.message());
                                  return;
                                }
                                write_next();
                              });
+  }
+
+  void drop_client_after_error(const std::string& why) {
+    ++counters_.client_errors;
+    drop_client(why);
   }
 
   void drop_client(const std::string& why) {
@@ -419,14 +498,18 @@ class TcpServerLink : public SerialLink {
     outbox_.clear();
     pending_bytes_ = 0;
     writing_ = false;
-    if (on_event_) on_event_(SerialLinkEvent::kPeerClosed, why);
+    if (on_event_) on_event_(SerialLinkEvent::kPeerClosed, fmt::format("{}: {}", client_who_, why));
   }
 
   void read(const std::shared_ptr<boost::asio::ip::tcp::socket>& socket) {
     socket->async_read_some(boost::asio::buffer(buffer_), [this, socket](const boost::system::error_code& ec, std::size_t n) {
       if (socket != client_) return;  // replaced meanwhile
+      if (ec == boost::asio::error::eof) {
+        drop_client("client closed");
+        return;
+      }
       if (ec) {
-        drop_client(ec == boost::asio::error::eof ? "client closed" : ec.message());
+        drop_client_after_error(ec.message());
         return;
       }
       counters_.bytes_in += n;
@@ -436,10 +519,12 @@ class TcpServerLink : public SerialLink {
   }
 
   boost::asio::io_context& io_;
-  std::string address_;
-  int port_;
+  TcpServerOptions options_;
+  int port_;  // the one listened on (the kernel's choice when options_.port is 0)
   boost::asio::ip::tcp::acceptor acceptor_;
+  boost::asio::steady_timer accept_retry_;
   std::shared_ptr<boost::asio::ip::tcp::socket> client_;
+  std::string client_who_;                        // its address:port, for the events
   std::deque<std::vector<std::uint8_t>> outbox_;  // not yet handed to the socket
   std::size_t pending_bytes_ = 0;                 // in the outbox and in the write under way
   bool writing_ = false;
@@ -467,8 +552,14 @@ std::unique_ptr<SerialLink> make_pty_link(boost::asio::io_context& io, std::stri
 std::unique_ptr<SerialLink> make_serial_port_link(boost::asio::io_context& io, std::string device, int baud) {
   return std::make_unique<SerialPortLink>(io, std::move(device), baud);
 }
+std::unique_ptr<SerialLink> make_tcp_server_link(boost::asio::io_context& io, TcpServerOptions options) {
+  return std::make_unique<TcpServerLink>(io, std::move(options));
+}
 std::unique_ptr<SerialLink> make_tcp_server_link(boost::asio::io_context& io, std::string bind_address, int port) {
-  return std::make_unique<TcpServerLink>(io, std::move(bind_address), port);
+  TcpServerOptions options;
+  options.bind_address = std::move(bind_address);
+  options.port = port;
+  return make_tcp_server_link(io, std::move(options));
 }
 
 }  // namespace lauv::bridge

@@ -19,6 +19,8 @@ enum class SerialLinkEvent {
   kFlushed,      // the driver flushed its input (tcflush)
   kBaudChanged,  // the driver set another speed (the new baud in the detail)
   kError,
+  kListening,     // a TCP link listens (the address and the port the kernel chose in the detail)
+  kPeerRefused,   // a TCP client was turned away (one at a time) or reset before it was served
 };
 
 const char* to_string(SerialLinkEvent e);
@@ -27,6 +29,25 @@ struct SerialLinkCounters {
   std::uint64_t bytes_in = 0;
   std::uint64_t bytes_out = 0;
   std::uint64_t bytes_dropped = 0;  // nobody listening (no TCP client) or the line refused them
+  // TCP links only: clients served, turned away (a second one while one is connected),
+  // lost to a peer error (a reset, a failed write), and accept() failures (EMFILE ...).
+  std::uint64_t clients_accepted = 0;
+  std::uint64_t clients_refused = 0;
+  std::uint64_t client_errors = 0;
+  std::uint64_t accept_errors = 0;
+};
+
+// What a TCP serial link does with a second client while one is connected: refuse it (as
+// serial-over-TCP servers do by default: the reader that has the line keeps it) or let the
+// newcomer take the line.
+enum class TcpClientPolicy { kRefuse, kReplace };
+
+struct TcpServerOptions {
+  std::string bind_address = "127.0.0.1";
+  int port = 0;  // 0: the kernel picks one (describe() and the kListening event name it)
+  TcpClientPolicy clients = TcpClientPolicy::kRefuse;
+  // The line has no authentication: anything but loopback only when asked for.
+  bool allow_remote = false;
 };
 
 class SerialLink {
@@ -43,6 +64,8 @@ class SerialLink {
   // Poll for changes only visible by looking (pty termios): called every step.
   virtual void poll() {}
   virtual std::string describe() const = 0;
+  // TCP links count clients too (ctl links and summary.json show those counters).
+  virtual bool counts_clients() const { return false; }
   const SerialLinkCounters& counters() const { return counters_; }
 
  protected:
@@ -51,6 +74,8 @@ class SerialLink {
 
 std::unique_ptr<SerialLink> make_pty_link(boost::asio::io_context& io, std::string symlink_path, int baud);
 std::unique_ptr<SerialLink> make_serial_port_link(boost::asio::io_context& io, std::string device, int baud);
+std::unique_ptr<SerialLink> make_tcp_server_link(boost::asio::io_context& io, TcpServerOptions options);
+// Loopback, one client at a time (the tests' shorthand).
 std::unique_ptr<SerialLink> make_tcp_server_link(boost::asio::io_context& io, std::string bind_address, int port);
 
 // termios speed constant <-> baud (0 for unsupported).

@@ -242,6 +242,30 @@ TEST_F(ControlServerTest, AClientThatDoesNotReadIsDisconnected) {
   EXPECT_EQ(ask(polite, R"j({"cmd":"status","id":1})j"), kStatusReply);
 }
 
+// Many clients that each stay under their own cap but never read: together they cannot hold
+// more than kMaxTotalPendingReplyBytes; the one whose replies waited longest goes first.
+TEST_F(ControlServerTest, ManyClientsThatDoNotReadShareOneBudgetOldestDroppedFirst) {
+  ControlServer& server = unix_server();
+  std::string requests;
+  for (int i = 0; i < 700; ++i) requests += "{\"cmd\":\"help\"}\n";  // under 1 MiB of replies each
+  std::vector<LineClient> greedy;
+  constexpr int kClients = 60;  // ~50 MB together
+  for (int i = 0; i < kClients; ++i) {
+    greedy.push_back(LineClient::unix_socket(socket_path()));
+    greedy.back().send(requests);
+    // In order: each client's replies queue before the next one's.
+    wait_for_counters(server, [&](const ControlCounters& k) { return k.requests >= static_cast<std::uint64_t>(700 * (i + 1)); });
+  }
+  const auto c = wait_for_counters(server, [](const ControlCounters& k) { return k.requests >= 700u * kClients; });
+  EXPECT_GT(c.dropped_over_total_budget, 0u);
+  EXPECT_EQ(c.slow_clients_disconnected, 0u);
+  const std::size_t pending = io_.call([&] { return server.pending_reply_bytes(); });
+  EXPECT_LE(pending, kMaxTotalPendingReplyBytes);
+  EXPECT_TRUE(greedy.front().closed_by_peer());  // the oldest went first
+  LineClient polite = LineClient::unix_socket(socket_path());
+  EXPECT_EQ(ask(polite, R"j({"cmd":"status","id":1})j"), kStatusReply);
+}
+
 TEST_F(ControlServerTest, AStaleSocketFileIsReplaced) {
   test::make_stale_unix_socket(socket_path());
   ASSERT_TRUE(std::filesystem::exists(socket_path()));

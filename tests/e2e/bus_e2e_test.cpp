@@ -5,6 +5,10 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -297,6 +301,48 @@ TEST(BusEndToEnd, SurvivesTheInterfaceGoingDownAndUp) {
   const std::string events = read_file(bridge.dir + "/run/events.jsonl");
   EXPECT_NE(events.find("link_down"), std::string::npos);
   EXPECT_NE(events.find("link_up"), std::string::npos);
+}
+
+// The system clock set forward and back (date -s, an NTP step) while commands flow: the loop
+// runs on CLOCK_MONOTONIC, so every later command still moves the motor; only the logs' wall
+// stamps follow the step, which is counted. The kernel stamps frames with CLOCK_REALTIME: a
+// command in the instant after the step must not land an hour away on the timeline. Sets the
+// clock, so only inside User-Mode Linux (its own clock), never on a host.
+TEST(BusEndToEnd, TheThrusterFollowsItsCommandsAcrossStepsOfTheSystemClock) {
+  if (std::getenv("LAUV_IN_UML") == nullptr) GTEST_SKIP() << "sets CLOCK_REALTIME: inside User-Mode Linux only";
+  Bridge bridge("clock-step");
+  TestCanSocket bus("vcan0");
+  expect_operational(bus, "MCU_Heartbeat", bridge);
+  const auto& status = dbc().message("MCU_ThrusterStatus");
+  std::uint8_t counter = 0;
+  auto settles_at = [&](double rpm) {
+    CommandLoop commands(rpm, counter);
+    const auto settled = status_where(bus, [&](const can::CanFrame& f) { return std::abs(decode(f, status.name, "ActualRpm") - rpm) <= 30.0; });
+    counter = static_cast<std::uint8_t>(counter + commands.stop());
+    return settled.has_value();
+  };
+  ASSERT_TRUE(settles_at(1000.0));
+  int steps = 0;
+  for (const auto& [jump_s, rpm] : {std::pair{3600.0, 400.0}, std::pair{-3600.0, 700.0}}) {
+    timespec now{};
+    clock_gettime(CLOCK_REALTIME, &now);
+    now.tv_sec += static_cast<time_t>(jump_s);
+    ASSERT_EQ(clock_settime(CLOCK_REALTIME, &now), 0) << std::strerror(errno);
+    ++steps;
+    // A burst right after the step: some commands arrive before the bridge has seen it.
+    for (int i = 0; i < 20; ++i) {
+      bus.send(thruster_command(rpm, true, counter++));
+      sleep_s(0.0005);
+    }
+    EXPECT_TRUE(settles_at(rpm)) << "the motor did not follow " << rpm << " rpm after a clock step of " << jump_s << " s";
+  }
+  const auto summary = bridge.stop_and_summary();
+  EXPECT_EQ(summary["clock_steps"], steps);
+  const std::string events = read_file(bridge.run_dir() + "/events.jsonl");
+  std::size_t logged = 0;
+  for (auto at = events.find(R"("event":"clock_step")"); at != std::string::npos; at = events.find(R"("event":"clock_step")", at + 1)) ++logged;
+  EXPECT_EQ(logged, static_cast<std::size_t>(steps));
+  EXPECT_EQ(summary["devices"]["motor_controller"]["lost_commands"].get<int>(), 0);
 }
 
 TEST(BusEndToEnd, NoCommandLostWhileCangenFloodsTheBus) {
