@@ -214,6 +214,7 @@ void HilRunner::wake() {
     if (start_ns < deadline_ns) break;
     ++steps_this_wake;
     max_lateness_s_ = std::max(max_lateness_s_, static_cast<double>(start_ns - deadline_ns) * 1e-9);
+    note_lateness(static_cast<double>(start_ns - deadline_ns) * 1e-9);
     // (No io_.poll() here: Asio forbids polling from inside run(); input arriving during a
     // catch-up is taken by its handler right after, at its arrival time.)
     step();
@@ -273,6 +274,20 @@ void HilRunner::on_clock_step() {
   event_all(now_s(), "clock_step", what);
 }
 
+void HilRunner::note_lateness(double late_s) {
+  if (late_s < kBehindWarning_s) return;
+  const std::int64_t now_ns = Clock::monotonic_now_ns();
+  if (now_ns < next_behind_warning_ns_) return;
+  next_behind_warning_ns_ = now_ns + static_cast<std::int64_t>(kBehindRepeat_s * 1e9);
+  ++behind_warnings_;
+  const std::string what = fmt::format(
+      "the loop is {:.3f} s behind real time: this machine does not keep up (load, a slow disk, too many vehicles); "
+      "the on-board software sees late frames and bytes, so this run's timing is not the vehicle's",
+      late_s);
+  if (!options_.quiet) fmt::print(stderr, "{}lauv-hil: warning: {}\n", ::isatty(STDERR_FILENO) != 0 ? "\r\033[K" : "", what);
+  event_all(now_s(), "behind_real_time", what);
+}
+
 void HilRunner::stop(const std::string& why) {
   if (stopping_) return;
   stopping_ = true;
@@ -283,8 +298,8 @@ void HilRunner::stop(const std::string& why) {
 }
 
 WorldRunInfo HilRunner::run_info() const {
-  return WorldRunInfo{options_.realtime, clock_.speedup(), paused_,  steps_done_,
-                      max_lateness_s_,   clock_step_watch_.steps(), rt_outcome_};
+  return WorldRunInfo{options_.realtime, clock_.speedup(),          paused_,          steps_done_,
+                      max_lateness_s_,   clock_step_watch_.steps(), behind_warnings_, rt_outcome_};
 }
 
 int HilRunner::run() {
@@ -339,6 +354,9 @@ int HilRunner::run() {
   report_log_write_failures();
   write_summaries();
   print_status(true);
+  if (behind_warnings_ > 0)
+    fmt::print(stderr, "lauv-hil: warning: the loop fell {} s or more behind real time {} time(s), at most {:.3f} s (behind_real_time events)\n",
+               kBehindWarning_s, behind_warnings_, max_lateness_s_);
   for (auto& v : vehicles_) v->close();
   if (control_) control_->close();
   if (!log_write_failures().empty() && exit_code_ == 0) return 1;  // the logs are not whole

@@ -60,6 +60,10 @@ class HilRunner : public ControlHandler {
   // steps or kMaxWakeWork_s of work: the next wake is due at once and goes on.
   static constexpr int kMaxStepsPerWake = 16;
   static constexpr double kMaxWakeWork_s = 0.02;
+  // A step this late (25 steps at 100 Hz) means the machine does not keep real time: a
+  // warning and an event, again at most every kBehindRepeat_s of wall time while it lasts.
+  static constexpr double kBehindWarning_s = 0.25;
+  static constexpr double kBehindRepeat_s = 10.0;
 
   bool is_world() const { return !world_config_.file.empty(); }
   double step_s() const { return world_.step_s(); }
@@ -77,7 +81,8 @@ class HilRunner : public ControlHandler {
   void flush_logs();
   void housekeeping();  // log flushes, write-failure reports, the status line
   void stop(const std::string& why);
-  void on_clock_step();  // CLOCK_REALTIME was set: the wall stamps follow it, the loop does not
+  void on_clock_step();
+  void note_lateness(double late_s);  // CLOCK_REALTIME was set: the wall stamps follow it, the loop does not
   void event_all(double t_s, const std::string& kind, const std::string& detail);
   void set_paused(bool paused);
   void open_control();
@@ -127,7 +132,9 @@ class HilRunner : public ControlHandler {
   RealtimeOutcome rt_outcome_;  // what --rt / --cpu applied, and what the OS refused
   long long steps_done_ = 0;
   double max_lateness_s_ = 0.0;
-  std::int64_t next_status_ns_ = 0;  // CLOCK_MONOTONIC: a clock step neither stops nor floods the status line
+  std::int64_t next_status_ns_ = 0;
+  std::int64_t next_behind_warning_ns_ = 0;
+  std::uint64_t behind_warnings_ = 0;  // CLOCK_MONOTONIC: a clock step neither stops nor floods the status line
   std::size_t reported_write_failures_ = 0;
   std::size_t reported_dropping_logs_ = 0;
   bool running_ = false;

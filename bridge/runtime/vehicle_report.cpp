@@ -95,7 +95,10 @@ void VehicleRunner::write_summary(const WorldRunInfo& info, nlohmann::ordered_js
   j["speedup"] = info.speedup;
   j["steps"] = info.steps;
   j["max_step_lateness_s"] = info.max_lateness_s;
-  if (info.realtime) j["clock_steps"] = info.clock_steps;
+  if (info.realtime) {
+    j["clock_steps"] = info.clock_steps;
+    j["behind_real_time_warnings"] = info.behind_warnings;
+  }
   j["timing"] = nlohmann::ordered_json::object();
   for (const auto& [name, h] : step_timing_.metrics()) j["timing"][name] = StepTimingRecorder::stats_json(*h);
   j["timing_counters"] = step_timing_.counters_json();

@@ -39,6 +39,7 @@ struct WorldRunInfo {
   long long steps = 0;
   double max_lateness_s = 0.0;
   std::uint64_t clock_steps = 0;  // CLOCK_REALTIME set during the run (date -s, NTP steps)
+  std::uint64_t behind_warnings = 0;  // times the loop was told to be kBehindWarning_s behind real time
   RealtimeOutcome rt;
 };
 

@@ -148,6 +148,27 @@ TEST(OutsidePeers, ATcpSerialLineOnANonLoopbackAddressNeedsTcpAllowRemote) {
   EXPECT_EQ(allowed.exit_code, 0) << allowed.err;
 }
 
+// A run that cannot keep real time says so (here: the daemon stopped for a while, as a
+// loaded machine or a swapping one would): a warning on stderr, an event, the count at the end.
+TEST(OutsidePeers, ARunThatFallsBehindRealTimeSaysSo) {
+  const std::string dir = fresh_dir("behind");
+  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv-serial.yaml"), "--set",
+                       "serial.tty_dir=" + dir + "/tty", "--log-dir", dir + "/run"},
+                      dir + "/bridge.out");
+  ASSERT_TRUE(wait_for_sim_time(dir + "/run", 0.5)) << read_file(dir + "/bridge.out");
+  ASSERT_EQ(::kill(bridge.pid(), SIGSTOP), 0);
+  ::usleep(600000);  // the machine "does not keep up" for 0.6 s
+  ASSERT_EQ(::kill(bridge.pid(), SIGCONT), 0);
+  EXPECT_TRUE(wait_for_text(dir + "/run/events.jsonl", R"("event":"behind_real_time")")) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(SIGTERM), 0);
+  const std::string out = read_file(dir + "/bridge.out");
+  EXPECT_NE(out.find("lauv-hil: warning: the loop is "), std::string::npos) << out;
+  EXPECT_NE(out.find("behind real time 1 time(s)"), std::string::npos) << out;
+  const auto summary = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
+  EXPECT_EQ(summary["behind_real_time_warnings"], 1);
+  EXPECT_GE(summary["max_step_lateness_s"].get<double>(), 0.5);
+}
+
 // --pcap into a FIFO (on vcan0: inside User-Mode Linux where the kernel has no CAN): the run says it waits for a reader; when the reader quits, the write
 // error (EPIPE) is reported like any other (stderr, event, summary, exit 1), not SIGPIPE.
 TEST(OutsidePeers, APcapFifoWhoseReaderQuitsIsAWriteErrorNotADeath) {
