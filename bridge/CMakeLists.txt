@@ -16,10 +16,8 @@ target_link_libraries(lauv_bridge_text PUBLIC nlohmann_json::nlohmann_json fmt::
 add_library(lauv_data_paths STATIC config/data_paths.cpp)
 target_include_directories(lauv_data_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_data_paths PRIVATE fmt::fmt)
-target_compile_definitions(lauv_data_paths PRIVATE
-  LAUV_BUILD_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
-  LAUV_SOURCE_TREE_DIR="${PROJECT_SOURCE_DIR}"
-  LAUV_BUILD_MAGNETIC_DIR="${PROJECT_BINARY_DIR}/share/magnetic")
+# The build's binaries (in bin/) find the source tree through this marker beside bin/, not a compiled-in path.
+file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/share/lauv-hil-source-tree CONTENT "${PROJECT_SOURCE_DIR}\n")
 
 add_library(lauv_bridge_config STATIC
   config/param_schema.cpp
@@ -97,7 +95,7 @@ add_library(lauv_bridge_analysis STATIC
   analysis/period_plots.cpp
 )
 target_include_directories(lauv_bridge_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lauv_bridge_analysis PUBLIC lauv_can_defs lauv_candump_decode fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(lauv_bridge_analysis PUBLIC lauv_can_defs lauv_candump_decode lauv_data_paths fmt::fmt nlohmann_json::nlohmann_json)
 
 # The live control socket: the daemon's server and the `lauv-hil ctl` client.
 add_library(lauv_bridge_control STATIC

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "analysis/capture_report_output.h"
+#include "config/data_paths.h"
 
 extern char** environ;
 
@@ -88,7 +89,7 @@ std::string find_gnuplot() {
 std::vector<std::string> write_period_plots(const CaptureReport& report, const std::string& folder) {
   const std::string gnuplot = find_gnuplot();
   if (gnuplot.empty()) {
-    throw PlotError("--png needs gnuplot, which is not on PATH (Debian: apt-get install gnuplot-nox, or run tools/install-deps)");
+    throw PlotError(fmt::format("--png needs gnuplot, which is not on PATH (Debian: {})", install_hint("gnuplot-nox")));
   }
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);

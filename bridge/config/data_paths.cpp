@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -24,13 +25,6 @@ bool is_file(const fs::path& p) {
   return fs::is_regular_file(p, ec);
 }
 
-bool same_folder(const fs::path& a, const fs::path& b) {
-  std::error_code ec_a, ec_b;
-  const fs::path ca = fs::weakly_canonical(a, ec_a);
-  const fs::path cb = fs::weakly_canonical(b, ec_b);
-  return !ec_a && !ec_b && ca == cb;
-}
-
 // Step 3's PREFIX/share/lauv-hil ("" when the executable's folder is unknown).
 std::string install_data_dir() {
   const std::string exe = executable_dir();
@@ -39,10 +33,22 @@ std::string install_data_dir() {
 }
 
 // Step 4 applies only to the build's own executables: an installed copy never falls back to the
-// source tree (which would hide a file missing from the install).
-bool running_from_build_tree() {
+// source tree (which would hide a file missing from the install). The build marks its tree with
+// BUILD/share/lauv-hil-source-tree (the source folder's path) beside BUILD/bin/, so no path of the
+// build machine is compiled into the binaries.
+std::string build_source_tree() {
   const std::string exe = executable_dir();
-  return !exe.empty() && same_folder(exe, LAUV_BUILD_BIN_DIR);
+  if (exe.empty()) return "";
+  std::ifstream marker(fs::path(exe).parent_path() / "share" / "lauv-hil-source-tree");
+  std::string source_dir;
+  if (!marker || !std::getline(marker, source_dir)) return "";
+  std::error_code ec;
+  return fs::is_directory(source_dir, ec) ? source_dir : "";
+}
+
+// The build's converted magnetic model (BUILD/share/magnetic), for the build's executables.
+std::string build_magnetic_dir() {
+  return (fs::path(executable_dir()).parent_path() / "share" / "magnetic").string();
 }
 
 }  // namespace
@@ -60,7 +66,8 @@ std::vector<std::string> data_file_candidates(const std::string& relative) {
     out.push_back((fs::path(data) / relative).lexically_normal().string());
   if (const std::string share = install_data_dir(); !share.empty())
     out.push_back((fs::path(share) / relative).lexically_normal().string());
-  if (running_from_build_tree()) out.push_back((fs::path(LAUV_SOURCE_TREE_DIR) / relative).lexically_normal().string());
+  if (const std::string source = build_source_tree(); !source.empty())
+    out.push_back((fs::path(source) / relative).lexically_normal().string());
   return out;
 }
 
@@ -110,12 +117,24 @@ std::string magnetic_model_search_dir() {
   if (const std::string data = env_or_empty("LAUV_HIL_DATA"); !data.empty()) dirs.push_back((fs::path(data) / "magnetic").string());
   const std::string share = install_data_dir();
   if (!share.empty()) dirs.push_back((fs::path(share) / "magnetic").string());
-  if (running_from_build_tree()) dirs.push_back(LAUV_BUILD_MAGNETIC_DIR);
+  if (!build_source_tree().empty()) dirs.push_back(build_magnetic_dir());
   for (const std::string& dir : dirs) {
     if (is_file(fs::path(dir) / kMagneticModelFile)) return dir;
   }
   if (!share.empty()) return (fs::path(share) / "magnetic").string();
-  return LAUV_BUILD_MAGNETIC_DIR;
+  return "share/lauv-hil/magnetic";
+}
+
+std::string tool_command(const std::string& name) {
+  if (const std::string source = build_source_tree(); !source.empty()) return (fs::path(source) / "tools" / name).string();
+  return "lauv-hil-" + name;
+}
+
+std::string install_hint(const std::string& debian_package) {
+  std::string hint = "apt-get install " + debian_package;
+  if (const std::string source = build_source_tree(); !source.empty())
+    hint += ", or run " + (fs::path(source) / "tools" / "install-deps").string();
+  return hint;
 }
 
 }  // namespace lauv::bridge

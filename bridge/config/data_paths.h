@@ -5,7 +5,8 @@
 //   1. ./RELATIVE            the current folder is a checkout
 //   2. $LAUV_HIL_DATA/RELATIVE
 //   3. PREFIX/share/lauv-hil/RELATIVE, PREFIX being the folder above the executable's bin/
-//   4. the source tree of the build, only for executables in that build's bin/ folder
+//   4. the source tree of the build, only for executables in that build's bin/ folder (found
+//      through BUILD/share/lauv-hil-source-tree: no build path is compiled in)
 // Output (runs/) stays relative to the current folder.
 #pragma once
 
@@ -43,5 +44,11 @@ std::string magnetic_model_search_dir();
 
 // The folder the running executable is in ("" when /proc/self/exe cannot be read).
 std::string executable_dir();
+
+// How the user starts one of tools/' scripts (NAME: "with-vcan", "plot-mission", ...) in a message:
+// the source tree's tools/NAME from the build's executables, the installed lauv-hil-NAME otherwise.
+std::string tool_command(const std::string& name);
+// "apt-get install PACKAGE", and from the build's executables ", or run SOURCE/tools/install-deps".
+std::string install_hint(const std::string& debian_package);
 
 }  // namespace lauv::bridge

@@ -16,6 +16,8 @@
 
 #include <fmt/format.h>
 
+#include "config/data_paths.h"
+
 namespace lauv::bridge {
 
 namespace {
@@ -54,8 +56,8 @@ std::optional<std::string> SocketCanLink::open() {
   if (interface_.empty() || interface_.size() >= IFNAMSIZ) return fmt::format("bad CAN interface name '{}'", interface_);
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
-    return fmt::format("cannot open a CAN socket ({}): this kernel has no SocketCAN; run under tools/with-vcan",
-                       std::strerror(errno));
+    return fmt::format("cannot open a CAN socket ({}): this kernel has no SocketCAN; run under {}", std::strerror(errno),
+                       tool_command("with-vcan"));
   }
   auto fail = [&](const char* what) {
     std::string message = errno_text(what, interface_);

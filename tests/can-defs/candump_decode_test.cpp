@@ -80,19 +80,29 @@ TEST_F(CandumpDecode, DecodesKnownFramesReportsUnknownAndMalformedLines) {
                                log));
 }
 
-// lauv-hil's can.log: candump -x's direction flag after each frame decodes as without it.
-TEST_F(CandumpDecode, DirectionFlaggedLinesDecodeAsPlainOnes) {
+// lauv-hil's can.log: candump -x's direction flag after each frame decodes as without it, and
+// the output keeps it after the interface (text) or as "direction" (JSON): who sent the frame.
+TEST_F(CandumpDecode, DirectionFlaggedLinesKeepTheirFlag) {
   const CanFrame euler = sealed_euler(5);
   std::string plain = log_line("1702450000.123456", "vcan0", euler);
   plain.pop_back();
   const std::string log = write_log("flagged.log", plain + " T\n(1702450000.223456) vcan0 123#DEADBEEF R\n");
   const auto r = lauv::test::run_command(decoder("'" + log + "'"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(r.out, fmt::format("(1702450000.123456) vcan0 AHRS_Euler Roll=0.0123 rad Pitch=-0.0871 rad Yaw=0.7854 rad "
+  EXPECT_EQ(r.out, fmt::format("(1702450000.123456) vcan0 T AHRS_Euler Roll=0.0123 rad Pitch=-0.0871 rad Yaw=0.7854 rad "
                                "Counter=5 Crc=0x{:02X} e2e=ok\n"
-                               "(1702450000.223456) vcan0 123#DEADBEEF unknown\n",
+                               "(1702450000.223456) vcan0 R 123#DEADBEEF unknown\n",
                                euler.data[7]));
   EXPECT_EQ(r.err, "lauv-candump-decode: frames=2 decoded=1 remote=0 unknown=1 malformed=0 e2e_errors=0\n");
+
+  const auto json = lauv::test::run_command(decoder("--json '" + log + "'"));
+  EXPECT_EQ(json.exit_code, 0) << json.err;
+  const auto out = lines(json.out);
+  ASSERT_EQ(out.size(), 2u) << json.out;
+  EXPECT_EQ(nlohmann::json::parse(out[0]).at("direction"), "T");
+  EXPECT_EQ(nlohmann::json::parse(out[1]).at("direction"), "R");
+  const auto unflagged = lauv::test::run_command("printf '(1.0) vcan0 123#DEADBEEF\\n' | " + decoder("--json -"));
+  EXPECT_FALSE(nlohmann::json::parse(unflagged.out).contains("direction")) << unflagged.out;
 }
 
 TEST_F(CandumpDecode, E2eVerdictsPerInterfaceFromStdin) {
@@ -189,8 +199,13 @@ TEST_F(CandumpDecode, HelpBadDbcAndMissingLog) {
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("error: cannot open /nonexistent/trace.log"), std::string::npos) << missing.err;
 
-  const auto no_dbc = lauv::test::run_command(fmt::format("'{}' /dev/null", lauv::test::binary_path("lauv-candump-decode")));
-  EXPECT_EQ(no_dbc.exit_code, 2);
+  // Without --dbc: the shipped can-defs/lauv.dbc (here the build's source tree; installed: the
+  // package's, tests/package/install_test.sh).
+  const CanFrame euler = sealed_euler(5);
+  const auto no_dbc = lauv::test::run_command(fmt::format("cd / && '{}' '{}'", lauv::test::binary_path("lauv-candump-decode"),
+                                                          write_log("default.log", log_line("1.0", "vcan0", euler))));
+  EXPECT_EQ(no_dbc.exit_code, 0) << no_dbc.err;
+  EXPECT_TRUE(no_dbc.out.starts_with("(1.0) vcan0 AHRS_Euler Roll=0.0123 rad")) << no_dbc.out;
 }
 
 // Input that is no candump log, or a machine without memory: an error exit, never "ok, 0 frames".

@@ -4,4 +4,4 @@ target_include_directories(lauv_candump_decode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(lauv_candump_decode PUBLIC lauv_can_defs fmt::fmt)
 
 add_executable(lauv-candump-decode main.cpp)
-target_link_libraries(lauv-candump-decode PRIVATE lauv_candump_decode lauv_version CLI11::CLI11)
+target_link_libraries(lauv-candump-decode PRIVATE lauv_candump_decode lauv_data_paths lauv_version CLI11::CLI11)

@@ -104,13 +104,17 @@ void FrameReporter::write_value(const can::SignalDef& signal, const SignalFormat
   }
 }
 
-// (ts) iface Name Sig=value unit ... e2e=ok  |  (ts) iface Name remote  |  (ts) iface 123#DEAD unknown
+// (ts) iface [T|R] Name Sig=value unit ... e2e=ok  |  (ts) iface [T|R] Name remote  |  (ts) iface [T|R] 123#DEAD unknown
 void FrameReporter::write_text(const LogLine& line, const can::MessageDef* message, const char* e2e, fmt::memory_buffer& out) const {
   out.push_back('(');
   append(out, line.timestamp);
   append(out, ") ");
   append(out, line.iface);
   out.push_back(' ');
+  if (line.direction != 0) {  // candump -x's T/R, where candump prints it: after the interface
+    out.push_back(line.direction);
+    out.push_back(' ');
+  }
   if (message == nullptr) {
     append(out, line.frame_text);
     append(out, " unknown\n");
@@ -143,12 +147,17 @@ void FrameReporter::write_text(const LogLine& line, const can::MessageDef* messa
   out.push_back('\n');
 }
 
-// {"t":..., "iface":..., "id":..., "name":..., "signals":{...}, "e2e":"ok"}
+// {"t":..., "iface":..., ["direction":"T"|"R",] "id":..., "name":..., "signals":{...}, "e2e":"ok"}
 void FrameReporter::write_json(const LogLine& line, const can::MessageDef* message, const char* e2e, fmt::memory_buffer& out) const {
   append(out, "{\"t\":");
   write_json_timestamp(line.timestamp, out);
   append(out, ",\"iface\":");
   write_json_string(line.iface, out);
+  if (line.direction != 0) {
+    append(out, ",\"direction\":\"");
+    out.push_back(line.direction);
+    out.push_back('"');
+  }
   fmt::format_to(std::back_inserter(out), ",\"id\":{}", line.frame.id);
   if (line.frame.extended) append(out, ",\"extended\":true");
   append(out, ",\"name\":");

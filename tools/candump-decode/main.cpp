@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "candump_line.h"
+#include "config/data_paths.h"
 #include "dbc.h"
 #include "frame_reporter.h"
 #include "lauv_version.h"
@@ -88,11 +89,14 @@ int main(int argc, char** argv) {
   bool json = false;
   std::vector<std::string> logs;
   app.set_version_flag("--version", lauv::version_line("lauv-candump-decode"));
-  app.add_option("--dbc", dbc_path, "the bus definition, e.g. can-defs/lauv.dbc")->required();
+  app.add_option("--dbc", dbc_path,
+                 "the bus definition (default: the shipped can-defs/lauv.dbc, found as lauv-hil finds it: ./, "
+                 "$LAUV_HIL_DATA, the install)");
   app.add_flag("--json", json, "one JSON object per frame instead of text");
   app.add_option("logs", logs, "candump -l log files; none or '-': standard input");
   app.footer(
-      "Input lines: (1702450000.123456) vcan0 123#DEADBEEF  (123#R: remote, 8 hex digits: extended ID).\n"
+      "Input lines: (1702450000.123456) vcan0 123#DEADBEEF  (123#R: remote, 8 hex digits: extended ID), optionally\n"
+      "followed by candump -x's T (sent by the logging host) or R (received), kept after the interface.\n"
       "Exit status: 0 ok, 1 some lines were malformed, 2 bad arguments, DBC or unreadable log.");
   try {
     app.parse(argc, argv);
@@ -119,7 +123,10 @@ namespace {
 int decode_logs(const std::string& dbc_path, bool json, std::vector<std::string> logs) {
   lauv::can::Database dbc;
   try {
-    dbc = lauv::can::Database::load_file(dbc_path);
+    dbc = lauv::can::Database::load_file(dbc_path.empty() ? lauv::bridge::require_data_file("can-defs/lauv.dbc") : dbc_path);
+  } catch (const lauv::bridge::DataFileError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
   } catch (const lauv::can::DbcError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;

@@ -15,6 +15,8 @@
 
 #include <fmt/format.h>
 
+#include "config/data_paths.h"
+
 namespace lauv::onboard {
 
 namespace {
@@ -23,12 +25,13 @@ std::string hint_for(int error_number, const std::string& interface_name) {
   switch (error_number) {
     case EAFNOSUPPORT:
     case EPROTONOSUPPORT:
-      return " (this kernel has no SocketCAN: load can and can-raw, or run under tools/with-vcan)";
+      return fmt::format(" (this kernel has no SocketCAN: load can and can-raw, or run under {})",
+                         lauv::bridge::tool_command("with-vcan"));
     case ENODEV:
     case ENXIO:
       return fmt::format(" (create it: ip link add dev {0} type vcan && ip link set up {0}; or run under "
-                         "tools/with-vcan -i {0})",
-                         interface_name);
+                         "{1} -i {0})",
+                         interface_name, lauv::bridge::tool_command("with-vcan"));
     case ENETDOWN:
       return fmt::format(" (bring it up: ip link set up {})", interface_name);
     default: return "";
