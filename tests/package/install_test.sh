@@ -3,7 +3,8 @@
 # around and LAUV_HIL_DATA unset, `lauv-hil trim` and a short `lauv-hil run --fast` find their
 # config, DBC and magnetic model under PREFIX/share/lauv-hil; a config named by instance is found in
 # $LAUV_HIL_DATA/config (what the service does); without share/lauv-hil the binaries say what they
-# searched (exit 2) instead of falling back to the source tree.
+# searched (exit 2) instead of falling back to the source tree. The tools installed as
+# lauv-hil-* run from there on the installed lauv-hil and data, and the messages name them so.
 set -uo pipefail
 build=$(cd "$1" && pwd)
 here=$(cd "$(dirname "$0")" && pwd)
@@ -65,6 +66,31 @@ expect_contains "./config/lauv.yaml before \$LAUV_HIL_DATA's" '"zg":0.03' "$out"
 expect_status "onboard demo from /" 1 "$prefix/bin/lauv-onboard-demo" --can lauvnone0 --quiet
 expect_contains "onboard demo got past the DBC" "lauvnone0" "$out"
 
+# The decoder finds the installed DBC without --dbc, and keeps candump -x's direction flag.
+printf '(1.0) vcan0 701#R T\n' >"$tmp/flagged.log"
+expect_status "candump-decode without --dbc from /" 0 "$prefix/bin/lauv-candump-decode" "$tmp/flagged.log"
+expect_eq "candump-decode's line" "(1.0) vcan0 T MCU_Heartbeat remote" "$out"
+
+# The tools, installed: each says its installed name and runs on the installed programs and data.
+for tool in with-vcan plot-mission jitter-baseline rt-report; do
+  expect_status "lauv-hil-$tool --help" 0 "$prefix/bin/lauv-hil-$tool" --help
+  [[ $out == "usage: lauv-hil-$tool "* ]] || fail "lauv-hil-$tool --help: not its installed name: ${out:0:200}"
+  [[ $out == *tools/* ]] && fail "lauv-hil-$tool --help names the tree's tools/: ${out:0:2000}"
+done
+if command -v gnuplot >/dev/null; then
+  printf 't_s,depth_m,depth_ref_m,pitch_deg,pitch_ref_deg,heading_deg,heading_ref_deg,roll_deg\n0,0,2,0,5,10,20,0\n1,1,2,3,5,15,20,1\n' >"$tmp/onboard.csv"
+  expect_status "lauv-hil-plot-mission" 0 "$prefix/bin/lauv-hil-plot-mission" "$tmp/onboard.csv" "$tmp/mission.png"
+  [[ -s $tmp/mission.png ]] || fail "lauv-hil-plot-mission wrote no PNG"
+fi
+if command -v cyclictest >/dev/null && command -v jq >/dev/null && command -v column >/dev/null; then
+  expect_status "lauv-hil-jitter-baseline --duration 1" 0 "$prefix/bin/lauv-hil-jitter-baseline" --duration 1 --out "$tmp/baseline"
+  expect_contains "jitter-baseline's table" "lauv-hil step lateness" "$out"
+  expect_status "lauv-hil-rt-report --phases idle" 0 "$prefix/bin/lauv-hil-rt-report" --phases idle --duration 1 --out "$tmp/rt"
+  expect_eq "rt-report's idle phase" "true" "$(jq '.phases.idle != null' "$tmp/rt/report.json" 2>&1)"
+else
+  fail "cyclictest, jq or column missing (rt-tests jq bsdextrautils; tools/install-deps)"
+fi
+
 # No share/lauv-hil: a clear error naming what was searched, never the source tree.
 mv "$prefix/share/lauv-hil" "$prefix/share/lauv-hil.away"
 expect_status "trim without share/lauv-hil" 2 "$hil" trim --delta-s 0
@@ -78,4 +104,6 @@ expect_status "run without share/lauv-hil/can-defs" 2 "$hil" run --config "$away
 expect_contains "run's error" "can-defs/lauv.dbc not found" "$out"
 expect_status "onboard demo without share/lauv-hil" 2 "$prefix/bin/lauv-onboard-demo" --can lauvnone0 --quiet
 expect_contains "onboard demo's error" "can-defs/lauv.dbc not found" "$out"
+expect_status "candump-decode without share/lauv-hil" 2 "$prefix/bin/lauv-candump-decode" "$tmp/flagged.log"
+expect_contains "candump-decode's error" "can-defs/lauv.dbc not found" "$out"
 finish

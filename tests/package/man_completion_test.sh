@@ -2,7 +2,9 @@
 # man_completion_test.sh BUILD_DIR: the installed man page and bash completion stay true to the
 # binary: every subcommand and every option of `lauv-hil SUB --help` is in lauv-hil(1), which
 # renders without groff warnings and carries the binary's version; the completion offers the
-# subcommands, their options, ctl's commands and the installed config names.
+# subcommands, their options, ctl's commands and the installed config names. Every other installed
+# program has a page (every option of its --help in it, SEE ALSO citing every other page of the
+# package) and a completion under its own name that offers its options.
 set -uo pipefail
 build=$(cd "$1" && pwd)
 here=$(cd "$(dirname "$0")" && pwd)
@@ -30,6 +32,20 @@ for sub in $subcommands; do
   done
 done
 
+programs=(lauv-hil lauv-onboard-demo lauv-onboard-serial lauv-candump-decode
+  lauv-hil-with-vcan lauv-hil-plot-mission lauv-hil-jitter-baseline lauv-hil-rt-report)
+installed=$(cd "$prefix/bin" && ls)
+expect_eq "installed programs" "$(printf '%s\n' "${programs[@]}" | sort)" "$(sort <<<"$installed")"
+see_also() { zcat "$prefix/share/man/man1/$1.1.gz" | sed -n '/^\.SH SEE ALSO/,/^\.SH/p' | sed 's/\\-/-/g'; }
+for program in "${programs[@]}"; do
+  refs=$(see_also "$program")
+  for other in "${programs[@]}"; do
+    [[ $other == "$program" ]] && continue
+    grep -qxF ".BR $other (1)," <<<"$refs" || grep -qxF ".BR $other (1)" <<<"$refs" ||
+      fail "$program(1)'s SEE ALSO does not cite $other(1)"
+  done
+done
+
 # The other installed programs: a page each, rendering cleanly, with the version and every option of --help.
 for program in lauv-onboard-demo lauv-onboard-serial lauv-candump-decode; do
   other=$(zcat "$prefix/share/man/man1/$program.1.gz") || { fail "no man page for $program"; continue; }
@@ -43,7 +59,30 @@ for program in lauv-onboard-demo lauv-onboard-serial lauv-candump-decode; do
   done
 done
 
+for program in "${programs[@]}"; do
+  [[ -s $prefix/share/bash-completion/completions/$program ]] || fail "no bash completion for $program"
+done
 source "$prefix/share/bash-completion/completions/lauv-hil"
+# Each other program: its page has every option its completion offers, and the completion has every
+# option of the CLI11 programs' option tables.
+for program in "${programs[@]:1}"; do
+  [[ $(complete -p "$program" 2>/dev/null) == *"-F _lauv_hil_program"* ]] || fail "the completion does not complete $program"
+  COMP_WORDS=("$prefix/bin/$program" "-"); COMP_CWORD=1; COMPREPLY=(); _lauv_hil_program
+  offered=" ${COMPREPLY[*]} "
+  [[ $offered == *" --help "* || $program == lauv-hil-jitter-baseline ]] || fail "completing '$program -' offers no --help: $offered"
+  ((${#COMPREPLY[@]} >= 1)) || fail "completing '$program -' offers nothing"
+  page=$(zcat "$prefix/share/man/man1/$program.1.gz") || { fail "no man page for $program"; continue; }
+  expect_eq "groff warnings ($program)" "" "$(groff -man -Tutf8 -ww -z <<<"$page" 2>&1)"
+  expect_contains "$program(1) version" "\"lauv-hil $("$hil" --version | awk '{print $NF}')\"" "$page"
+  for opt in "${COMPREPLY[@]}"; do
+    [[ ${page//\\-/-} == *"$opt"* ]] || fail "$program(1) does not mention '$opt' (from its --help)"
+  done
+  if [[ $program != lauv-hil-* ]]; then
+    for opt in $("$prefix/bin/$program" --help | awk '/^Options:/ { on = 1; next } on && /^  -/ { n = split($1, a, ","); for (i = 1; i <= n; i++) print a[i] }' | sed 's/{.*//'); do
+      [[ $offered == *" $opt "* ]] || fail "completing '$program -' does not offer '$opt': $offered"
+    done
+  fi
+done
 complete_line() { COMP_WORDS=("$@"); COMP_CWORD=$(($# - 1)); COMPREPLY=(); _lauv_hil; echo "${COMPREPLY[*]}"; }
 expect_eq "complete 'lauv-hil '" "trim sim config run ctl jitter replay --help --version" "$(complete_line "$hil" "")"
 expect_eq "complete 'lauv-hil ru'" "run" "$(complete_line "$hil" ru)"

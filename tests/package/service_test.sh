@@ -4,6 +4,8 @@
 # start is carried out as systemd would for `lauv-hil@lauv-serial`: the unit's Environment,
 # WorkingDirectory and ExecStart with %i and $LAUV_HIL_ARGS expanded, from / with nothing but the
 # installed tree (this machine's PID 1 is not systemd: the unit is not started by systemd itself).
+# `systemd-analyze security` rates its sandbox (a dynamic user, no capabilities, the file system
+# read-only but for its state and runtime folders): exposure 4.5 at most.
 set -uo pipefail
 build=$(cd "$1" && pwd)
 here=$(cd "$(dirname "$0")" && pwd)
@@ -18,15 +20,27 @@ unit=$(find "$root" -name 'lauv-hil@.service' | head -1)
 if command -v systemd-analyze >/dev/null; then
   expect_status "systemd-analyze verify" 0 systemd-analyze verify --man=no --recursive-errors=no --root="$root" "$unit"
   expect_eq "systemd-analyze's complaints" "" "$out"
+  expect_status "systemd-analyze security" 0 systemd-analyze security --offline=yes --root="$root" --no-pager lauv-hil@lauv.service
+  exposure=$(sed -n 's/.*Overall exposure level for lauv-hil@lauv.service: \([0-9.]*\).*/\1/p' <<<"$out")
+  [[ -n $exposure ]] || fail "systemd-analyze security printed no exposure: ${out: -500}"
+  [[ -n $exposure ]] && awk -v e="$exposure" 'BEGIN { exit !(e <= 4.5) }' || fail "exposure $exposure > 4.5: $out"
+  echo "systemd-analyze security: exposure $exposure"
 else
   fail "systemd-analyze is not installed (Debian package systemd)"
 fi
+unit_text=$(cat "$unit")
+for line in DynamicUser=yes SupplementaryGroups=dialout CapabilityBoundingSet= ProtectSystem=strict PrivateTmp=yes \
+  RestrictRealtime=yes NoNewPrivileges=yes; do
+  grep -qxF "$line" <<<"$unit_text" || fail "the unit lacks $line"
+done
 
 # The unit's lines, as systemd reads them for the instance lauv-serial.
 instance=lauv-serial
 value() { sed -n "s/^$1=//p" "$unit"; }
 expect_eq "Restart" "on-failure" "$(value Restart)"
 expect_eq "StateDirectory" "lauv-hil/%i" "$(value StateDirectory)"
+expect_eq "RuntimeDirectory" "lauv-hil/%i" "$(value RuntimeDirectory)"
+mkdir -p "$tmp/run/lauv-hil/$instance"  # RuntimeDirectory= makes it; systemd's /run here
 state_dir=$tmp/var/lib/lauv-hil/$instance  # StateDirectory= makes it; systemd's /var/lib here
 mkdir -p "$state_dir"
 workdir=$(value WorkingDirectory)
@@ -37,8 +51,10 @@ declare -A env=()
 while IFS= read -r assignment; do env[${assignment%%=*}]=${assignment#*=}; done < <(value Environment)
 expect_eq "LAUV_HIL_DATA" "/etc/lauv-hil" "${env[LAUV_HIL_DATA]-}"
 # What an operator adds with `systemctl edit` (Environment=LAUV_HIL_ARGS=...): a short fast run here.
-args="--fast --duration 2 --set serial.tty_dir=$tmp/tty"
+args="--fast --duration 2"
 exec_start=${exec_start//\$LAUV_HIL_ARGS/$args}
+[[ $exec_start == *"--set serial.tty_dir=/run/lauv-hil/$instance/tty"* ]] || fail "ExecStart names no tty folder of its own: $exec_start"
+exec_start=${exec_start//\/run\/lauv-hil/$tmp/run/lauv-hil}
 read -r -a command <<<"$exec_start"
 expect_eq "ExecStart program" "lauv-hil" "${command[0]}"
 # systemd's search path for a bare name, on the installed tree; /etc/lauv-hil has no config here,
