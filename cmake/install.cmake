@@ -86,9 +86,12 @@ set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_PACKAGE_VENDOR "lauv-hil")
 set(CPACK_PACKAGE_CONTACT "${LAUV_PACKAGE_MAINTAINER}")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "hardware-in-the-loop bridge for the LAUV autonomous underwater vehicle")
-set(CPACK_PACKAGE_DESCRIPTION "A daemon that runs the LAUV's 6-DOF physics and is the vehicle's hardware on SocketCAN and
-serial lines (CAN device twins and the six serial devices of the real LAUV), with fault injection, a
-live control socket and timing-jitter analysis; the on-board demo controllers and a candump decoder.")
+# (lines of at most 80 characters: Debian policy 3.4.1)
+set(CPACK_PACKAGE_DESCRIPTION "A daemon that runs the LAUV's 6-DOF physics and is the vehicle's hardware
+on SocketCAN and serial lines (CAN device twins and the six serial devices of
+the real LAUV), with fault injection, a live control socket and timing-jitter
+analysis; the on-board demo controllers, a candump decoder and the tools around
+them (vcan in User-Mode Linux, mission plots, real-time measurements).")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)

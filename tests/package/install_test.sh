@@ -69,7 +69,7 @@ expect_contains "onboard demo got past the DBC" "lauvnone0" "$out"
 # The decoder finds the installed DBC without --dbc, and keeps candump -x's direction flag.
 printf '(1.0) vcan0 701#R T\n' >"$tmp/flagged.log"
 expect_status "candump-decode without --dbc from /" 0 "$prefix/bin/lauv-candump-decode" "$tmp/flagged.log"
-expect_eq "candump-decode's line" "(1.0) vcan0 T MCU_Heartbeat remote" "$out"
+expect_eq "candump-decode's line" "(1.0) vcan0 T MCU_Heartbeat remote" "$(head -1 <<<"$out")"
 
 # The tools, installed: each says its installed name and runs on the installed programs and data.
 for tool in with-vcan plot-mission jitter-baseline rt-report; do

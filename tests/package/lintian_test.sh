@@ -16,8 +16,8 @@ expect_status "cpack -G DEB" 0 cpack -G DEB --config "$build/CPackConfig.cmake" 
 deb=$tmp/lauv-hil_${version}_amd64.deb
 [[ -s $deb ]] || { echo "FAIL: no $deb (cpack said: $out)" >&2; exit 1; }
 
-report=$(lintian --info --display-info --no-tag-display-limit "$deb" 2>&1)
-echo "$report" | grep -E '^[EWIN]: ' | sed 's/^/lintian: /'
+report=$(lintian --display-info --no-tag-display-limit "$deb" 2>&1)
+echo "$report" | grep -E '^[EWI]: ' | sed 's/^/lintian: /'
 errors=$(grep -E '^E: ' <<<"$report")
 expect_eq "lintian errors" "" "$errors"
 

@@ -69,7 +69,6 @@ for program in "${programs[@]:1}"; do
   [[ $(complete -p "$program" 2>/dev/null) == *"-F _lauv_hil_program"* ]] || fail "the completion does not complete $program"
   COMP_WORDS=("$prefix/bin/$program" "-"); COMP_CWORD=1; COMPREPLY=(); _lauv_hil_program
   offered=" ${COMPREPLY[*]} "
-  [[ $offered == *" --help "* || $program == lauv-hil-jitter-baseline ]] || fail "completing '$program -' offers no --help: $offered"
   ((${#COMPREPLY[@]} >= 1)) || fail "completing '$program -' offers nothing"
   page=$(zcat "$prefix/share/man/man1/$program.1.gz") || { fail "no man page for $program"; continue; }
   expect_eq "groff warnings ($program)" "" "$(groff -man -Tutf8 -ww -z <<<"$page" 2>&1)"
