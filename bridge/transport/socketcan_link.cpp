@@ -56,7 +56,8 @@ std::optional<std::string> SocketCanLink::open() {
   if (interface_.empty() || interface_.size() >= IFNAMSIZ) return fmt::format("bad CAN interface name '{}'", interface_);
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
-    return fmt::format("cannot open a CAN socket ({}): this kernel has no SocketCAN; run under {}", std::strerror(errno),
+    const int socket_errno = errno;  // before tool_command()'s file reads
+    return fmt::format("cannot open a CAN socket ({}): this kernel has no SocketCAN; run under {}", std::strerror(socket_errno),
                        tool_command("with-vcan"));
   }
   auto fail = [&](const char* what) {

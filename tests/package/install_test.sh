@@ -65,6 +65,12 @@ expect_contains "./config/lauv.yaml before \$LAUV_HIL_DATA's" '"zg":0.03' "$out"
 # The installed on-board demo finds the installed DBC (it then fails on the missing CAN interface).
 expect_status "onboard demo from /" 1 "$prefix/bin/lauv-onboard-demo" --can lauvnone0 --quiet
 expect_contains "onboard demo got past the DBC" "lauvnone0" "$out"
+# On a kernel without SocketCAN (this one), the messages name the installed tool, not tools/.
+if [[ $out == *"no SocketCAN"* ]]; then
+  expect_contains "onboard demo's hint" "run under lauv-hil-with-vcan" "$out"
+  expect_status "run on CAN from /" 5 "$hil" run --fast --duration 0.5 --quiet --control none --log-dir "$tmp/run-can"
+  expect_contains "run's hint" "(Address family not supported by protocol): this kernel has no SocketCAN; run under lauv-hil-with-vcan" "$out"
+fi
 
 # The decoder finds the installed DBC without --dbc, and keeps candump -x's direction flag.
 printf '(1.0) vcan0 701#R T\n' >"$tmp/flagged.log"
