@@ -87,6 +87,8 @@ class BusRuntime {
   virtual void links_json(nlohmann::ordered_json& list) const = 0;
   virtual void summary_json(nlohmann::ordered_json& summary) const = 0;
   virtual void flush_logs() = 0;
+  // The run is over: what the runtime still holds back for its logs goes in now.
+  virtual void finish_logs() {}
 };
 
 }  // namespace lauv::bridge

@@ -20,6 +20,13 @@ CanBusRuntime::CanBusRuntime(boost::asio::io_context& io, const BridgeConfig& co
     : dbc_(dbc), context_(context), fault_marks_(fault_marks) {
   build_twins(config);
   link_ = std::make_unique<SocketCanLink>(io, config.can.interface, receive_filters());
+  if (context_.clock.realtime()) {
+    // can.log's ` T` stamps as the bus saw each frame (candump's), not when sendmmsg returned.
+    std::vector<std::uint32_t> own_ids;
+    for (const auto& m : dbc_.messages())
+      if (m.transmitter != "OBC" && !m.extended) own_ids.push_back(m.id);
+    link_->stamp_own_frames(std::move(own_ids), [this](const can::CanFrame& f, double wall_s) { on_echo(f, wall_s); });
+  }
   const double bitrate_bit_s = dbc_.bitrate_bit_s() > 0 ? dbc_.bitrate_bit_s() : 500000.0;
   max_injected_per_step_ =
       static_cast<std::size_t>(std::ceil(bitrate_bit_s * config.simulation.step_s / can_frame_bits(can::CanFrame{})));
@@ -85,7 +92,7 @@ void CanBusRuntime::start(bool quiet) {
   link_->on_sent_later([this](const can::CanFrame& frame) {
     const Clock& clock = context_.clock;
     ++bus_.tx_frames;
-    context_.logs.can_frame(clock.wall_now_s(), link_->interface(), frame, false, clock.now_s());
+    log_sent(frame, clock.wall_now_s(), clock.now_s());
     if (retry_waiting_.empty()) return;
     const WaitingFrame waited = retry_waiting_.front();
     retry_waiting_.pop_front();
@@ -244,6 +251,7 @@ double CanBusRuntime::next_deadline_s() const {
 
 bool CanBusRuntime::run_due(double t_s) {
   bool did = false;
+  log_unconfirmed(false);
   // Commands a delay fault held: they act at their release time (never before the physics).
   const double t_physics_s = context_.world.world_for("").truth.time_s;
   while (!delayed_ingress_.empty() && delayed_ingress_.top().t_s <= t_s + 1e-9) {
@@ -313,7 +321,7 @@ void CanBusRuntime::flush_outgoing() {
     context_.timing.record_frame_send(clock.realtime() ? now_s - f.t_s : 0.0);
     if (outgoing_sent_[i] == SocketCanLink::kSent) {
       ++bus_.tx_frames;
-      context_.logs.can_frame(frame_stamp_s, link_->interface(), f.frame, false, clock.realtime() ? now_s : f.t_s);
+      log_sent(f.frame, frame_stamp_s, clock.realtime() ? now_s : f.t_s);
     }
     if (outgoing_sent_[i] == SocketCanLink::kQueued) retry_waiting_.push_back({f.replayed, f.t_s});
     else if (f.replayed) count_replayed(outgoing_sent_[i] == SocketCanLink::kSent, f.t_s);
@@ -323,6 +331,56 @@ void CanBusRuntime::flush_outgoing() {
     }
   }
   outgoing_.clear();
+}
+
+void CanBusRuntime::log_sent(const can::CanFrame& frame, double send_stamp_s, double t_sim_s) {
+  if (!context_.clock.realtime() || !link_->up()) {
+    if (context_.clock.realtime()) ++bus_.tx_stamped_at_send;
+    context_.logs.can_frame(send_stamp_s, link_->interface(), frame, false, t_sim_s);
+    return;
+  }
+  if (awaiting_echo_.size() >= kMaxAwaitingEcho) {  // copies that stopped coming: the oldest goes as sent
+    const AwaitingEcho& oldest = awaiting_echo_.front();
+    ++bus_.tx_stamped_at_send;
+    context_.logs.can_frame(oldest.send_stamp_s, link_->interface(), oldest.frame, false, oldest.t_sim_s);
+    awaiting_echo_.pop_front();
+  }
+  awaiting_echo_.push_back({frame, send_stamp_s, t_sim_s, Clock::monotonic_now_ns()});
+}
+
+namespace {
+bool same_frame(const can::CanFrame& a, const can::CanFrame& b) {
+  return a.id == b.id && a.extended == b.extended && a.remote == b.remote && a.len == b.len &&
+         std::equal(a.data.begin(), a.data.begin() + a.len, b.data.begin());
+}
+}  // namespace
+
+// The copies come in the order the frames went; one without a copy (an ID the socket's
+// filters do not pass back: a fault's frame) is skipped over and logged as sent.
+void CanBusRuntime::on_echo(const can::CanFrame& frame, double wall_time_s) {
+  while (!awaiting_echo_.empty()) {
+    const AwaitingEcho front = awaiting_echo_.front();
+    awaiting_echo_.pop_front();
+    if (same_frame(front.frame, frame)) {
+      ++bus_.tx_stamped_by_bus;
+      context_.logs.can_frame(wall_time_s, link_->interface(), front.frame, false, front.t_sim_s);
+      return;
+    }
+    ++bus_.tx_stamped_at_send;
+    context_.logs.can_frame(front.send_stamp_s, link_->interface(), front.frame, false, front.t_sim_s);
+  }
+}
+
+void CanBusRuntime::log_unconfirmed(bool all) {
+  if (awaiting_echo_.empty()) return;
+  const std::int64_t now_ns = Clock::monotonic_now_ns();
+  while (!awaiting_echo_.empty() &&
+         (all || now_ns - awaiting_echo_.front().sent_ns > static_cast<std::int64_t>(kEchoTimeout_s * 1e9))) {
+    const AwaitingEcho& f = awaiting_echo_.front();
+    ++bus_.tx_stamped_at_send;
+    context_.logs.can_frame(f.send_stamp_s, link_->interface(), f.frame, false, f.t_sim_s);
+    awaiting_echo_.pop_front();
+  }
 }
 
 std::optional<nlohmann::ordered_json> CanBusRuntime::replay_status() const {
@@ -443,7 +501,11 @@ void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
               {"rx_budget_deferrals", link_->counters().rx_budget_deferrals},
               {"tx_queue_overflow", bus_.tx_queue_overflow},
               {"injections_clamped", bus_.injections_clamped}};
-  if (context_.clock.realtime()) j["bus"]["rx_stamps_after_read"] = bus_.rx_stamps_after_read;
+  if (context_.clock.realtime()) {
+    j["bus"]["rx_stamps_after_read"] = bus_.rx_stamps_after_read;
+    j["bus"]["tx_stamped_by_bus"] = bus_.tx_stamped_by_bus;
+    j["bus"]["tx_stamped_at_send"] = bus_.tx_stamped_at_send;
+  }
   if (replay_) {
     const ReplaySkipped& skipped = replay_->skipped();
     j["replay"] = {{"file", replay_->source()},

@@ -38,6 +38,11 @@ struct BusCounters {
   // Kernel receive stamps that map to after the frame was read (CLOCK_REALTIME set since the
   // mapping's last resync): the frame arrived when it was read.
   std::uint64_t rx_stamps_after_read = 0;
+  // Real time: each sent frame is logged with the kernel's stamp of its copy on the bus
+  // (CAN_RAW_RECV_OWN_MSGS, candump's stamp); one whose copy did not come within
+  // kEchoTimeout_s (the link went down, a fault's frame on an ID we do not send) with its send time.
+  std::uint64_t tx_stamped_by_bus = 0;
+  std::uint64_t tx_stamped_at_send = 0;
 };
 
 // `lauv-hil replay`: the recorded frames this bus sent, and how late.
@@ -68,7 +73,8 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   void devices_json(nlohmann::ordered_json& list) const override;
   void links_json(nlohmann::ordered_json& list) const override;
   void summary_json(nlohmann::ordered_json& summary) const override;
-  void flush_logs() override {}
+  void flush_logs() override { log_unconfirmed(false); }
+  void finish_logs() override { log_unconfirmed(true); }
 
   void send(const can::CanFrame& frame, double t_send_s) override;  // FrameSink, for the twins
   // The twins' power-on frames (heartbeats) before the first step.
@@ -105,6 +111,18 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   std::vector<can_filter> receive_filters() const;
   void on_frame(const ReceivedCanFrame& rx);
   double arrival_time_s(double kernel_stamp_s);
+  // A frame that went: logged now (fast mode) or when its copy on the bus comes (real time).
+  void log_sent(const can::CanFrame& frame, double send_stamp_s, double t_sim_s);
+  void on_echo(const can::CanFrame& frame, double wall_time_s);
+  void log_unconfirmed(bool all);  // all: the run is over; else those waiting past kEchoTimeout_s
+  struct AwaitingEcho {
+    can::CanFrame frame;
+    double send_stamp_s = 0.0;
+    double t_sim_s = 0.0;
+    std::int64_t sent_ns = 0;  // CLOCK_MONOTONIC
+  };
+  static constexpr double kEchoTimeout_s = 0.1;
+  static constexpr std::size_t kMaxAwaitingEcho = 4096;
   void route_command(const can::CanFrame& frame, double t_arrival_s, double t_effect_s);
   void queue_egress(TimedFrame f);
   void flush_outgoing();
@@ -134,6 +152,7 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   std::uint64_t sequence_ = 0;
   bool first_command_seen_ = false;
   double read_now_s_ = 0.0;  // virtual now, read when a stamp seemed later than the last reading
+  std::deque<AwaitingEcho> awaiting_echo_;  // sent, in send order, their copies not yet back
   BusCounters bus_;
   std::shared_ptr<ReplaySchedule> replay_;
   std::unique_ptr<ReplayedActuators> replayed_actuators_;

@@ -249,8 +249,8 @@ void HilRunner::run_fast() {
   }
 }
 
-void HilRunner::flush_logs() {
-  for (auto& v : vehicles_) v->flush_logs();
+void HilRunner::flush_logs(bool run_over) {
+  for (auto& v : vehicles_) v->flush_logs(run_over);
   if (world_csv_) world_csv_->flush();
   if (world_events_) world_events_->flush();
 }
@@ -346,7 +346,7 @@ int HilRunner::run() {
   }
   running_ = false;
   clock_step_watch_.stop();
-  flush_logs();
+  flush_logs(true);
   for (auto& v : vehicles_) v->write_timing(run_info());
   for (auto& v : vehicles_) v->logs().sync();  // the events above; everything handed to the log writer is written
   if (world_csv_) world_csv_->sync();

@@ -78,7 +78,7 @@ class HilRunner : public ControlHandler {
   void wake();
   void run_fast();
   void run_due(double t_s);
-  void flush_logs();
+  void flush_logs(bool run_over = false);
   void housekeeping();  // log flushes, write-failure reports, the status line
   void stop(const std::string& why);
   void on_clock_step();

@@ -127,7 +127,9 @@ std::optional<shim::AcousticPeer> VehicleRunner::acoustic_identity() const {
   return shim::AcousticPeer{name_, modem.address(), modem.transducer_ned_m(world_.vehicle(index_).state())};
 }
 
-void VehicleRunner::flush_logs() {
+void VehicleRunner::flush_logs(bool run_over) {
+  if (run_over)
+    for (auto& runtime : runtimes_) runtime->finish_logs();
   logs_->flush();
   fault_marks_->flush();
   for (auto& runtime : runtimes_) runtime->flush_logs();

@@ -83,7 +83,7 @@ class VehicleRunner : public DeviceWorldSource {
   void end_step(double dt_s);
   double earliest_deadline_s() const;  // of the bus runtimes
   void run_due(double t_s);
-  void flush_logs();
+  void flush_logs(bool run_over = false);  // run_over: the runtimes' held lines too
 
   // The acoustic world: the other vehicles' modems (set by the world each step), this
   // vehicle's modems (for the peers list and the pings between vehicles).

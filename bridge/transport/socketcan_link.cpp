@@ -74,8 +74,14 @@ std::optional<std::string> SocketCanLink::open() {
     ::close(fd);
     return fmt::format("CAN interface {} is down", interface_);
   }
-  if (!filters_.empty() &&
-      ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters_.data(), static_cast<socklen_t>(filters_.size() * sizeof(can_filter))) < 0)
+  std::vector<can_filter> filters = filters_;
+  if (on_echo_) {
+    for (const std::uint32_t id : own_ids_) filters.push_back({id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
+    const int own = 1;
+    if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &own, sizeof own) < 0) return fail("cannot receive its own frames");
+  }
+  if (!filters.empty() &&
+      ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(), static_cast<socklen_t>(filters.size() * sizeof(can_filter))) < 0)
     return fail("cannot set CAN filters");
   // The controller's state changes as error frames (never a data frame: no filter passes them).
   const can_err_mask_t error_mask = can_state_error_mask();
@@ -220,6 +226,13 @@ bool SocketCanLink::drain() {
   return done(false);
 }
 
+bool SocketCanLink::passes_receive_filters(canid_t can_id) const {
+  if (filters_.empty()) return true;
+  for (const auto& f : filters_)
+    if ((can_id & f.can_mask) == (f.can_id & f.can_mask)) return true;
+  return false;
+}
+
 void SocketCanLink::take(const can_frame& raw, const mmsghdr& header) {
   ReceivedCanFrame rx;
   bool stamped = false;
@@ -253,6 +266,18 @@ void SocketCanLink::take(const can_frame& raw, const mmsghdr& header) {
   rx.frame.id = raw.can_id & (rx.frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
   rx.frame.len = std::min<std::uint8_t>(raw.len, 8);
   std::memcpy(rx.frame.data.data(), raw.data, rx.frame.len);
+  if (on_echo_) {
+    if ((msg.msg_flags & MSG_CONFIRM) != 0) {  // our own frame, as the bus carried it
+      ++counters_.tx_echoes;
+      ++budget_left_;  // the receive budget is for the bus's input, not our own copies
+      on_echo_(rx.frame, rx.wall_time_s);
+      return;
+    }
+    if (!passes_receive_filters(raw.can_id)) {  // another node on one of our IDs: the kernel let it through for the copies
+      ++counters_.rx_others_on_own_ids;
+      return;
+    }
+  }
   ++counters_.rx_frames;
   if (on_frame_) on_frame_(rx);
 }

@@ -41,6 +41,10 @@ struct CanLinkCounters {
   std::uint64_t rx_budget_deferrals = 0;  // steps whose budget left frames in the kernel queue
   std::uint64_t link_losses = 0;
   std::uint64_t reopens = 0;
+  // With stamp_own_frames: the bus's copies of our own frames (their kernel stamps), and
+  // frames of other nodes on the IDs we send (let through for the copies, then ignored).
+  std::uint64_t tx_echoes = 0;
+  std::uint64_t rx_others_on_own_ids = 0;
 };
 
 class SocketCanLink {
@@ -50,6 +54,9 @@ class SocketCanLink {
   using BatchHandler = std::function<void()>;  // after each batch of received frames
   using StateHandler = std::function<void(const CanControllerStateTracker::Change&)>;
   using SentLaterHandler = std::function<void(const can::CanFrame&)>;  // a frame of the retry queue went
+  // The bus's copy of a frame this socket sent, stamped by the kernel when it went (the same
+  // stamp candump's copy carries).
+  using EchoHandler = std::function<void(const can::CanFrame&, double wall_time_s)>;
   // The retry queue's bound reached: called at the first frame dropped, once until it drains.
   using RetryOverflowHandler = std::function<void(std::size_t dropped)>;
   // Frames that waited in the retry queue and were dropped after all (the socket closed, or
@@ -89,6 +96,13 @@ class SocketCanLink {
   void on_retry_overflow(RetryOverflowHandler handler) { on_retry_overflow_ = std::move(handler); }
   void on_dropped_later(DroppedLaterHandler handler) { on_dropped_later_ = std::move(handler); }
   std::size_t retry_waiting() const { return retry_.size(); }
+  // Before open(): the socket also receives its own frames as the bus carried them
+  // (CAN_RAW_RECV_OWN_MSGS, as candump's socket sees them), for frames with these IDs
+  // (standard); each goes to on_echo, not to the frame handler.
+  void stamp_own_frames(std::vector<std::uint32_t> ids, EchoHandler on_echo) {
+    own_ids_ = std::move(ids);
+    on_echo_ = std::move(on_echo);
+  }
   void close();
   // Called when an error frame reports a new controller state (can_controller_state.h).
   void on_controller_state(StateHandler handler) { on_state_ = std::move(handler); }
@@ -109,6 +123,7 @@ class SocketCanLink {
   bool drain();
   void watch();  // waits for the socket to be readable, then drains (within the budget)
   void take(const can_frame& raw, const mmsghdr& header);
+  bool passes_receive_filters(canid_t can_id) const;
   void lose(const std::string& why);
   void queue_for_retry(const std::vector<can::CanFrame>& frames, std::size_t from, std::vector<std::uint8_t>& sent);
   void arm_retry(bool wait_writable);
@@ -126,6 +141,8 @@ class SocketCanLink {
   BatchHandler on_batch_;
   StateHandler on_state_;
   SentLaterHandler on_sent_later_;
+  EchoHandler on_echo_;
+  std::vector<std::uint32_t> own_ids_;
   RetryOverflowHandler on_retry_overflow_;
   DroppedLaterHandler on_dropped_later_;
   std::deque<can::CanFrame> retry_;
