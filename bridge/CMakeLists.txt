@@ -26,6 +26,7 @@ add_library(lauv_bridge_config STATIC
   config/simulation_config.cpp
   config/bridge_config.cpp
   config/world_config.cpp
+  config/runtime_dir.cpp
   config/geomagnetic_field.cpp
   devices/device_registry.cpp
 )
@@ -56,6 +57,7 @@ add_library(lauv_bridge_runtime STATIC
   transport/serial_link.cpp
   transport/byte_pacer.cpp
   logging/run_folder.cpp
+  logging/private_folder.cpp
   logging/run_logs.cpp
   logging/can_pcap_log.cpp
   logging/pcapng_blocks.cpp
@@ -69,6 +71,7 @@ add_library(lauv_bridge_runtime STATIC
   faults/fault_effects_serial.cpp
   faults/fault_effects_device.cpp
   runtime/hil_runner.cpp
+  runtime/run_paths.cpp
   runtime/vehicle_runner.cpp
   runtime/vehicle_report.cpp
   runtime/vehicle_control.cpp

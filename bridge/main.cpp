@@ -16,6 +16,7 @@
 #include "config/data_paths.h"
 #include "divergence.h"
 #include "lauv_version.h"
+#include "logging/run_folder.h"
 
 namespace {
 constexpr int kExitRuntimeError = 1;
@@ -49,6 +50,9 @@ int main(int argc, char** argv) {
     return kExitBadArguments;
   } catch (const lauv::bridge::DataFileError& e) {
     fmt::print(stderr, "config error: {}\n", e.what());
+    return kExitBadArguments;
+  } catch (const lauv::bridge::RunFolderRefused& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadArguments;
   } catch (const lauv::sim::DivergedError& e) {
     fmt::print(stderr, "error: {}\n", e.what());

@@ -7,7 +7,8 @@ extends: lauv.yaml
 devices_on: serial
 
 serial:
-  tty_dir: /tmp/lauv-hil/tty
+  # tty_dir: the default, this user's private $XDG_RUNTIME_DIR/lauv-hil/tty or /tmp/lauv-hil-<uid>/tty
+  # (`lauv-hil run` prints each pty's path; `lauv-onboard-serial` looks there too).
   devices:
     broom:  { link: pty, path: broom,  baud: 115200 }
     scrtv4: { link: pty, path: scrtv4, baud: 115200 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 
 #include <fmt/format.h>
@@ -12,6 +13,7 @@
 #include "control/loopback_address.h"
 #include "control/ctl_request.h"
 #include "control/yaml_to_json.h"
+#include "logging/run_folder.h"
 
 namespace lauv::bridge {
 namespace {
@@ -144,6 +146,15 @@ int run_ctl(std::vector<std::string> arguments) {
   switch (exchange.status) {
     case ExchangeStatus::kReplied: return report_reply(options, exchange.reply_line);
     case ExchangeStatus::kCannotConnect:
+      // The socket's run folder tells a crashed run (its run.lock left) from an ended one.
+      if (const std::string folder = std::filesystem::path(endpoint.unix_path).parent_path().string();
+          endpoint.tcp_host.empty() && !folder.empty())
+        if (const auto state = run_folder_state(folder);
+            state && state->kind != RunFolderState::Kind::kRunning) {
+          fmt::print(stderr, "lauv-hil ctl: cannot connect to {}: {}; its run folder holds {}\n", endpoint.describe(),
+                     exchange.error, state->text);
+          return kCannotConnect;
+        }
       fmt::print(stderr,
                  "lauv-hil ctl: cannot connect to {}: {}\n"
                  "Is `lauv-hil run` running? It creates control.sock in its run folder (runs/latest/ is the newest); "

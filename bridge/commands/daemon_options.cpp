@@ -11,7 +11,9 @@
 namespace lauv::bridge {
 
 void add_daemon_options(CLI::App& cmd, DaemonArgs& args, const std::string& duration_note, const std::string& scenario_note) {
-  cmd.add_option("--log-dir", args.log_dir, "run folder for the logs (default runs/run-<UTC time>)");
+  auto* log_dir = cmd.add_option("--log-dir", args.log_dir,
+                 "run folder for the logs (default runs/run-<UTC time>[-N]); one holding a run's logs is refused");
+  cmd.add_flag("--overwrite", args.overwrite, "replace the logs of the ended or crashed run in --log-dir")->needs(log_dir);
   cmd.add_option("--pcap", args.pcap,
                  "also write every CAN frame of can.log to FILE as pcapng (Wireshark/tshark: LINKTYPE_CAN_SOCKETCAN, "
                  "direction, wall-clock stamps, the virtual time in each packet's comment)")
@@ -31,6 +33,7 @@ void apply_daemon_options(const DaemonArgs& args, RunOptions& run) {
   run.duration_s = args.duration_s;
   run.quiet = args.quiet;
   run.log_dir = args.log_dir;
+  run.overwrite = args.overwrite;
   run.pcap_path = args.pcap;
   run.scenario_files = args.scenarios;
   run.control_socket = args.control_socket;

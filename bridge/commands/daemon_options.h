@@ -16,6 +16,7 @@ namespace lauv::bridge {
 
 struct DaemonArgs {
   std::string log_dir;
+  bool overwrite = false;
   std::string pcap;
   double duration_s = 0.0;
   bool quiet = false;

@@ -18,6 +18,7 @@
 #include "keller_twin.h"
 #include "microstrain_3dm_gx3_twin.h"
 #include "simulation_config.h"
+#include "config/runtime_dir.h"
 
 namespace lauv::bridge {
 
@@ -43,7 +44,8 @@ struct SerialDeviceWiring {
 };
 
 struct SerialWiring {
-  std::string tty_dir = "/tmp/lauv-hil/tty";  // where the pty symlinks go (the on-board config points there)
+  // Where the pty symlinks go (the on-board config points there): the user's private folder.
+  std::string tty_dir = default_runtime_dir() + "/tty";
   SerialDeviceWiring broom{true, "pty", "broom", 115200};
   SerialDeviceWiring scrtv4{true, "pty", "scrtv4", 115200};
   SerialDeviceWiring keller{true, "pty", "keller", 9600};

@@ -142,7 +142,7 @@ WorldConfig load_world_config(const std::string& file, const std::vector<ConfigO
     // Each vehicle's ptys in a folder of its own unless its entry says where.
     const YAML::Node& read = config;
     const bool tty_dir_named = read["serial"] && read["serial"].IsMap() && read["serial"]["tty_dir"];
-    if (!tty_dir_named) config["serial"]["tty_dir"] = "/tmp/lauv-hil/" + name + "/tty";
+    if (!tty_dir_named) config["serial"]["tty_dir"] = default_runtime_dir() + "/" + name + "/tty";
     BridgeConfig c = load_bridge_config_node(config, file, overrides);
     w.vehicles.push_back(WorldVehicle{name, std::move(c)});
     lines.push_back(line);

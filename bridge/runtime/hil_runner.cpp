@@ -37,19 +37,17 @@ HilRunner::HilRunner(WorldConfig world, RunOptions options)
       signals_(io_, SIGINT, SIGTERM, SIGHUP),  // each a clean stop: logs flushed, summary written, exit 0
       world_(world_config_.vehicles.at(0).config.simulation.environment, world_config_.vehicles.at(0).config.simulation.step_s) {
   check_command_table();
-  folder_ = create_run_folder(options_.log_dir);
+  folder_ = create_run_folder(options_.log_dir, options_.overwrite);
+  run_marker_ = std::make_unique<PidMarker>(folder_ + "/" + kRunMarkerName, folder_);
+  // A world of one keeps today's layout; a world gives each vehicle its own folder.
+  if (is_world())
+    for (const auto& v : world_config_.vehicles) create_vehicle_folder(folder_ + "/" + v.name);
+  check_output_paths();
   for (auto& v : world_config_.vehicles) {
     const auto& sim = v.config.simulation;
     const std::size_t index = static_cast<std::size_t>(world_.add_vehicle(sim.vehicle, sim.environment, sim.initial));
-    // A world of one keeps today's layout; a world gives each vehicle its own folder.
-    const std::string folder = is_world() ? create_run_folder(folder_ + "/" + v.name) : folder_;
-    // --pcap FILE: in a world each vehicle's own capture, FILE with "-<name>" before its extension.
-    std::string pcap = options_.pcap_path;
-    if (!pcap.empty() && is_world()) {
-      const std::filesystem::path p(pcap);
-      pcap = (p.parent_path() / (p.stem().string() + "-" + v.name + p.extension().string())).string();
-    }
-    vehicles_.push_back(std::make_unique<VehicleRunner>(v.name, v.config, io_, clock_, world_, index, folder, pcap,
+    const std::string folder = is_world() ? folder_ + "/" + v.name : folder_;
+    vehicles_.push_back(std::make_unique<VehicleRunner>(v.name, v.config, io_, clock_, world_, index, folder, pcap_path_of(v.name),
                                                         [this] { deadlines_changed(); }));
   }
   if (is_world()) {
@@ -276,6 +274,10 @@ WorldRunInfo HilRunner::run_info() const {
 }
 
 int HilRunner::run() {
+  if (const auto error = claim_tty_folders()) {
+    fmt::print(stderr, "lauv-hil: {}\n", *error);
+    return 5;
+  }
   for (auto& v : vehicles_) {
     if (const auto error = v->open()) {
       fmt::print(stderr, "lauv-hil: {}\n", *error);

@@ -10,6 +10,7 @@
 #include <boost/asio.hpp>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "control/control_handler.h"
 #include "control/control_server.h"
 #include "logging/log_file.h"
+#include "logging/private_folder.h"
 #include "runtime/deadline_timer.h"
 #include "runtime/vehicle_runner.h"
 #include "time/clock.h"
@@ -33,6 +35,7 @@ struct RunOptions {
   double duration_s = 0.0;  // 0: until SIGINT/SIGTERM
   bool quiet = false;
   std::string log_dir;      // empty: runs/run-<time>
+  bool overwrite = false;   // --overwrite: a --log-dir holding an ended or crashed run is replaced
   std::string pcap_path;    // --pcap: can.log's frames as pcapng too (empty: none)
   double status_period_s = 0.5;
   std::vector<std::string> scenario_files;  // fault scenarios (config/scenarios/*.yaml)
@@ -79,6 +82,9 @@ class HilRunner : public ControlHandler {
   void event_all(double t_s, const std::string& kind, const std::string& detail);
   void set_paused(bool paused);
   void open_control();
+  void check_output_paths() const;                          // run_paths.cpp
+  std::string pcap_path_of(const std::string& vehicle) const;
+  std::optional<std::string> claim_tty_folders();
   WorldRunInfo run_info() const;
 
   // run_report.cpp: what the run says about itself.
@@ -113,6 +119,8 @@ class HilRunner : public ControlHandler {
   DeadlineTimer timer_;
   boost::asio::signal_set signals_;
   std::string folder_;  // the run folder (a world: each vehicle in its own folder under it)
+  std::unique_ptr<PidMarker> run_marker_;                // folder_/run.lock while the run lives
+  std::vector<std::unique_ptr<PidMarker>> tty_claims_;   // each pty folder's lauv-hil.pid
   sim::WorldSimulation world_;
   std::vector<std::unique_ptr<VehicleRunner>> vehicles_;
   std::unique_ptr<LogFile> world_csv_;       // a world: every vehicle's truth at every step

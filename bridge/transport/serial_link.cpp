@@ -73,8 +73,9 @@ class PtyLink : public SerialLink {
   PtyLink(boost::asio::io_context& io, std::string symlink_path, int baud)
       : io_(io), symlink_(std::move(symlink_path)), baud_(baud), master_(io), notify_(io) {}
   ~PtyLink() override {
+    // Only our own symlink: one another run made there since stays.
     std::error_code ec;
-    if (std::filesystem::is_symlink(symlink_, ec)) std::filesystem::remove(symlink_, ec);
+    if (made_symlink_ && std::filesystem::read_symlink(symlink_, ec) == slave_name_) std::filesystem::remove(symlink_, ec);
     if (slave_fd_ >= 0) ::close(slave_fd_);
   }
 
@@ -99,6 +100,7 @@ class PtyLink : public SerialLink {
     fs::remove(symlink_, ec);
     fs::create_symlink(slave_name_, symlink_, ec);
     if (ec) return fmt::format("cannot create the symlink {} -> {}: {}", symlink_, slave_name_, ec.message());
+    made_symlink_ = true;
     // Watch the driver's opens and closes of the slave (our own open happened before).
     const int in = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
     if (in >= 0 && ::inotify_add_watch(in, slave_name_.c_str(), IN_OPEN | IN_CLOSE) >= 0) notify_.assign(in);
@@ -146,6 +148,7 @@ class PtyLink : public SerialLink {
  private:
   static constexpr std::chrono::milliseconds kPollPeriod{5};
   std::chrono::steady_clock::time_point last_poll_{};
+  bool made_symlink_ = false;
 
   unsigned current_speed() const {
     termios t{};

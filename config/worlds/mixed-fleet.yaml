@@ -1,5 +1,5 @@
 # Three LAUVs: two on CAN buses (vcan0, vcan1) and one with the real LAUV's serial devices on
-# ptys (/tmp/lauv-hil/charlie/tty/: point DUNE's serial config there). Their Micro-Modems
+# ptys (<runtime dir>/charlie/tty/, see serial.tty_dir in README: point DUNE's serial config there). Their Micro-Modems
 # (charlie's, and any vehicle's with devices_on: serial) hear each other: a $CCMPC to another
 # vehicle's modem address is answered from the true geometry.
 description: two CAN LAUVs and one serial LAUV in one sea

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -47,7 +50,7 @@ TEST(WorldConfig, TheShippedTwoLauvsWorld) {
   for (const auto& v : w.vehicles) {
     EXPECT_TRUE(v.config.simulation.environment.seabed_enabled);
     EXPECT_DOUBLE_EQ(v.config.simulation.environment.seabed_depth_m, 40.0);
-    EXPECT_EQ(v.config.serial.tty_dir, "/tmp/lauv-hil/" + v.name + "/tty");
+    EXPECT_EQ(v.config.serial.tty_dir, default_runtime_dir() + "/" + v.name + "/tty");
     EXPECT_EQ(v.config.simulation.vehicle.name, "lauv-4fin");
   }
 }
@@ -56,7 +59,30 @@ TEST(WorldConfig, TheShippedMixedFleetHasASerialVehicle) {
   const WorldConfig w = load_world_config(test::source_path("config/worlds/mixed-fleet.yaml"));
   ASSERT_EQ(w.vehicles.size(), 3u);
   EXPECT_EQ(w.vehicles[2].config.devices_on, "serial");
-  EXPECT_EQ(w.vehicles[2].config.serial.tty_dir, "/tmp/lauv-hil/charlie/tty");
+  EXPECT_EQ(w.vehicles[2].config.serial.tty_dir, default_runtime_dir() + "/charlie/tty");
+}
+
+// The default pty folder is the user's own: $XDG_RUNTIME_DIR/lauv-hil when that folder is
+// private, else /tmp/lauv-hil-<uid> (never one folder every user shares).
+TEST(WorldConfig, TheDefaultTtyFolderIsPerUser) {
+  const std::string dir = (std::filesystem::path(::testing::TempDir()) / "lauv-runtime-dir-test").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const char* saved = std::getenv("XDG_RUNTIME_DIR");
+  const std::string saved_text = saved != nullptr ? saved : "";
+  const std::string per_uid = "/tmp/lauv-hil-" + std::to_string(::geteuid());
+  ::unsetenv("XDG_RUNTIME_DIR");
+  EXPECT_EQ(default_runtime_dir(), per_uid);
+  EXPECT_EQ(BridgeConfig{}.serial.tty_dir, per_uid + "/tty");
+  std::filesystem::permissions(dir, std::filesystem::perms::owner_all);
+  ::setenv("XDG_RUNTIME_DIR", dir.c_str(), 1);
+  EXPECT_EQ(default_runtime_dir(), dir + "/lauv-hil");
+  EXPECT_EQ(BridgeConfig{}.serial.tty_dir, dir + "/lauv-hil/tty");
+  std::filesystem::permissions(dir, std::filesystem::perms::all);  // others could write it: not used
+  EXPECT_EQ(default_runtime_dir(), per_uid);
+  ::setenv("XDG_RUNTIME_DIR", "relative/dir", 1);
+  EXPECT_EQ(default_runtime_dir(), per_uid);
+  if (saved != nullptr) ::setenv("XDG_RUNTIME_DIR", saved_text.c_str(), 1); else ::unsetenv("XDG_RUNTIME_DIR");
 }
 
 TEST(WorldConfig, ErrorsNameTheFileLineAndKey) {

@@ -23,10 +23,13 @@
 // never answering its start-up; 4 data lost during the mission (> --data-timeout without
 // depth or attitude, or a silent actuator); 128+N on signal N after stopping the thruster.
 #include <poll.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,8 +62,20 @@ constexpr int kExitDataLost = 4;
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void on_stop_signal(int signal_number) { g_stop_signal = signal_number; }
 
+// lauv-hil's default serial.tty_dir (bridge/config/runtime_dir.cpp, same rule; this program
+// shares no code with the bridge): $XDG_RUNTIME_DIR/lauv-hil/tty when that folder is this
+// user's and private, else /tmp/lauv-hil-<uid>/tty.
+std::string default_tty_dir() {
+  const char* xdg = std::getenv("XDG_RUNTIME_DIR");
+  struct stat st {};
+  if (xdg != nullptr && xdg[0] == '/' && ::stat(xdg, &st) == 0 && S_ISDIR(st.st_mode) && st.st_uid == ::geteuid() &&
+      (st.st_mode & 077) == 0)
+    return fmt::format("{}/lauv-hil/tty", xdg);
+  return fmt::format("/tmp/lauv-hil-{}/tty", ::geteuid());
+}
+
 struct Options {
-  std::string tty_dir = "/tmp/lauv-hil/tty";
+  std::string tty_dir = default_tty_dir();
   std::string broom_path, scrtv4_path, keller_path, ahrs_path, umodem_path;
   bool umodem = false;
   double depth_m = 3.0;
@@ -296,7 +311,7 @@ int main(int argc, char** argv) {
   CLI::App app{"lauv-onboard-serial: the LAUV's on-board software on its serial lines (BROOM, SCRTv4, Keller, "
                "3DM-GX3, Micro-Modem): dive, hold depth and heading"};
   app.set_version_flag("--version", lauv::version_line("lauv-onboard-serial"));
-  app.add_option("--tty-dir", o.tty_dir, "folder of the device nodes (lauv-hil's serial.tty_dir)");
+  app.add_option("--tty-dir", o.tty_dir, "folder of the device nodes (lauv-hil's serial.tty_dir)")->capture_default_str();
   app.add_option("--broom", o.broom_path, "BROOM motor controller line (default TTY_DIR/broom)");
   app.add_option("--scrtv4", o.scrtv4_path, "SCRTv4 servo controller line (default TTY_DIR/scrtv4)");
   app.add_option("--keller", o.keller_path, "Keller depth sensor line (default TTY_DIR/keller)");

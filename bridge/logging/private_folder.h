@@ -1,0 +1,45 @@
+// Folders a run writes into and others read from (the run folder, the pty folder): made and
+// checked so that no other user can swap their files (as ssh refuses a key in a folder
+// others can write), and claimed by a pid marker so a crashed run is told from a live one.
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace lauv::bridge {
+
+// Why DIR is not safe to write in, with the fix; nothing when it is. Safe: a folder (or a
+// symlink of ours or root's to one) owned by this user, not writable by group or others,
+// and every folder above it writable only by its owner unless sticky (/tmp); below a
+// sticky folder, every folder is this user's (another user could have made it first).
+std::optional<std::string> folder_problem(const std::string& dir);
+
+// Makes DIR and the missing folders above it with MODE (umask does not widen it), then
+// checks it (folder_problem). Throws std::runtime_error naming DIR. Returns true when DIR
+// itself was made (it did not exist).
+bool make_private_folders(const std::string& dir, unsigned mode);
+
+// What a marker file (JSON: pid, program, and what the writer adds) says about its writer.
+struct MarkerOwner {
+  long pid = 0;
+  std::string program;  // /proc/PID/comm of the writer: a reused pid is not taken for it
+  bool alive = false;   // that process is still there (not a zombie)
+};
+std::optional<MarkerOwner> read_marker(const std::string& path);
+
+// A marker file holding this process's pid while it lives: written at construction,
+// removed at destruction (a clean exit). Left behind by a crash.
+class PidMarker {
+ public:
+  // Throws std::runtime_error naming PATH when it cannot be written.
+  PidMarker(std::string path, const std::string& run_folder);
+  ~PidMarker();
+  PidMarker(const PidMarker&) = delete;
+  PidMarker& operator=(const PidMarker&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace lauv::bridge
