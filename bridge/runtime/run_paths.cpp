@@ -27,11 +27,11 @@ fs::path resolved(const fs::path& p) {
 void check_output_path(const std::string& flag, const std::string& path, const std::vector<std::string>& run_folders) {
   const fs::path target = resolved(path);
   const std::string name = target.filename().string();
-  if (!run_file_name(name)) return;
+  if (!run_file_name(name) || (flag == "--control" && name == "control.sock")) return;  // the socket's own place
   for (const auto& folder : run_folders)
     if (resolved(folder) == target.parent_path())
-      throw RunFolderRefused(fmt::format("{} {}: the run writes its own {} there; name the file otherwise (e.g. {}/can.pcapng)",
-                                         flag, path, name, folder));
+      throw RunFolderRefused(fmt::format("{} {}: the run writes its own {} there; name the file otherwise{}", flag, path, name,
+                                         flag == "--pcap" ? fmt::format(" (e.g. {}/can.pcapng)", folder) : ""));
 }
 }  // namespace
 
