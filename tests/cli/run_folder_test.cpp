@@ -35,10 +35,10 @@ constexpr uid_t kOtherUser = 65534;  // nobody
 std::string fresh_dir() { return fresh_test_dir("lauv-runfolder-" + current_test_name()); }
 
 // A short fast run of the serial twins, its ptys in TTY; EXTRA: more options.
-std::string run_line(const std::string& tty, const std::string& extra) {
-  return fmt::format("'{}' run --config '{}' --set devices_on=serial --set serial.tty_dir='{}' --fast --duration 0.5 --quiet "
+std::string run_line(const std::string& tty, const std::string& extra, double duration_s = 0.5) {
+  return fmt::format("'{}' run --config '{}' --set devices_on=serial --set serial.tty_dir='{}' --fast --duration {} --quiet "
                      "--control none {}",
-                     binary_path("lauv-hil"), source_path("config/lauv.yaml"), tty, extra);
+                     binary_path("lauv-hil"), source_path("config/lauv.yaml"), tty, duration_s, extra);
 }
 
 std::size_t line_count(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
@@ -105,7 +105,7 @@ TEST(RunFolder, TwoDaemonsStartedTogetherKeepTheirOwnLogs) {
 TEST(RunFolder, AFolderHoldingARunIsRefusedUnlessOverwrite) {
   const std::string dir = fresh_dir();
   const std::string run = dir + "/run";
-  ASSERT_EQ(run_command(run_line(dir + "/tty", "--duration 2 --log-dir " + run)).exit_code, 0);
+  ASSERT_EQ(run_command(run_line(dir + "/tty", "--log-dir " + run, 2.0)).exit_code, 0);
   const std::string truth = read_file(run + "/truth.csv");
   ASSERT_GT(line_count(truth), 150u);
   const CommandResult again = run_command(run_line(dir + "/tty", "--log-dir " + run));
@@ -193,9 +193,8 @@ TEST(RunFolder, TheDefaultTtyFolderIsTheUsersAndOnboardSerialLooksThere) {
   EXPECT_NE(help.out.find(runtime + "/lauv-hil/tty"), std::string::npos) << help.out;
   // Without XDG_RUNTIME_DIR (or one others can write): /tmp/lauv-hil-<uid>, for both.
   const std::string per_uid = fmt::format("/tmp/lauv-hil-{}/tty", ::geteuid());
-  const CommandResult config = run_command(fmt::format("env -u XDG_RUNTIME_DIR '{}' config --config '{}'", binary_path("lauv-hil"),
-                                                       source_path("config/lauv-serial.yaml")));
-  EXPECT_NE(config.out.find(per_uid), std::string::npos) << config.out;
+  const CommandResult config = run_command(fmt::format("env -u XDG_RUNTIME_DIR '{}' config --describe", binary_path("lauv-hil")));
+  EXPECT_NE(config.out.find("(default " + per_uid + ")"), std::string::npos) << config.out;
   fs::permissions(runtime, fs::perms::all);
   const CommandResult help_open = run_command(fmt::format("XDG_RUNTIME_DIR='{}' '{}' --help", runtime, binary_path("lauv-onboard-serial")));
   EXPECT_NE(help_open.out.find(per_uid), std::string::npos) << help_open.out;
