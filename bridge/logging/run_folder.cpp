@@ -81,7 +81,7 @@ std::optional<RunFolderState> run_folder_state(const std::string& dir) {
   }
   if (summary) return RunFolderState{RunFolderState::Kind::kEnded, 0, "an ended run (summary.json)"};
   if (fs::is_directory(dir, ec) && has_run_files(dir))
-    return RunFolderState{RunFolderState::Kind::kCrashed, 0, "a run's logs without its summary.json"};
+    return RunFolderState{RunFolderState::Kind::kNotStarted, 0, "the logs of a run that did not start (no summary.json, no run.lock)"};
   return std::nullopt;
 }
 
@@ -115,7 +115,7 @@ std::string create_run_folder(const std::string& requested_dir, bool overwrite) 
   if (const auto state = run_folder_state(requested_dir)) {
     if (state->kind == RunFolderState::Kind::kRunning)
       throw RunFolderRefused(fmt::format("--log-dir {} holds {}: choose another folder", requested_dir, state->text));
-    if (!overwrite)
+    if (!overwrite && state->kind != RunFolderState::Kind::kNotStarted)
       throw RunFolderRefused(fmt::format("--log-dir {} holds {}; --overwrite replaces its logs, or choose another folder",
                                            requested_dir, state->text));
     remove_run_files(requested_dir);

@@ -22,7 +22,7 @@ class RunFolderRefused : public std::runtime_error {
 // The default (REQUESTED empty): runs/run-YYYYmmddTHHMMSSZ, or -2, -3, ... when a run started
 // in the same second took it. REQUESTED: that folder, made when missing; an existing one
 // must hold no run's files (run_file_name) unless OVERWRITE, which removes them first (never
-// a live run's). Throws RunFolderRefused with the path and the reason.
+// a live run's); those of a start that failed are removed without. Throws RunFolderRefused with the path and the reason.
 std::string create_run_folder(const std::string& requested_dir, bool overwrite);
 
 // A world's vehicle folder DIR under its run folder (made by create_run_folder just before).
@@ -35,7 +35,9 @@ bool run_file_name(const std::string& name);
 // What a folder says about the run that used it: nothing when it holds none; else a
 // sentence for people ("a crashed run: lauv-hil pid 123 is gone and left no summary.json").
 struct RunFolderState {
-  enum class Kind { kRunning, kCrashed, kEnded } kind;
+  // kNotStarted: logs without summary.json or run.lock, a start that failed (a bad scenario, a
+  // pty that could not be made: the daemon removed its run.lock), replaced without --overwrite.
+  enum class Kind { kRunning, kCrashed, kEnded, kNotStarted } kind;
   long pid = 0;  // from run.lock (0: none)
   std::string text;
 };

@@ -162,10 +162,11 @@ TEST(ConfigFile, AMappingUsedAsAKeyIsAnErrorNotAnAbort) {
 
 // A relative can.dbc is relative to the file that names it, wherever that file is; a config
 // naming none gets the project's can-defs/lauv.dbc.
-std::string serial_run(const std::string& dir, const std::string& config) {
+// Each run its own --log-dir RUN (a folder holding a run is refused).
+std::string serial_run(const std::string& dir, const std::string& config, const std::string& run) {
   return fmt::format("{} run --fast --duration 0.5 --quiet --set devices_on=serial --set serial.tty_dir={}/tty "
-                     "--log-dir {}/run --control none --config {}",
-                     binary_path("lauv-hil"), dir, dir, config);
+                     "--log-dir {}/{} --control none --config {}",
+                     binary_path("lauv-hil"), dir, dir, run, config);
 }
 
 TEST(ConfigDbcPath, ARelativeDbcIsFoundNextToTheFileThatNamesIt) {
@@ -175,17 +176,17 @@ TEST(ConfigDbcPath, ARelativeDbcIsFoundNextToTheFileThatNamesIt) {
   fs::copy_file(source_path("can-defs/lauv.dbc"), dir + "/bus/bench.dbc");
   write_file(dir + "/bus/base.yaml", "extends: " + source_path("config/lauv.yaml") + "\ncan:\n  dbc: bench.dbc\n");
   write_file(dir + "/mine/top.yaml", "extends: ../bus/base.yaml\n");
-  auto r = run_command(serial_run(dir, dir + "/mine/top.yaml"));
+  auto r = run_command(serial_run(dir, dir + "/mine/top.yaml", "top"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
 
   write_file(dir + "/mine/wrong.yaml", "extends: ../bus/base.yaml\ncan:\n  dbc: missing.dbc\n");
-  r = run_command(serial_run(dir, dir + "/mine/wrong.yaml"));
+  r = run_command(serial_run(dir, dir + "/mine/wrong.yaml", "wrong"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find(dir + "/mine/missing.dbc"), std::string::npos) << r.err;
 
   // Outside config/ and naming no DBC: the project's.
   fs::copy_file(source_path("config/lauv.yaml"), dir + "/mine/copy.yaml");
-  r = run_command(serial_run(dir, dir + "/mine/copy.yaml"));
+  r = run_command(serial_run(dir, dir + "/mine/copy.yaml", "copy"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
