@@ -170,6 +170,9 @@ set_tests_properties(e2e_replay_pacing PROPERTIES TIMEOUT 300 RESOURCE_LOCK real
 add_test(NAME e2e_can_controller_state COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_controller_state.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
 set_tests_properties(e2e_can_controller_state PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+add_test(NAME e2e_can_tx_stamps COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_tx_stamps.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
+set_tests_properties(e2e_can_tx_stamps PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
 add_test(NAME e2e_can_error_storm COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_error_storm.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
 set_tests_properties(e2e_can_error_storm PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
