@@ -124,6 +124,7 @@ add_library(lauv_bridge_commands STATIC
   commands/ctl_command.cpp
   commands/jitter_command.cpp
   commands/replay_command.cpp
+  commands/startup_signals.cpp
 )
 target_include_directories(lauv_bridge_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_control)

@@ -4,6 +4,7 @@
 // has its own (0 ok, 1 error reply, 2 usage, 3 cannot connect, 4 no reply in time).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "commands/config_command.h"
 #include "commands/ctl_command.h"
@@ -15,6 +16,7 @@
 #include "config/config_error.h"
 #include "config/data_paths.h"
 #include "divergence.h"
+#include "log_text.h"
 #include "lauv_version.h"
 
 namespace {
@@ -40,6 +42,14 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // A first word that names no subcommand: say which exist (CLI11 would only ask for one).
+    if (e.get_exit_code() != 0 && argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
+      std::vector<std::string> names;
+      for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+      fmt::print(stderr, "lauv-hil: unknown command '{}'; the commands are: {} (lauv-hil COMMAND --help)\n",
+                 lauv::bridge::log_text(argv[1]), fmt::join(names, ", "));
+      return kExitBadArguments;
+    }
     // CLI11's own codes (105, 106, 109, ...) are one class for scripts: bad arguments.
     // Help and --version are its "errors" with code 0.
     const int cli11_code = app.exit(e);

@@ -43,6 +43,8 @@ install(FILES ${PROJECT_SOURCE_DIR}/packaging/lauv-hil.bash-completion
   DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME lauv-hil)
 install(FILES ${PROJECT_SOURCE_DIR}/packaging/lauv-hil@.service DESTINATION lib/systemd/system)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/lauv-hil)
+# The control socket's Python client, where Debian's python3 finds it (PREFIX/lib/python3/dist-packages).
+install(FILES ${PROJECT_SOURCE_DIR}/tools/python/lauv_hil_ctl.py DESTINATION lib/python3/dist-packages)
 
 # cpack -G DEB (in the build folder): lauv-hil_VERSION_ARCH.deb. The library dependencies come from
 # dpkg-shlibdeps on the binaries (libode8, libyaml-cpp0.7, libgeographiclib23, libfmt9, libccd2, libc6, ...).

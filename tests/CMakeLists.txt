@@ -72,6 +72,12 @@ lauv_test(control_tests
 target_link_libraries(control_tests PRIVATE lauv_bridge_control)
 add_dependencies(control_tests lauv-hil)
 
+# The Python control client (tools/python/lauv_hil_ctl.py, installed with the package): its pytest
+# example of a HIL test against a real `lauv-hil run` on ptys.
+add_test(NAME python_ctl_client COMMAND python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(python_ctl_client PROPERTIES TIMEOUT 300
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;LAUV_HIL=$<TARGET_FILE:lauv-hil>;PYTHONDONTWRITEBYTECODE=1")
+
 add_subdirectory(can-defs)
 add_subdirectory(package)
 add_subdirectory(vcan)

@@ -62,6 +62,10 @@ Capture parse_capture(std::string_view text, const std::string& source_name, con
                                      kMaxCaptureLineBytes));
     const tools::LineKind kind = tools::parse_candump_line(line, parsed, error);
     if (kind == tools::LineKind::kBlank) continue;
+    if (kind == tools::LineKind::kErrorFrame) {  // the controller's state, no message: as for pcap
+      ++capture.other_packets;
+      continue;
+    }
     std::int64_t time_ns = 0;
     if (kind == tools::LineKind::kFrame && !parse_timestamp_ns(parsed.timestamp, time_ns)) {
       error = fmt::format("the timestamp is out of range (0 to {} s, at most 9 digits of fraction)", kMaxTimestampSeconds);

@@ -29,7 +29,7 @@ struct Capture {
   // the timing analysis needs none and a large capture stays smaller without them.
   std::vector<std::array<std::uint8_t, 8>> payloads;
   std::uint64_t lines = 0;              // every line read, blank ones included (pcap: every packet)
-  std::uint64_t other_packets = 0;      // pcap: error frames, packets of interfaces that are not CAN
+  std::uint64_t other_packets = 0;      // error frames (candump -e, pcap), pcap packets of interfaces that are not CAN
   std::uint64_t bad_lines = 0;          // malformed lines skipped (only with skip_bad_lines)
   std::vector<std::string> bad_line_examples;  // "file:line: why", the first few
 };

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -25,7 +26,7 @@ struct CtlOptions {
   std::string socket_path;
   std::string run_dir;
   std::string tcp;
-  std::string vehicle;  // a world's vehicle the command is about
+  std::optional<std::string> vehicle;  // a world's vehicle the command is about (given "" is an error)
   bool json = false;
   double timeout_s = 5.0;
   std::vector<std::string> words;  // COMMAND ARGS...
@@ -131,7 +132,7 @@ int run_ctl(std::vector<std::string> arguments) {
   try {
     endpoint = endpoint_of(options);
     request = ctl_request_line(options.words);
-    if (!options.vehicle.empty()) request = with_vehicle(request, options.vehicle);
+    if (options.vehicle) request = with_vehicle(request, *options.vehicle);
   } catch (const CtlUsageError& e) {
     fmt::print(stderr, "lauv-hil ctl: {}\n", e.what());
     return kUsage;

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "commands/cli_checks.h"
+#include "config/data_paths.h"
 #include "control/loopback_address.h"
 #include "devices/device_registry.h"
 
@@ -20,7 +21,18 @@ void add_daemon_options(CLI::App& cmd, DaemonArgs& args, const std::string& dura
                  "stop after this much virtual time [s] (default: until SIGINT/SIGTERM/SIGHUP" + duration_note + ")")
       ->check(finite_above(0.0, 1e9, "s"));
   cmd.add_flag("--quiet", args.quiet, "no live status line (for services)");
-  cmd.add_option("--scenario", args.scenarios, "fault scenario YAML (repeatable; " + scenario_note + ")")->check(CLI::ExistingFile);
+  cmd.add_option("--scenario", args.scenarios,
+                 "fault scenario YAML (repeatable): FILE, or NAME for config/scenarios/NAME.yaml (" + scenario_note + ")")
+      ->transform(CLI::Validator(
+          [](std::string& text) {
+            try {
+              text = resolve_scenario_argument(text);
+              return std::string();
+            } catch (const DataFileError& e) {
+              return std::string(e.what());
+            }
+          },
+          "FILE|NAME"));
   cmd.add_option("--control", args.control_socket,
                  "control socket path (default <run folder>/control.sock, owner-only; 'none': no socket)");
   cmd.add_option("--control-tcp", args.control_tcp, "also listen for control on loopback TCP, HOST:PORT (port 0: any)")

@@ -9,6 +9,7 @@
 #include "analysis/capture.h"
 #include "commands/cli_checks.h"
 #include "commands/daemon_options.h"
+#include "commands/startup_signals.h"
 #include "config/bridge_config.h"
 #include "config/data_paths.h"
 #include "control/loopback_address.h"
@@ -49,6 +50,7 @@ std::vector<std::string> twins_to_switch_off(const std::vector<std::string>& nod
 }
 
 int replay(const Options& opt) {
+  stop_cleanly_on_signals_while_starting("replay");
   const std::vector<std::string> nodes = split_node_list(opt.nodes);
   std::vector<ConfigOverride> overrides = parse_overrides(opt.overrides);
   const std::vector<std::string> off = twins_to_switch_off(nodes);
@@ -64,7 +66,13 @@ int replay(const Options& opt) {
   read_options.skip_bad_lines = opt.skip_bad;
   read_options.keep_payloads = true;
   const analysis::Capture capture = analysis::read_capture_file(opt.input, read_options);
-  auto schedule = std::make_shared<ReplaySchedule>(capture, dbc, ReplayRequest{nodes, opt.loop, opt.log_interface});
+  ReplayRequest request{nodes, opt.loop, opt.log_interface};
+  if (dbc.bitrate_bit_s() > 0) request.bus_bitrate_bit_s = static_cast<std::uint32_t>(dbc.bitrate_bit_s());
+  auto schedule = std::make_shared<ReplaySchedule>(capture, dbc, request);
+  if (schedule->paced_to_bus() > 0)
+    fmt::print(stderr, "lauv-hil replay: {} of {} frames are closer in {} than the bus carries at {} bit/s: each of those "
+                       "goes when the one before it has left the bus\n",
+               schedule->paced_to_bus(), schedule->entries().size(), opt.input, request.bus_bitrate_bit_s);
 
   // A named node without a frame in the log: its twin is off and nothing stands in for it.
   for (const auto& node : nodes) {

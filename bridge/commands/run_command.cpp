@@ -8,6 +8,7 @@
 
 #include "commands/cli_checks.h"
 #include "commands/daemon_options.h"
+#include "commands/startup_signals.h"
 #include "config/data_paths.h"
 #include "devices/device_registry.h"
 #include "config/bridge_config.h"
@@ -48,6 +49,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   add_daemon_options(*cmd, opt->daemon, "", "see config/scenarios/");
   add_pacing_options(*cmd, opt->pacing)->excludes(fast);
   cmd->callback([opt, &exit_code] {
+    stop_cleanly_on_signals_while_starting("run");
     const std::vector<ConfigOverride> overrides = parse_overrides(opt->overrides);
     WorldConfig world_config;
     if (!opt->world.empty()) {

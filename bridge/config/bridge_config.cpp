@@ -1,5 +1,6 @@
 #include "bridge_config.h"
 
+#include <array>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -85,11 +86,53 @@ std::string chain_text(const std::vector<std::string>& files, const std::string&
   return text + last;
 }
 
-void validate_tree(const YAML::Node& root, const std::string& file) {
+// The node at a dotted key, or an invalid node (read only: looking adds nothing).
+YAML::Node node_at(const YAML::Node& root, const std::string& key) {
+  YAML::Node node;
+  node.reset(root);
+  std::size_t start = 0;
+  while (node.IsMap()) {
+    const std::size_t dot = key.find('.', start);
+    const YAML::Node& read = node;
+    const YAML::Node child = read[key.substr(start, dot - start)];
+    if (!child) return YAML::Node(YAML::NodeType::Undefined);
+    node.reset(child);
+    if (dot == std::string::npos) return node;
+    start = dot + 1;
+  }
+  return YAML::Node(YAML::NodeType::Undefined);
+}
+
+// A hull below the seabed at t = 0 is pushed out by the contact at once: a "diverged" run after
+// one step. `own` is what `file` itself says (before its `extends`): the error names the key of
+// the pair that this file (or a --set) gives.
+void check_start_above_seabed(const SimulationConfig& s, const YAML::Node& own, const std::string& file,
+                              const std::vector<std::pair<std::string, const ConfigOverride*>>& claimed) {
+  const auto& env = s.environment;
+  const double depth_m = s.initial.position_ned_m.z();
+  const double radius_m = 0.5 * s.vehicle.hull.diameter_m;
+  if (!env.seabed_enabled || depth_m + radius_m <= env.seabed_depth_m) return;
+  const std::string message = fmt::format(
+      "the vehicle starts with its centre at depth {} m, its hull (radius {} m) below the seabed at {} m "
+      "(environment.seabed_depth_m): start it at most {} m deep (simulation.initial.position_ned_m) or move the seabed",
+      depth_m, radius_m, env.seabed_depth_m, env.seabed_depth_m - radius_m);
+  const std::array<std::string, 3> keys{"simulation.initial.position_ned_m", "environment.seabed_depth_m",
+                                        "environment.seabed_enabled"};
+  for (const std::string& key : keys)
+    for (auto it = claimed.rbegin(); it != claimed.rend(); ++it)
+      if (it->first == key || key.rfind(it->first + ".", 0) == 0)
+        throw ConfigError::in_override(it->second->key, it->second->value, message);
+  for (const std::string& key : keys)
+    if (const YAML::Node node = node_at(own, key)) throw ConfigError(file, line_of(node), key, message);
+  throw ConfigError(file, 0, keys.front(), message);
+}
+
+void validate_tree(const YAML::Node& root, const YAML::Node& own, const std::string& file) {
   BridgeConfig scratch;
   bridge_schema(scratch).apply(root, file);
   if (scratch.simulation.vehicle.tail.fins.empty())
     throw ConfigError(file, 0, "vehicle.tail.fins", "at least one fin is needed");
+  check_start_above_seabed(scratch.simulation, own, file, {});
 }
 
 // A file with `extends: BASE` is the base (a complete config, validated on its own first so
@@ -98,10 +141,13 @@ void validate_tree(const YAML::Node& root, const std::string& file) {
 YAML::Node extend_config_tree(YAML::Node root, const std::string& file, std::vector<std::string>& chain,
                               std::vector<fs::path>& identities);
 
-YAML::Node load_config_tree(const std::string& file, std::vector<std::string>& chain, std::vector<fs::path>& identities) {
+// `own` gets the file's own tree, before its `extends`.
+YAML::Node load_config_tree(const std::string& file, std::vector<std::string>& chain, std::vector<fs::path>& identities,
+                            YAML::Node& own) {
   chain.push_back(file);
   identities.push_back(identity_of(file));
-  return extend_config_tree(load_yaml_file(file), file, chain, identities);
+  own = load_yaml_file(file);
+  return extend_config_tree(own, file, chain, identities);
 }
 
 // `root` was read from `file` (a whole file, or a vehicle's entry in a world file).
@@ -125,8 +171,9 @@ YAML::Node extend_config_tree(YAML::Node root, const std::string& file, std::vec
     throw ConfigError(file, line_of(extends), "extends",
                       fmt::format("more than {} files in the chain of extends: {}", kMaxExtendsChainFiles,
                                   chain_text(chain, base)));
-  YAML::Node merged = load_config_tree(base, chain, identities);
-  validate_tree(merged, base);
+  YAML::Node base_own;
+  YAML::Node merged = load_config_tree(base, chain, identities, base_own);
+  validate_tree(merged, base_own, base);
   root.remove("extends");
   merge_into(merged, root, file);
   return merged;
@@ -134,15 +181,17 @@ YAML::Node extend_config_tree(YAML::Node root, const std::string& file, std::vec
 }  // namespace
 
 namespace {
-BridgeConfig finish_bridge_config(BridgeConfig c, YAML::Node root, const std::string& file, const std::vector<ConfigOverride>& overrides);
+BridgeConfig finish_bridge_config(BridgeConfig c, YAML::Node root, const YAML::Node& own, const std::string& file,
+                                  const std::vector<ConfigOverride>& overrides);
 }
 
 BridgeConfig load_bridge_config(const std::string& file, const std::vector<ConfigOverride>& overrides) {
   BridgeConfig c;
   c.simulation.file = file;
   std::vector<fs::path> identities;
-  YAML::Node root = load_config_tree(file, c.files, identities);
-  return finish_bridge_config(std::move(c), root, file, overrides);
+  YAML::Node own;
+  YAML::Node root = load_config_tree(file, c.files, identities, own);
+  return finish_bridge_config(std::move(c), root, own, file, overrides);
 }
 
 BridgeConfig load_bridge_config_node(YAML::Node node, const std::string& file, const std::vector<ConfigOverride>& overrides) {
@@ -151,16 +200,29 @@ BridgeConfig load_bridge_config_node(YAML::Node node, const std::string& file, c
   std::vector<fs::path> identities{identity_of(file)};
   c.files.push_back(file);
   YAML::Node root = extend_config_tree(node, file, c.files, identities);
-  return finish_bridge_config(std::move(c), root, file, overrides);
+  return finish_bridge_config(std::move(c), root, node, file, overrides);
 }
 
 namespace {
-BridgeConfig finish_bridge_config(BridgeConfig c, YAML::Node root, const std::string& file, const std::vector<ConfigOverride>& overrides) {
-  for (const auto& o : overrides) apply_config_override(root, o, file);
+BridgeConfig finish_bridge_config(BridgeConfig c, YAML::Node root, const YAML::Node& own, const std::string& file,
+                                  const std::vector<ConfigOverride>& overrides) {
+  std::vector<std::pair<std::string, const ConfigOverride*>> claimed;  // key -> the --set that answers for it
+  for (const auto& o : overrides) claimed.emplace_back(apply_config_override(root, o), &o);
   const ParamSchema schema = bridge_schema(c);
-  schema.apply(root, file);
+  try {
+    schema.apply(root, file);
+  } catch (const ConfigError& e) {
+    // An error in a value the command line gave names that --set, not a line of the file.
+    for (auto it = claimed.rbegin(); it != claimed.rend(); ++it) {
+      const std::string& key = it->first;
+      const bool inside = e.key() == key || e.key().rfind(key + ".", 0) == 0;
+      if (inside) throw ConfigError::in_override(it->second->key, it->second->value, e.message());
+    }
+    throw;
+  }
   if (c.simulation.vehicle.tail.fins.empty())
     throw ConfigError(file, 0, "vehicle.tail.fins", "at least one fin is needed");
+  check_start_above_seabed(c.simulation, own, file, claimed);
   resolve_environment(c.simulation, file);
   const YAML::Node& read = root;
   const bool dbc_named = read["can"] && read["can"].IsMap() && read["can"]["dbc"];

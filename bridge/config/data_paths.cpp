@@ -104,6 +104,24 @@ std::string resolve_world_argument(const std::string& given) {
   return given;  // the loader's "cannot open" names it
 }
 
+std::string resolve_scenario_argument(const std::string& given) {
+  if (is_file(given)) return given;
+  const bool bare_name = !given.empty() && given.find('/') == std::string::npos && given != "." && given != "..";
+  if (bare_name) {
+    if (auto found = find_data_file("config/scenarios/" + given)) return *found;
+    const auto extension = fs::path(given).extension();
+    if (extension != ".yaml" && extension != ".yml")
+      if (auto found = find_data_file("config/scenarios/" + given + ".yaml")) return *found;
+  }
+  std::string searched;
+  if (bare_name)
+    for (const std::string& candidate : data_file_candidates("config/scenarios/" + given +
+                                                             (fs::path(given).extension() == ".yaml" ? "" : "[.yaml]")))
+      searched += ", " + candidate;
+  throw DataFileError(fmt::format("'{}': no such file{}{}", given, bare_name ? " (searched " : "",
+                                  bare_name ? searched.substr(2) + "; see config/scenarios/ for the shipped ones)" : ""));
+}
+
 std::string magnetic_model_search_dir() {
   if (const std::string env = env_or_empty("LAUV_HIL_MAGNETIC_PATH"); !env.empty()) return env;
   std::vector<std::string> dirs;

@@ -35,6 +35,9 @@ std::string require_data_file(const std::string& relative);
 std::string resolve_config_argument(const std::string& given);
 // --world as given: an existing path, else a bare NAME[.yaml] is config/worlds/NAME[.yaml] searched.
 std::string resolve_world_argument(const std::string& given);
+// --scenario as given: an existing path, else a bare NAME[.yaml] is config/scenarios/NAME[.yaml]
+// searched; found nowhere: a DataFileError naming every place searched.
+std::string resolve_scenario_argument(const std::string& given);
 
 // The magnetic model folder: $LAUV_HIL_MAGNETIC_PATH, else the first of $LAUV_HIL_DATA/magnetic,
 // PREFIX/share/lauv-hil/magnetic and (from the build's bin/) the build's share/magnetic that holds

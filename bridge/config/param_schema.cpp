@@ -14,7 +14,15 @@ ConfigError::ConfigError(const std::string& file, int line, const std::string& k
     : std::runtime_error(fmt::format("{}:{}: {}{}", file, line, key.empty() ? "" : "'" + key + "': ", message)),
       file_(file),
       line_(line),
-      key_(key) {}
+      key_(key),
+      message_(message) {}
+
+ConfigError ConfigError::in_override(const std::string& key, const std::string& value, const std::string& message) {
+  ConfigError e("", 0, key, message);
+  static_cast<std::runtime_error&>(e) = std::runtime_error(fmt::format("--set {}={}: {}", key, value, message));
+  e.file_ = fmt::format("--set {}={}", key, value);
+  return e;
+}
 
 size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);

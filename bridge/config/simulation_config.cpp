@@ -201,7 +201,7 @@ ConfigOverride parse_override(const std::string& text) {
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
-void apply_config_override(YAML::Node root, const ConfigOverride& o, const std::string& file) {
+std::string apply_config_override(YAML::Node root, const ConfigOverride& o) {
   std::vector<std::string> parts;
   size_t start = 0;
   while (true) {
@@ -210,18 +210,26 @@ void apply_config_override(YAML::Node root, const ConfigOverride& o, const std::
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
+  std::string claimed;  // the shallowest section this override created, if any
+  std::string path;
   YAML::Node node;
   node.reset(root);  // Node::operator= would overwrite the root's content: reset re-points
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
-    if (!node.IsMap()) throw ConfigError(file, 0, o.key, "--set: '" + parts[i] + "' is not inside a mapping");
+    path += (path.empty() ? "" : ".") + parts[i];
+    if (!node.IsMap()) throw ConfigError::in_override(o.key, o.value, "'" + parts[i] + "' is not inside a mapping");
     // Optional sections may be absent from the file: create them; the schema validates the key.
-    if (!node[parts[i]]) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    if (!node[parts[i]]) {
+      node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      if (claimed.empty()) claimed = path;
+    }
     const YAML::Node child = node[parts[i]];
     node.reset(child);
   }
   if (!node.IsMap() || (node[parts.back()] && !node[parts.back()].IsScalar()))
-    throw ConfigError(file, 0, o.key, "--set names a key that is not a single value");
-  node[parts.back()] = o.value;
+    throw ConfigError::in_override(o.key, o.value, "names a key that is not a single value");
+  // A new node: the one it replaces keeps its line in the file, which would be named in errors.
+  node[parts.back()] = YAML::Node(o.value);
+  return claimed.empty() ? o.key : claimed;
 }
 
 void resolve_environment(SimulationConfig& c, const std::string& file) {

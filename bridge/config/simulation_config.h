@@ -49,6 +49,7 @@ struct ConfigOverride {
 };
 ConfigOverride parse_override(const std::string& text);  // throws std::invalid_argument
 SimulationConfig load_simulation_config(const std::string& file, const std::vector<ConfigOverride>& overrides);
-// Applies one override to a parsed tree (throws ConfigError for a key not in the file).
-void apply_config_override(YAML::Node root, const ConfigOverride& o, const std::string& file);
+// Applies one override to a parsed tree (throws ConfigError naming "--set KEY=VALUE"). Returns the
+// key it answers for: its own, or the shallowest section it had to create.
+std::string apply_config_override(YAML::Node root, const ConfigOverride& o);
 }  // namespace lauv::bridge

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "log_text.h"
 #include "yaml_to_json.h"
 
 namespace lauv::bridge {
@@ -18,7 +19,12 @@ std::string request_line(const std::string& command, const nlohmann::json& argum
   nlohmann::ordered_json request;
   request["cmd"] = command;
   if (!arguments.empty()) request["args"] = arguments;
-  return request.dump();
+  try {
+    return request.dump();
+  } catch (const nlohmann::json::type_error&) {  // a word that is not UTF-8 (JSON strings are)
+    throw CtlUsageError(fmt::format("{}: an argument is not UTF-8 text: {}", command, log_text(arguments.dump(
+        -1, ' ', false, nlohmann::json::error_handler_t::replace))));
+  }
 }
 
 void expect_arguments(const std::vector<std::string>& words, std::size_t count, const char* usage) {
@@ -125,6 +131,10 @@ std::string ctl_request_line(const std::vector<std::string>& words) {
 }
 
 std::string with_vehicle(const std::string& request, const std::string& vehicle) {
+  if (vehicle.empty()) throw CtlUsageError("--vehicle needs the name of one of the world's vehicles, got \"\"");
+  if (log_text(vehicle) != vehicle)  // not UTF-8, or control characters: no vehicle is named so
+    throw CtlUsageError(fmt::format("--vehicle \"{}\": a vehicle's name is UTF-8 text without control characters",
+                                    log_text(vehicle)));
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(request, nullptr, false);
   if (!j.is_object()) throw CtlUsageError("--vehicle needs a request object (not with raw)");
   if (!j.contains("args")) j["args"] = nlohmann::ordered_json::object();

@@ -8,6 +8,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "faults/fault_limits.h"
+
 namespace lauv::bridge {
 namespace {
 
@@ -117,6 +119,15 @@ ReplaySchedule::ReplaySchedule(const analysis::Capture& capture, const can::Data
                                   others.empty() ? "" : others + " of other nodes, ", skipped_.unknown_id));
   }
   std::stable_sort(entries_.begin(), entries_.end(), [](const Entry& a, const Entry& b) { return a.t_s < b.t_s; });
+  if (request.bus_bitrate_bit_s == 0) throw std::logic_error("ReplaySchedule: a bus bitrate of 0");
+  const auto on_bus_s = [&](const can::CanFrame& f) { return can_frame_bits(f) / static_cast<double>(request.bus_bitrate_bit_s); };
+  for (std::size_t i = 1; i < entries_.size(); ++i) {
+    const double earliest_s = entries_[i - 1].t_s + on_bus_s(entries_[i - 1].frame);
+    if (entries_[i].t_s < earliest_s) {
+      entries_[i].t_s = earliest_s;
+      ++paced_to_bus_;
+    }
+  }
   if (loop_) {
     if (interface_frames < 2)
       throw ReplayError(fmt::format("--loop: {} has a single frame on {}: a pass has no length", capture.source, interface_));
@@ -124,6 +135,9 @@ ReplaySchedule::ReplaySchedule(const analysis::Capture& capture, const can::Data
     pass_length_s_ = span_s + span_s / static_cast<double>(interface_frames - 1);
     if (!(pass_length_s_ > 0.0))
       throw ReplayError(fmt::format("--loop: every frame of {} on {} has the same time: a pass has no length", capture.source, interface_));
+    // The next pass's first frame after this pass's last one has left the bus.
+    const double paced_span_s = entries_.back().t_s - entries_.front().t_s + on_bus_s(entries_.back().frame);
+    pass_length_s_ = std::max(pass_length_s_, paced_span_s);
   } else {
     pass_length_s_ = static_cast<double>(last_ns - first_ns) * 1e-9;
   }

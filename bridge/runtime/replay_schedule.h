@@ -26,6 +26,7 @@ struct ReplayRequest {
   std::vector<std::string> nodes;  // DBC transmitters (BO_ ... NODE), e.g. MCU, SCU
   bool loop = false;
   std::string log_interface;  // the capture's interface to take; empty: its only one
+  std::uint32_t bus_bitrate_bit_s = 500000;  // the DBC's BS_: frames closer than it carries are moved apart
 };
 
 // What the capture held besides the replayed frames (every frame is in exactly one count).
@@ -66,6 +67,10 @@ class ReplaySchedule {
   // frame follows the last one as the frames followed each other.
   double pass_length_s() const { return pass_length_s_; }
   std::uint64_t passes_started() const { return pass_ + 1; }
+  // Frames of a pass moved later so that each starts after the one before it has left the bus
+  // (a frame's worst-case bits at the bus's bitrate): a log with denser stamps than the bus can
+  // carry (merged, rewritten, or from a faster bus) is paced to the bus, --loop included.
+  std::uint64_t paced_to_bus() const { return paced_to_bus_; }
   std::uint64_t taken() const { return taken_; }
 
  private:
@@ -76,6 +81,7 @@ class ReplaySchedule {
   ReplaySkipped skipped_;
   bool loop_ = false;
   double pass_length_s_ = 0.0;
+  std::uint64_t paced_to_bus_ = 0;
   std::size_t cursor_ = 0;
   std::uint64_t pass_ = 0;
   std::uint64_t taken_ = 0;

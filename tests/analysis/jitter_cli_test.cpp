@@ -142,6 +142,23 @@ TEST(JitterCli, MalformedLineNamesFileAndLineUnlessSkipped) {
   EXPECT_EQ(j["capture"]["bad_line_examples"][0].get<std::string>().rfind(log + ":3:", 0), 0u);
 }
 
+// candump -l -e: the controller's error frames among the data frames are counted, not an error.
+TEST(JitterCli, CandumpErrorFramesAreCountedAsOtherFrames) {
+  const std::string dir = fresh_dir("error-frames");
+  const std::string log = dir + "/can.log";
+  write_file(log, "(1.000000) can0 020#00\n(1.020000) can0 20000004#0004000000000000\n(1.020000) can0 020#00\n"
+                  "(1.040000) can0 020#00\n(1.050000) can0 20000080#0000000000000000\n");
+  const auto r = run_command(jitter(log + " --json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["capture"]["frames"], 3);
+  EXPECT_EQ(j["capture"]["other_packets"], 2);
+  EXPECT_EQ(j["capture"]["bad_lines"], 0);
+  const auto table = run_command(jitter(log));
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("2 packets not CAN data frames"), std::string::npos) << table.out;
+}
+
 // A pcapng capture is told by its magic; a cut one names the file and the block's offset.
 TEST(JitterCli, PcapngCaptureAndACutOne) {
   const std::string dir = fresh_dir("pcapng");

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "analysis/capture.h"
 #include "runtime/replay_schedule.h"
 #include "runtime/replayed_actuators.h"
@@ -92,6 +94,27 @@ TEST(ReplaySchedule, LoopStartsOverOneMeanIntervalAfterTheLogsSpan) {
   EXPECT_NEAR(times[6], 0.010 + 2 * pass_s, 1e-9);
   EXPECT_EQ(s.passes_started(), 3u);
   EXPECT_TRUE(std::is_sorted(times.begin(), times.end()));
+}
+
+// A log with stamps 10 us apart (a merged or rewritten one): an 8-byte standard frame takes
+// 135 bits, 270 us at the DBC's 500 kbit/s, so each goes when the one before has left the bus,
+// across the loop's passes too.
+TEST(ReplaySchedule, FramesCloserThanTheBusCarriesArePacedToTheBusAcrossLoops) {
+  std::string log;
+  for (int i = 0; i < 20; ++i) log += fmt::format("(1700000000.{:06d}) vcan0 030#1122334455667788\n", 10 * i);
+  ReplaySchedule s(parse(log), dbc(), ReplayRequest{{"MCU"}, true, "", 500000});
+  const double frame_s = 135.0 / 500000.0;
+  EXPECT_EQ(s.paced_to_bus(), 19u);
+  EXPECT_GE(s.pass_length_s(), 20 * frame_s - 1e-12);
+  double previous = s.next_time_s();
+  s.pop();
+  for (int i = 1; i < 60; ++i) {  // three passes
+    const double t = s.next_time_s();
+    EXPECT_GE(t - previous, frame_s - 1e-12) << "frame " << i;
+    previous = t;
+    s.pop();
+  }
+  EXPECT_EQ(s.passes_started(), 4u);
 }
 
 TEST(ReplaySchedule, RefusesUnknownNodesListingTheDbcsTransmitters) {

@@ -93,6 +93,15 @@ TEST(CandumpLine, DirectionFlagOrNone) {
   EXPECT_EQ(p.line.direction, '\0');
 }
 
+// candump -l -e writes the controller's error frames with CAN_ERR_FLAG in the ID.
+TEST(CandumpLine, ErrorFramesAreTheirOwnKind) {
+  const Parsed p = parse("(1702450000.500000) can0 20000004#0004000000000000");
+  ASSERT_EQ(p.kind, LineKind::kErrorFrame) << p.error;
+  EXPECT_EQ(p.line.frame.id, 0x4u);  // CAN_ERR_CRTL
+  EXPECT_EQ(p.line.frame.len, 8);
+  EXPECT_EQ(p.line.frame.data[1], 0x04);  // CAN_ERR_CRTL_RX_WARNING
+}
+
 TEST(CandumpLine, MalformedLinesSayWhy) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"vcan0 123#00", "expected '(' and the timestamp"},
@@ -107,7 +116,7 @@ TEST(CandumpLine, MalformedLinesSayWhy) {
       {"(1) vcan0 1234#00", "the ID must have 3 (standard) or 8 (extended) hex digits"},
       {"(1) vcan0 12G#00", "the ID is not hexadecimal"},
       {"(1) vcan0 800#00", "standard ID beyond 0x7FF"},
-      {"(1) vcan0 20000001#00", "extended ID beyond 29 bits (error frame?)"},
+      {"(1) vcan0 40000001#00", "extended ID beyond 29 bits"},
       {"(1) vcan0 123#ABC", "the data must be pairs of hex digits"},
       {"(1) vcan0 123#XY", "the data must be pairs of hex digits"},
       {"(1) vcan0 123#000102030405060708", "more than 8 data bytes"},

@@ -41,7 +41,8 @@ bool valid_timestamp(std::string_view t) {
 }
 
 // "123#DEADBEEF", "1ABCDEF0#11.22", "123#R", "123#R4"
-bool parse_frame(std::string_view text, can::CanFrame& frame, std::string& error) {
+bool parse_frame(std::string_view text, can::CanFrame& frame, bool& error_frame, std::string& error) {
+  error_frame = false;
   const std::size_t hash = text.find('#');
   if (hash == std::string_view::npos) {
     error = "expected ID#DATA";
@@ -60,8 +61,12 @@ bool parse_frame(std::string_view text, can::CanFrame& frame, std::string& error
   }
   frame = can::CanFrame{};
   frame.extended = id_hex.size() == 8;
+  // candump -e: an error frame is CAN_ERR_FLAG with the error classes (linux/can/error.h).
+  constexpr std::uint32_t kCanErrorFlag = 0x20000000u;
+  error_frame = frame.extended && (id & 0xE0000000u) == kCanErrorFlag;
+  if (error_frame) id &= 0x1FFFFFFFu;
   if ((frame.extended && id > 0x1FFFFFFFu) || (!frame.extended && id > 0x7FFu)) {
-    error = frame.extended ? "extended ID beyond 29 bits (error frame?)" : "standard ID beyond 0x7FF";
+    error = frame.extended ? "extended ID beyond 29 bits" : "standard ID beyond 0x7FF";
     return false;
   }
   frame.id = id;
@@ -152,7 +157,9 @@ LineKind parse_candump_line(std::string_view line, LogLine& out, std::string& er
   pos = skip_blanks(line, end);
   const std::string_view flag = line.substr(pos, word_end(line, pos) - pos);
   out.direction = flag == "T" || flag == "R" ? flag.front() : '\0';
-  return parse_frame(out.frame_text, out.frame, error) ? LineKind::kFrame : LineKind::kMalformed;
+  bool error_frame = false;
+  if (!parse_frame(out.frame_text, out.frame, error_frame, error)) return LineKind::kMalformed;
+  return error_frame ? LineKind::kErrorFrame : LineKind::kFrame;
 }
 
 }  // namespace lauv::tools

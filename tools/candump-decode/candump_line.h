@@ -23,6 +23,7 @@ enum class LineKind {
   kFrame,
   kBlank,      // empty, or a '#' comment
   kMalformed,  // error says why
+  kErrorFrame,  // candump -e's error frame (CAN_ERR_FLAG): frame.id holds the error classes, no message
 };
 
 // The views in `out` point into `line`. No allocation unless the line is malformed.

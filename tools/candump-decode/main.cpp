@@ -66,6 +66,12 @@ std::uint64_t decode_stream(const Input& input, lauv::tools::FrameReporter& repo
         break;
       case lauv::tools::LineKind::kBlank:
         break;
+      case lauv::tools::LineKind::kErrorFrame:
+        flush(out);
+        std::fflush(stdout);
+        fmt::print(stderr, "{}:{}: note: an error frame (classes 0x{:X}), no message to decode\n", input.name, line_number,
+                   line.frame.id);
+        break;
       case lauv::tools::LineKind::kMalformed:
         ++malformed;
         flush(out);  // keep stdout and stderr in order on a terminal
