@@ -49,7 +49,7 @@ target_link_libraries(device_registry_tests PRIVATE lauv_bridge_runtime)
 lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp bridge/pcapng_writer_test.cpp)
 target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime lauv_bridge_analysis lauv_version)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
-  cli/daemon_inputs_test.cpp cli/speedup_test.cpp cli/world_run_test.cpp cli/replay_inputs_test.cpp)
+  cli/daemon_inputs_test.cpp cli/speedup_test.cpp cli/world_run_test.cpp cli/replay_inputs_test.cpp cli/user_inputs_test.cpp)
 add_dependencies(cli_tests lauv-hil)
 
 # Device names in fault targets and ctl with devices_on: both, through `lauv-hil run`/`ctl` on
@@ -74,7 +74,12 @@ add_dependencies(control_tests lauv-hil)
 
 # The Python control client (tools/python/lauv_hil_ctl.py, installed with the package): its pytest
 # example of a HIL test against a real `lauv-hil run` on ptys.
-add_test(NAME python_ctl_client COMMAND python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+# Debian's python3 (where python3-pytest and the installed client live), not another one on PATH.
+find_program(LAUV_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT LAUV_SYSTEM_PYTHON3)
+  set(LAUV_SYSTEM_PYTHON3 python3)
+endif()
+add_test(NAME python_ctl_client COMMAND ${LAUV_SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set_tests_properties(python_ctl_client PROPERTIES TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;LAUV_HIL=$<TARGET_FILE:lauv-hil>;PYTHONDONTWRITEBYTECODE=1")
 

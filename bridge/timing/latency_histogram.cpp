@@ -4,11 +4,14 @@
 #include <cmath>
 
 namespace lauv::bridge {
+namespace {
+constexpr double kTop_s = 1e4;  // 1e-6 s x 10^kDecades: the overflow bucket's lower edge
+}  // namespace
 
 int LatencyHistogram::bucket_of(double seconds) {
   if (!(seconds >= 1e-6)) return 0;  // also negative and NaN
-  if (seconds >= 1.0) return kBuckets - 1;
-  const double decades = std::log10(seconds / 1e-6);  // 0 .. 6
+  if (seconds >= kTop_s) return kBuckets - 1;
+  const double decades = std::log10(seconds / 1e-6);  // 0 .. kDecades
   return 1 + std::min(kDecades * kPerDecade - 1, static_cast<int>(decades * kPerDecade));
 }
 

@@ -29,8 +29,8 @@ TEST(LatencyHistogramBuckets, EdgesAreContiguousAndHitsSumToTheCount) {
   h.record(2e-6);
   h.record(2e-6);
   h.record(0.5);
-  h.record(3.0);
-  EXPECT_EQ(LatencyHistogram::bucket_count(), 62);
+  h.record(3e4);
+  EXPECT_EQ(LatencyHistogram::bucket_count(), 102);
   EXPECT_EQ(LatencyHistogram::bucket_lower_edge_s(0), 0.0);
   EXPECT_DOUBLE_EQ(LatencyHistogram::bucket_upper_edge_s(0), 1e-6);
   EXPECT_TRUE(std::isinf(LatencyHistogram::bucket_upper_edge_s(LatencyHistogram::bucket_count() - 1)));
@@ -55,13 +55,26 @@ TEST(LatencyHistogramBuckets, EdgesAreContiguousAndHitsSumToTheCount) {
   EXPECT_EQ(h.bucket_hits(LatencyHistogram::bucket_count()), 0u);
 }
 
+// A run that falls behind (a world at --speedup beyond the CPU) is late by a spread of
+// seconds: its quantiles are read from their buckets, not all answered with the maximum.
+TEST(LatencyHistogramBuckets, LatenessOfSecondsToMinutesHasItsOwnQuantiles) {
+  LatencyHistogram h;
+  for (int i = 1; i <= 1000; ++i) h.record(0.12 * i);  // 0.12 .. 120 s, growing like a run behind
+  EXPECT_DOUBLE_EQ(h.max_s(), 120.0);
+  EXPECT_GE(h.quantile_s(0.5), 60.0);
+  EXPECT_LE(h.quantile_s(0.5), 60.0 * 1.26);
+  EXPECT_LT(h.quantile_s(0.5), h.max_s());
+  EXPECT_GE(h.quantile_s(0.99), 118.8);
+  EXPECT_LE(h.quantile_s(0.99), h.max_s());
+}
+
 struct TwoMetrics {
   LatencyHistogram lateness;
   LatencyHistogram compute;
   TwoMetrics() {
     for (int i = 0; i < 98; ++i) lateness.record(50e-6);
     lateness.record(2e-3);
-    lateness.record(1.5);  // overflow bucket
+    lateness.record(1.5e4);  // overflow bucket
     for (int i = 0; i < 10; ++i) compute.record(20e-6);
   }
 };
@@ -80,13 +93,13 @@ TEST(TimingReport, WritesJsonAndCsvWithNonEmptyBucketsOnly) {
   EXPECT_DOUBLE_EQ(lateness["p50_s"].get<double>(), m.lateness.quantile_s(0.5));
   EXPECT_DOUBLE_EQ(lateness["p99_s"].get<double>(), m.lateness.quantile_s(0.99));
   EXPECT_DOUBLE_EQ(lateness["p999_s"].get<double>(), m.lateness.quantile_s(0.999));
-  EXPECT_DOUBLE_EQ(lateness["max_s"].get<double>(), 1.5);
-  ASSERT_EQ(lateness["buckets"].size(), 3u);  // 50 us, 2 ms, >= 1 s
+  EXPECT_DOUBLE_EQ(lateness["max_s"].get<double>(), 1.5e4);
+  ASSERT_EQ(lateness["buckets"].size(), 3u);  // 50 us, 2 ms, >= 1e4 s
   EXPECT_EQ(lateness["buckets"][0]["count"], 98);
   EXPECT_LE(lateness["buckets"][0]["lower_s"].get<double>(), 50e-6);
   EXPECT_GT(lateness["buckets"][0]["upper_s"].get<double>(), 50e-6);
   EXPECT_EQ(lateness["buckets"][1]["count"], 1);
-  EXPECT_DOUBLE_EQ(lateness["buckets"][2]["lower_s"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(lateness["buckets"][2]["lower_s"].get<double>(), 1e4);
   EXPECT_TRUE(lateness["buckets"][2]["upper_s"].is_null());
   EXPECT_EQ(j["counters"]["steps"], 100);
   EXPECT_EQ(j["counters"]["overruns"], 2);
@@ -104,7 +117,7 @@ TEST(TimingReport, WritesJsonAndCsvWithNonEmptyBucketsOnly) {
   }
   EXPECT_EQ(rows, 4);  // 3 + 1 buckets
   EXPECT_EQ(lateness_sum, 100u);
-  EXPECT_NE(csv.find("step_lateness,1,inf,1\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("step_lateness,10000,inf,1\n"), std::string::npos) << csv;
 }
 
 TEST(TimingReport, RejectsNullAndDuplicateMetrics) {
@@ -129,7 +142,7 @@ TEST(TimingReport, RoundTripThroughLauvHilJitter) {
     const auto& lateness = j["metrics"]["step_lateness"];
     EXPECT_EQ(lateness["count"], 100);
     EXPECT_DOUBLE_EQ(lateness["p99_s"].get<double>(), m.lateness.quantile_s(0.99));
-    EXPECT_DOUBLE_EQ(lateness["max_s"].get<double>(), 1.5);
+    EXPECT_DOUBLE_EQ(lateness["max_s"].get<double>(), 1.5e4);
     EXPECT_EQ(lateness["buckets"].size(), 3u);
     EXPECT_TRUE(lateness["buckets"][2]["upper_s"].is_null());
     EXPECT_EQ(j["metrics"]["step_compute"]["count"], 10);
@@ -138,7 +151,7 @@ TEST(TimingReport, RoundTripThroughLauvHilJitter) {
   const auto table = test::run_command(test::binary_path("lauv-hil") + " jitter " + dir + "/timing.json");
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_NE(table.out.find("step_lateness"), std::string::npos) << table.out;
-  EXPECT_NE(table.out.find("1500.000"), std::string::npos) << table.out;  // max in ms
+  EXPECT_NE(table.out.find("15000000.000"), std::string::npos) << table.out;  // max in ms
   EXPECT_NE(table.out.find("steps=100"), std::string::npos) << table.out;
 }
 

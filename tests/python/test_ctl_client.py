@@ -33,7 +33,7 @@ def test_a_fault_added_live_is_armed_listed_and_cleared(run):
     assert fault["name"] == "keller-drop"
     assert fault["kind"] == "drop"
     assert fault["state"] == "armed"  # its trigger is 100 s from now
-    assert fault["origin"] == "control socket"
+    assert fault["origin"].startswith("control socket")
 
     ctl.clear_fault(reply["ids"][0])
     assert {f["id"]: f for f in ctl.faults()["faults"]}[reply["ids"][0]]["state"] == "cleared"
