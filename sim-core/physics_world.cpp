@@ -2,14 +2,34 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdarg>
+#include <cstdio>
+#include <mutex>
 #include <numbers>
 
 namespace lauv::sim {
 
 namespace {
+constexpr std::size_t kKeptSolverTexts = 4;
+
+std::mutex g_solver_messages_mutex;
+SolverMessages g_solver_messages;
+
+void keep_ode_message(int number, const char* format, va_list arguments) {
+  char text[256];
+  std::vsnprintf(text, sizeof text, format, arguments);
+  const std::lock_guard<std::mutex> lock(g_solver_messages_mutex);
+  ++g_solver_messages.count;
+  if (g_solver_messages.texts.size() < kKeptSolverTexts)
+    g_solver_messages.texts.push_back("ODE message " + std::to_string(number) + ": " + text);
+}
+
 // ODE needs one global initialisation per process before any world exists.
 struct OdeLibrary {
-  OdeLibrary() { dInitODE2(0); }
+  OdeLibrary() {
+    dInitODE2(0);
+    dSetMessageHandler(keep_ode_message);
+  }
   ~OdeLibrary() { dCloseODE(); }
 };
 void ensure_ode_initialised() { static OdeLibrary library; }
@@ -29,6 +49,13 @@ void set_surface(dSurfaceParameters& s, bool with_seabed) {
   s.soft_cfm = with_seabed ? 1e-4 : 5e-4;
 }
 }  // namespace
+
+SolverMessages take_solver_messages() {
+  const std::lock_guard<std::mutex> lock(g_solver_messages_mutex);
+  SolverMessages taken = std::move(g_solver_messages);
+  g_solver_messages = SolverMessages{};
+  return taken;
+}
 
 PhysicsWorld::PhysicsWorld(const PhysicsWorldSetup& setup) {
   ensure_ode_initialised();

@@ -6,6 +6,8 @@
 
 #include <ode/ode.h>
 
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include "kinematics.h"
@@ -25,6 +27,15 @@ struct WorldContact {
   Vector3 position_ned_m = Vector3::Zero();  // the deepest contact point
   double penetration_m = 0.0;
 };
+
+// What ODE would print on stderr (dMessage: its LCP solver's "internal error" when many
+// contacts pile up, e.g. hulls started at one point), kept instead for the caller to report.
+// Process-wide, as ODE's message handler is.
+struct SolverMessages {
+  std::uint64_t count = 0;         // since the last take
+  std::vector<std::string> texts;  // the first few of them, "ODE message N: ..."
+};
+SolverMessages take_solver_messages();
 
 class PhysicsWorld {
  public:

@@ -8,6 +8,7 @@
 #include "config/data_paths.h"
 #include "control/loopback_address.h"
 #include "devices/device_registry.h"
+#include "logging/log_file.h"
 
 namespace lauv::bridge {
 
@@ -33,6 +34,14 @@ void add_daemon_options(CLI::App& cmd, DaemonArgs& args, const std::string& dura
             }
           },
           "FILE|NAME"));
+  auto* max_mb = cmd.add_option("--log-max-mb", args.log_max_mb,
+                                 "rotate can.log and serial-*.log (and .decoded.log) past this size [MiB], for long soaks: "
+                                 "FILE becomes FILE.1 (FILE.1 FILE.2, ...), a new FILE starts (default: no bound)")
+                       ->check(finite_above(0.0, 1e6, "MiB"));
+  cmd.add_option("--log-keep", args.log_keep, "rotated files kept per log with --log-max-mb (the oldest goes)")
+      ->check(CLI::Range(1, 1000))
+      ->needs(max_mb)
+      ->capture_default_str();
   cmd.add_option("--control", args.control_socket,
                  "control socket path (default <run folder>/control.sock, owner-only; 'none': no socket)");
   cmd.add_option("--control-tcp", args.control_tcp, "also listen for control on loopback TCP, HOST:PORT (port 0: any)")
@@ -47,6 +56,8 @@ void apply_daemon_options(const DaemonArgs& args, RunOptions& run) {
   run.scenario_files = args.scenarios;
   run.control_socket = args.control_socket;
   run.control_tcp = args.control_tcp;
+  // Before the runner opens its logs (log_file.h).
+  set_traffic_log_rotation(LogRotation{static_cast<std::uint64_t>(args.log_max_mb * 1024.0 * 1024.0), args.log_keep});
 }
 
 CLI::Option* add_pacing_options(CLI::App& cmd, PacingArgs& args) {

@@ -22,6 +22,8 @@ struct DaemonArgs {
   std::vector<std::string> scenarios;
   std::string control_socket;
   std::string control_tcp;
+  double log_max_mb = 0.0;  // 0: the traffic logs grow without bound
+  int log_keep = 4;
 };
 
 struct PacingArgs {

@@ -18,6 +18,7 @@
 #include "commands/cli_checks.h"
 #include "config/data_paths.h"
 #include "config/simulation_config.h"
+#include "physics_world.h"
 #include "vehicle_simulation.h"
 
 namespace lauv::bridge {
@@ -183,6 +184,9 @@ void add_sim_command(CLI::App& app, int& exit_code) {
       csv->close();
       if (!*csv) throw std::runtime_error(fmt::format("cannot write {}: {}", opt->csv, std::strerror(errno)));
     }
+    if (const sim::SolverMessages m = sim::take_solver_messages(); m.count > 0)
+      fmt::print(stderr, "lauv-hil sim: warning: the physics' contact solver reported {} message(s), the first: {}\n", m.count,
+                 m.texts.empty() ? std::string("?") : m.texts.front());
     const sim::VehicleState& s = simulation.state();
     if (opt->json) {
       fmt::print("{}\n", state_json(s).dump());

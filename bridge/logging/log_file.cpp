@@ -33,6 +33,13 @@ LogFile::LogFile(const std::string& path, std::int64_t reorder_window_us, LogWri
 
 LogFile::~LogFile() { close(); }
 
+namespace {
+LogRotation g_traffic_log_rotation;  // set once by the command, before any run log opens
+}  // namespace
+
+void set_traffic_log_rotation(const LogRotation& rotation) { g_traffic_log_rotation = rotation; }
+const LogRotation& traffic_log_rotation() { return g_traffic_log_rotation; }
+
 bool LogFile::admit(std::string_view text, std::uint64_t lines) {
   if (writer_.reserve(text.size())) return true;
   lines_dropped_ += lines;

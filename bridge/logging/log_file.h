@@ -49,6 +49,9 @@ class LogFile {
   // Writes what is left and closes; false (and a recorded failure) if anything was lost.
   bool close();
 
+  // Rotates the file past a size (log_writer.h): call before the first line.
+  void rotate_at(const LogRotation& rotation) { out_->rotation = rotation; }
+  std::uint64_t rotations() const { return out_->rotations.load(); }
   const std::string& path() const { return out_->path; }
   bool failed() const { return out_->failed.load(); }
   std::uint64_t bytes_lost() const { return out_->bytes_lost.load(); }
@@ -65,6 +68,11 @@ class LogFile {
   std::uint64_t lines_dropped_ = 0;
   bool closed_ = false;
 };
+
+// The bound of the traffic logs (can.log, serial-*.log, serial-*.decoded.log: what grows with
+// the run's length), from `run --log-max-mb/--log-keep`; none by default.
+void set_traffic_log_rotation(const LogRotation& rotation);
+const LogRotation& traffic_log_rotation();
 
 // A whole file at once (summary, timing reports), written by the calling thread: 0644 like
 // the logs; throws std::runtime_error naming the file when it cannot be written completely

@@ -1,5 +1,6 @@
 #include "log_writer.h"
 
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -189,6 +190,12 @@ void LogWriter::write_out(LogOutput& out, const std::string& bytes) {
     out.bytes_lost.fetch_add(bytes.size(), std::memory_order_relaxed);
     return;
   }
+  if (out.rotation.rotate_bytes > 0 && out.bytes_in_file > 0 && out.bytes_in_file + bytes.size() > out.rotation.rotate_bytes &&
+      !rotate(out)) {
+    out.bytes_lost.fetch_add(bytes.size(), std::memory_order_relaxed);
+    return;
+  }
+  out.bytes_in_file += bytes.size();
   const char* p = bytes.data();
   std::size_t left = bytes.size();
   while (left > 0) {
@@ -204,6 +211,29 @@ void LogWriter::write_out(LogOutput& out, const std::string& bytes) {
     p += n;
     left -= static_cast<std::size_t>(n);
   }
+}
+
+// PATH -> PATH.1 -> ... -> PATH.keep (the oldest replaced), then a new PATH. A failure is the
+// file's first write failure: recorded, and the file writes nothing more.
+bool LogWriter::rotate(LogOutput& out) {
+  const auto fail = [&out](int error_number) {
+    out.fd = -1;
+    out.failed.store(true);
+    record_log_write_failure(out.path, error_number);
+    return false;
+  };
+  if (::close(out.fd) != 0 && errno != EINTR) return fail(errno);
+  out.fd = -1;
+  for (int k = out.rotation.keep - 1; k >= 1; --k) {
+    const std::string from = out.path + "." + std::to_string(k);
+    if (::rename(from.c_str(), (out.path + "." + std::to_string(k + 1)).c_str()) != 0 && errno != ENOENT) return fail(errno);
+  }
+  if (::rename(out.path.c_str(), (out.path + ".1").c_str()) != 0) return fail(errno);
+  out.fd = ::open(out.path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (out.fd < 0) return fail(errno);
+  out.bytes_in_file = 0;
+  out.rotations.fetch_add(1, std::memory_order_relaxed);
+  return true;
 }
 
 // LAUV_HIL_LOG_QUEUE_BYTES: another cap (tests of the drop path, a bench with little memory).

@@ -47,9 +47,20 @@ void record_dropped_lines(const std::string& path, std::uint64_t lines);
 
 // One file as the writer thread sees it. Created and owned by its LogFile; the descriptor and
 // the window are touched by the writer thread only once the file is open.
+// A traffic log's size bound for long soaks: past rotate_bytes, PATH becomes PATH.1 (PATH.1
+// PATH.2, ... up to PATH.keep; the oldest goes) and a new PATH starts, between two batches of
+// whole lines. 0: no bound.
+struct LogRotation {
+  std::uint64_t rotate_bytes = 0;
+  int keep = 4;
+};
+
 struct LogOutput {
   std::string path;
   int fd = -1;
+  LogRotation rotation;           // set before the first write
+  std::uint64_t bytes_in_file = 0;  // writer thread: of the current PATH
+  std::atomic<std::uint64_t> rotations{0};
   std::unique_ptr<StampOrderWindow> order;  // null: written as handed over
   std::atomic<bool> failed{false};
   std::atomic<std::uint64_t> bytes_lost{0};
@@ -101,6 +112,7 @@ class LogWriter {
   void run();
   void execute(Job& job);
   void write_out(LogOutput& out, const std::string& bytes);
+  bool rotate(LogOutput& out);
 
   const std::size_t queue_cap_bytes_;
   std::atomic<std::size_t> queued_bytes_{0};

@@ -69,6 +69,7 @@ RunLogs::RunLogs(const std::string& folder)
       can_(folder + "/can.log", kCanLogReorderWindow_us),
       truth_(folder + "/truth.csv"),
       events_(folder + "/events.jsonl") {
+  can_.rotate_at(traffic_log_rotation());
   truth_.append_now(
       "t_sim_s,t_wall_s,x_m,y_m,depth_m,roll_deg,pitch_deg,heading_deg,u_m_s,v_m_s,w_m_s,p_rad_s,q_rad_s,r_rad_s,"
       "rpm,thrust_N,fin0_rad,fin1_rad,fin2_rad,fin3_rad\n");

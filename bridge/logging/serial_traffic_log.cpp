@@ -17,6 +17,7 @@ std::string serial_traffic_line(double t_sim_s, double t_wall_s, bool from_drive
 }
 
 SerialTrafficLog::SerialTrafficLog(const std::string& path) : file_(path) {
+  file_.rotate_at(traffic_log_rotation());
   file_.append_now("# t_sim[s] t_unix dir nbytes hex |ascii|  (D>dev = written by the on-board driver, dev>D = twin)\n");
 }
 
@@ -35,6 +36,7 @@ std::string serial_decoded_line(double t_sim_s, double t_wall_s, bool from_drive
 }
 
 SerialDecodedLog::SerialDecodedLog(const std::string& path) : file_(path) {
+  file_.rotate_at(traffic_log_rotation());
   file_.append_now("# t_sim[s] t_unix dir text  (D>dev = what the twin understood of the driver's frame, dev>D = what it answered)\n");
 }
 

@@ -125,10 +125,29 @@ void HilRunner::step() {
     }
   }
   const std::vector<sim::WorldContact>& contacts = world_.finish_step();
+  report_solver_messages(t_end);
   ++steps_done_;
   for (auto& v : vehicles_) v->end_step(step_s());
   after_physics(contacts, t_end);
   if (options_.duration_s > 0.0 && t_end >= options_.duration_s - 1e-9) stop("duration reached");
+}
+
+void HilRunner::report_solver_messages(double t_s) {
+  const sim::SolverMessages m = sim::take_solver_messages();
+  if (m.count == 0) return;
+  const std::string text = m.texts.empty() ? std::string("a message") : log_text(m.texts.front());
+  if (solver_messages_ == 0)
+    fmt::print(stderr, "lauv-hil: warning: the physics' contact solver: {} at t = {:.2f} s (hulls piled up or overlapping?); "
+                       "events.jsonl has them as physics_solver, summary.json counts them\n",
+               text, t_s);
+  solver_messages_ += m.count;
+  solver_messages_unreported_ += m.count;
+  if (t_s < next_solver_event_s_) return;
+  event_all(t_s, "physics_solver",
+            fmt::format("{} ({} message{} since the last such event, {} in all)", text, solver_messages_unreported_,
+                        solver_messages_unreported_ == 1 ? "" : "s", solver_messages_));
+  solver_messages_unreported_ = 0;
+  next_solver_event_s_ = t_s + 1.0;
 }
 
 // The world's part after a step: contacts (an event when a pair starts touching), the

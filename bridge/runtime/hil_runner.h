@@ -119,6 +119,12 @@ class HilRunner : public ControlHandler {
   std::unique_ptr<LogFile> world_events_;    // a world: contacts, pings between vehicles
   std::set<std::pair<int, int>> touching_;   // pairs (or vehicle, -1 seabed) in contact last step
   std::uint64_t contacts_started_ = 0;
+  // ODE's solver messages (sim::take_solver_messages): counted, an event at most once per
+  // virtual second, one warning on stderr.
+  std::uint64_t solver_messages_ = 0;
+  std::uint64_t solver_messages_unreported_ = 0;
+  double next_solver_event_s_ = 0.0;
+  void report_solver_messages(double t_s);
   std::uint64_t pings_delivered_ = 0;
   std::unique_ptr<ControlServer> control_;
   RealtimeOutcome rt_outcome_;  // what --rt / --cpu applied, and what the OS refused

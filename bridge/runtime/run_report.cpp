@@ -60,6 +60,7 @@ void HilRunner::write_summaries() {
     for (auto& v : vehicles_) {
       nlohmann::ordered_json world_part = nlohmann::ordered_json::object();
       if (is_world()) world_part["world"] = {{"file", log_text(world_config_.file)}, {"vehicles", vehicles_.size()}};
+      world_part["physics_solver_messages"] = solver_messages_;
       v->write_summary(info, world_part);
     }
     if (is_world()) {
@@ -71,6 +72,7 @@ void HilRunner::write_summaries() {
       j["wall_s"] = clock_.real_elapsed_s();
       j["max_step_lateness_s"] = max_lateness_s_;
       j["contacts_started"] = contacts_started_;
+      j["physics_solver_messages"] = solver_messages_;
       j["pings_between_vehicles"] = pings_delivered_;
       nlohmann::ordered_json list = nlohmann::ordered_json::array();
       for (const auto& v : vehicles_) {

@@ -142,6 +142,61 @@ TEST(UserInputs, SigtermWhileTheConfigIsReadIsACleanStop) {
   EXPECT_FALSE(fs::exists(dir + "/run"));
 }
 
+// A long soak's traffic logs stay bounded: past --log-max-mb each becomes FILE.1 (FILE.1
+// FILE.2), --log-keep of them kept, every byte in one of them until the oldest goes.
+TEST(UserInputs, TrafficLogsRotatePastLogMaxMb) {
+  const std::string dir = fresh_dir();
+  const CommandResult r = run_command(fmt::format("'{0}' run --config lauv --set devices_on=serial --set serial.tty_dir={1}/tty "
+                                                  "--log-dir {1}/run --control none --quiet --fast --duration 120 "
+                                                  "--log-max-mb 0.001 --log-keep 2",
+                                                  binary_path("lauv-hil"), dir));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string log = dir + "/run/serial-gps.log";
+  ASSERT_TRUE(fs::exists(log + ".1"));
+  ASSERT_TRUE(fs::exists(log + ".2"));
+  EXPECT_FALSE(fs::exists(log + ".3"));
+  EXPECT_GT(fs::file_size(log + ".1"), 0u);
+  // Rotated between whole lines: each file starts with a line's stamp and ends with '\n'.
+  for (const std::string& file : {log + ".1", log + ".2"}) {
+    const std::string text = read_file(file);
+    EXPECT_EQ(text.back(), '\n') << file;
+    EXPECT_NE(text.find(" dev>D "), std::string::npos) << file;
+    EXPECT_LT(text.size(), 64u * 1024u) << file;  // a 1 KiB bound, overshot by at most one batch of lines
+  }
+  // Without the option nothing rotates.
+  fs::create_directories(dir + "/plain");
+  const CommandResult plain = run_command(run_line(dir + "/plain", "--config lauv"));
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_FALSE(fs::exists(dir + "/plain/run/serial-gps.log.1"));
+  const CommandResult keep_alone = run_command(run_line(dir, "--config lauv --log-keep 3"));
+  EXPECT_EQ(keep_alone.exit_code, 2) << keep_alone.err;
+}
+
+// Eight hulls started at one point: ODE's LCP solver complains ("LCP internal error, s <= 0").
+// Its message is the run's (a warning, events, a count), not raw text on stderr.
+TEST(WorldPhysics, TheContactSolversMessagesAreReportedAsEventsNotPrintedRaw) {
+  const std::string dir = fresh_dir();
+  std::string world = "environment: {seabed_enabled: true, seabed_depth_m: 40}\nvehicles:\n";
+  for (int i = 0; i < 8; ++i)
+    world += fmt::format("  - name: v{}\n    extends: {}\n    devices_on: serial\n"
+                         "    simulation: {{initial: {{position_ned_m: [0, 0, 5]}}}}\n"
+                         "    serial: {{devices: {{umodem: {{address: {}}}}}}}\n",
+                         i, source_path("config/lauv.yaml"), i + 1);
+  write_file(dir + "/pile.yaml", world);
+  const CommandResult r = run_command(fmt::format("'{0}' run --world {1}/pile.yaml --log-dir {1}/run --control none --quiet --fast "
+                                                  "--duration 2",
+                                                  binary_path("lauv-hil"), dir));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("ODE Message"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("lauv-hil: warning: the physics' contact solver: ODE message 3: LCP internal error"), std::string::npos)
+      << r.err;
+  EXPECT_NE(read_file(dir + "/run/v0/events.jsonl").find("\"physics_solver\""), std::string::npos);
+  const std::string summary = read_file(dir + "/run/summary.json");
+  const auto count_at = summary.find("\"physics_solver_messages\": ");
+  ASSERT_NE(count_at, std::string::npos) << summary;
+  EXPECT_GT(std::stoull(summary.substr(count_at + 27)), 0u) << summary;
+}
+
 TEST(UserInputs, AnUnknownSubcommandListsTheCommands) {
   const CommandResult r = run_command(binary_path("lauv-hil") + " frobnicate");
   EXPECT_EQ(r.exit_code, 2);
