@@ -103,8 +103,8 @@ YAML::Node node_at(const YAML::Node& root, const std::string& key) {
   return YAML::Node(YAML::NodeType::Undefined);
 }
 
-// A hull below the seabed at t = 0 is pushed out by the contact at once: a "diverged" run after
-// one step. `own` is what `file` itself says (before its `extends`): the error names the key of
+// A hull below the seabed at t = 0 is thrown out by the contact in the first steps (metres up
+// and a pitch of tens of degrees, or a "diverged" run). `own` is what `file` itself says (before its `extends`): the error names the key of
 // the pair that this file (or a --set) gives.
 void check_start_above_seabed(const SimulationConfig& s, const YAML::Node& own, const std::string& file,
                               const std::vector<std::pair<std::string, const ConfigOverride*>>& claimed) {

@@ -22,7 +22,8 @@ for f in ./usr/bin/lauv-hil ./usr/bin/lauv-onboard-demo ./usr/bin/lauv-onboard-s
   ./usr/share/lauv-hil/config/scenarios/fin-jam.yaml ./usr/share/lauv-hil/can-defs/lauv.dbc \
   ./usr/share/lauv-hil/magnetic/wmm2025.wmm ./usr/share/lauv-hil/magnetic/wmm2025.wmm.cof \
   ./usr/share/man/man1/lauv-hil.1.gz ./usr/share/bash-completion/completions/lauv-hil \
-  ./usr/lib/systemd/system/lauv-hil@.service ./usr/share/doc/lauv-hil/README.md; do
+  ./usr/lib/systemd/system/lauv-hil@.service ./usr/share/doc/lauv-hil/README.md \
+  ./usr/lib/python3/dist-packages/lauv_hil_ctl.py; do
   grep -qxF "$f" <<<"$listing" || fail "the package lacks $f"
 done
 grep -q '^\./usr/local/' <<<"$listing" && fail "the package installs under /usr/local"

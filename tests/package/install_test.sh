@@ -16,7 +16,7 @@ for f in bin/lauv-hil bin/lauv-onboard-demo bin/lauv-onboard-serial bin/lauv-can
   share/lauv-hil/config/lauv.yaml share/lauv-hil/config/lauv-serial.yaml share/lauv-hil/config/dune-lauv-hil.ini \
   share/lauv-hil/config/scenarios/fin-jam.yaml share/lauv-hil/can-defs/lauv.dbc share/lauv-hil/magnetic/wmm2025.wmm \
   share/lauv-hil/magnetic/wmm2025.wmm.cof share/man/man1/lauv-hil.1.gz share/bash-completion/completions/lauv-hil \
-  lib/systemd/system/lauv-hil@.service; do
+  lib/systemd/system/lauv-hil@.service lib/python3/dist-packages/lauv_hil_ctl.py; do
   [[ -s $prefix/$f ]] || fail "installed $f missing or empty"
 done
 
@@ -43,6 +43,11 @@ expect_contains "summary.json" '"t_sim_s": 2.0' "$(cat "$run_dir/summary.json" 2
 expect_contains "summary.json" '"steps": 200' "$(cat "$run_dir/summary.json" 2>/dev/null)"
 expect_eq "truth.csv's last time" "2.000" "$(tail -1 "$run_dir/truth.csv" 2>/dev/null | cut -d, -f1)"
 expect_eq "truth.csv's rows" "200" "$(($(wc -l <"$run_dir/truth.csv") - 1))"
+
+# The installed Python client (PREFIX/lib/python3/dist-packages, /usr/... in the package) drives the
+# installed daemon: README's pytest example, from / (the daemon finds lauv-serial in PREFIX/share).
+expect_status "pytest with the installed lauv_hil_ctl" 0 env PYTHONPATH="$prefix/lib/python3/dist-packages" LAUV_HIL="$hil" \
+  PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 -m pytest -q -p no:cacheprovider "$here/../python"
 
 # A config by name from $LAUV_HIL_DATA/config, as the service's instance name (lauv-hil@slow).
 mkdir -p "$tmp/etc/config"
