@@ -13,6 +13,7 @@
 #include <string>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "bridge_facts.h"
 #include "child_process.h"
@@ -195,6 +196,30 @@ TEST(WorldPhysics, TheContactSolversMessagesAreReportedAsEventsNotPrintedRaw) {
   const auto count_at = summary.find("\"physics_solver_messages\": ");
   ASSERT_NE(count_at, std::string::npos) << summary;
   EXPECT_GT(std::stoull(summary.substr(count_at + 27)), 0u) << summary;
+}
+
+// A world beyond what the CPU carries at --speedup 100 (64 vehicles, each with its six serial
+// twins): it falls behind, its step lateness grows to seconds, and the quantiles still say how
+// it spread (before, past 1 s they all read the maximum: p50 = p99 = max).
+TEST(WorldPhysics, ASpeedupWorldThatFallsBehindHasLatenessQuantilesBelowItsMaximum) {
+  const std::string dir = fresh_dir();
+  std::string world = "vehicles:\n";
+  for (int i = 0; i < 64; ++i)
+    world += fmt::format("  - name: v{}\n    extends: {}\n    devices_on: serial\n"
+                         "    simulation: {{initial: {{position_ned_m: [0, {}, 0.0716]}}}}\n"
+                         "    serial: {{devices: {{umodem: {{address: {}}}}}}}\n",
+                         i, source_path("config/lauv.yaml"), 20 * i, i + 1);
+  write_file(dir + "/fleet.yaml", world);
+  const CommandResult r = run_command(fmt::format("'{0}' run --world {1}/fleet.yaml --log-dir {1}/run --control none --quiet "
+                                                  "--speedup 100 --duration 100",
+                                                  binary_path("lauv-hil"), dir));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto timing = nlohmann::json::parse(read_file(dir + "/run/v0/timing.json"));
+  const auto& lateness = timing["metrics"]["step_lateness"];
+  const double p50 = lateness["p50_s"].get<double>(), max = lateness["max_s"].get<double>();
+  EXPECT_LT(p50, max) << lateness.dump();
+  // The lateness ramps up while it is behind: its median near its mean (a bucket is 26 % wide).
+  EXPECT_LE(p50, 1.3 * lateness["mean_s"].get<double>() + 1e-3) << lateness.dump();
 }
 
 TEST(UserInputs, AnUnknownSubcommandListsTheCommands) {
