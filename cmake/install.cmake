@@ -77,6 +77,8 @@ add_custom_command(OUTPUT ${LAUV_DOC_DIR}/changelog.gz
   COMMENT "Compressing the changelog")
 add_custom_target(lauv_changelog ALL DEPENDS ${LAUV_DOC_DIR}/changelog.gz)
 install(FILES ${LAUV_DOC_DIR}/copyright ${LAUV_DOC_DIR}/changelog.gz DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/lauv-hil)
+# The control socket's Python client, where Debian's python3 finds it (PREFIX/lib/python3/dist-packages).
+install(FILES ${PROJECT_SOURCE_DIR}/tools/python/lauv_hil_ctl.py DESTINATION lib/python3/dist-packages)
 
 # cpack -G DEB (in the build folder): lauv-hil_VERSION_ARCH.deb. The library dependencies come from
 # dpkg-shlibdeps on the binaries (libode8, libyaml-cpp0.7, libgeographiclib23, libfmt9, libccd2, libc6, ...).
