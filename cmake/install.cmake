@@ -100,7 +100,8 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # iproute2: the daemon reads the CAN interface's bitrate and state with `ip`; lauv-hil-with-vcan makes vcans.
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "iproute2")
+# python3: the control client module (lauv_hil_ctl) in dist-packages.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "iproute2, python3")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "can-utils")
 # gnuplot-nox: --png and lauv-hil-plot-mission; rt-tests, jq, bsdextrautils: lauv-hil-jitter-baseline and
 # lauv-hil-rt-report; user-mode-linux, kmod: lauv-hil-with-vcan on a kernel without vcan.

@@ -29,6 +29,8 @@ constexpr std::array<const char*, 11> kRunFiles = {"can.log",      "truth.csv", 
 bool has_run_files(const fs::path& dir) {
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    // The user's own link (truth.csv -> a FIFO, /dev/full) is not a file a run made.
+    if (entry.is_symlink(ec)) continue;
     if (run_file_name(entry.path().filename().string())) return true;
     // A world's vehicle folder.
     if (entry.is_directory(ec) && !entry.is_symlink(ec) && fs::exists(entry.path() / "truth.csv", ec)) return true;
@@ -41,7 +43,8 @@ void remove_run_files(const fs::path& dir) {
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_directory(ec) && !entry.is_symlink(ec)) {
+    if (entry.is_symlink(ec)) continue;  // the user's, not the run's
+    if (entry.is_directory(ec)) {
       if (fs::exists(entry.path() / "truth.csv", ec)) remove_run_files(entry.path());
       continue;
     }

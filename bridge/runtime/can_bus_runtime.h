@@ -74,7 +74,10 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   void links_json(nlohmann::ordered_json& list) const override;
   void summary_json(nlohmann::ordered_json& summary) const override;
   void flush_logs() override { log_unconfirmed(false); }
-  void finish_logs() override { log_unconfirmed(true); }
+  void finish_logs() override {
+    link_->take_remaining();  // the copies of the last frames sent
+    log_unconfirmed(true);
+  }
 
   void send(const can::CanFrame& frame, double t_send_s) override;  // FrameSink, for the twins
   // The twins' power-on frames (heartbeats) before the first step.

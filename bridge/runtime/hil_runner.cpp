@@ -287,8 +287,13 @@ void HilRunner::on_clock_step() {
       "CLOCK_REALTIME was set ({:+.3f} s): the wall stamps in the logs follow it from here, the loop and the virtual "
       "times do not",
       jump_s);
+  warn_all("clock_step", what);
+}
+
+// A warning on stderr (over the status line; not with --quiet) and the same as an event.
+void HilRunner::warn_all(const std::string& kind, const std::string& what) {
   if (!options_.quiet) fmt::print(stderr, "{}lauv-hil: warning: {}\n", ::isatty(STDERR_FILENO) != 0 ? "\r\033[K" : "", what);
-  event_all(now_s(), "clock_step", what);
+  event_all(now_s(), kind, what);
 }
 
 void HilRunner::note_lateness(double late_s) {
@@ -301,8 +306,7 @@ void HilRunner::note_lateness(double late_s) {
       "the loop is {:.3f} s behind real time: this machine does not keep up (load, a slow disk, too many vehicles); "
       "the on-board software sees late frames and bytes, so this run's timing is not the vehicle's",
       late_s);
-  if (!options_.quiet) fmt::print(stderr, "{}lauv-hil: warning: {}\n", ::isatty(STDERR_FILENO) != 0 ? "\r\033[K" : "", what);
-  event_all(now_s(), "behind_real_time", what);
+  warn_all("behind_real_time", what);
 }
 
 void HilRunner::stop(const std::string& why) {

@@ -87,6 +87,7 @@ class HilRunner : public ControlHandler {
   void on_clock_step();
   void note_lateness(double late_s);  // CLOCK_REALTIME was set: the wall stamps follow it, the loop does not
   void event_all(double t_s, const std::string& kind, const std::string& detail);
+  void warn_all(const std::string& kind, const std::string& what);
   void set_paused(bool paused);
   void open_control();
   void check_output_paths() const;                          // run_paths.cpp

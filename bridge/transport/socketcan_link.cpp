@@ -145,6 +145,12 @@ void SocketCanLink::begin_step() {
   watch();
 }
 
+void SocketCanLink::take_remaining() {
+  if (!descriptor_) return;
+  budget_left_ = receive_budget_frames;
+  drain();
+}
+
 void SocketCanLink::watch() {
   // Input on arrival: one wake per burst (recvmmsg takes what is there), none while the
   // step's budget is spent (a flood waits in the kernel's queue, not in our loop).

@@ -78,6 +78,9 @@ class SocketCanLink {
   static constexpr std::size_t kDefaultReceiveBudgetFrames = 256;
   std::size_t receive_budget_frames = kDefaultReceiveBudgetFrames;
   void begin_step();
+  // At the end of a run: takes what the kernel still holds for the socket (the copies of the
+  // last frames sent, frames received in the last instant), whatever the step's budget.
+  void take_remaining();
   // One frame at once, outside the retry queue (a refusal drops it); false when dropped
   // (counted). The runtime sends with send_many.
   bool send(const can::CanFrame& frame);

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "loopback_tcp.h"
+
 #include <cerrno>
 #include <chrono>
 #include <functional>
@@ -69,12 +71,8 @@ std::unique_ptr<StartedLink> start_link(boost::asio::io_context& io, TcpServerOp
 
 // A client that connects and resets at once (SO_LINGER 0): the server gets an RST, not a FIN.
 void connect_and_reset(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const int fd = test::connect_loopback_tcp(port);
+  ASSERT_GE(fd, 0);
   const linger reset{1, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_LINGER, &reset, sizeof reset);
   ::close(fd);

@@ -12,9 +12,7 @@ lauv_hil=$1 config=$2
 
 dir=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$dir"' EXIT
-"$lauv_hil" run --config "$config" --can vcan0 --realtime --quiet --control "$dir/control.sock" --log-dir "$dir/run" \
-  >"$dir/bridge.out" 2>"$dir/bridge.err" &
-bridge=$!
+start_bridge "$lauv_hil" "$config" "$dir"
 link() { "$lauv_hil" ctl --socket "$dir/control.sock" --json status 2>/dev/null | jq -r '.result.link // .link'; }
 answers() { [[ $(link) == can* ]]; }
 wait_for 60 answers || fail "the daemon does not answer: $(<"$dir/bridge.err")"

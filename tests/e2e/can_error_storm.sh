@@ -11,9 +11,7 @@ lauv_hil=$1 config=$2
 
 dir=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$dir"' EXIT
-"$lauv_hil" run --config "$config" --can vcan0 --realtime --quiet --control "$dir/control.sock" --log-dir "$dir/run" \
-  >"$dir/bridge.out" 2>"$dir/bridge.err" &
-bridge=$!
+start_bridge "$lauv_hil" "$config" "$dir"
 answers() { "$lauv_hil" ctl --socket "$dir/control.sock" --json status >/dev/null 2>&1; }
 wait_for 60 answers || fail "the daemon does not answer: $(<"$dir/bridge.err")"
 

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.h"
+#include "loopback_tcp.h"
 #include "pty_driver.h"
 #include "run_command.h"
 #include "test_paths.h"
@@ -242,7 +243,7 @@ TEST(InputsEndToEnd, EventsAtTimeZeroCarryTheWallTime) {
 // printed even with --quiet and logged; a request with a key twice is refused.
 TEST(InputsEndToEnd, ControlTcpAddressesAndDuplicateKeys) {
   const std::string dir = fresh_dir("tcp");
-  const std::string base = fmt::format("'{}' run --config '{}' --set serial.tty_dir={}/tty --fast --duration 1 --quiet --control none --log-dir {}/run",
+  const std::string base = fmt::format("'{}' run --config '{}' --set serial.tty_dir={}/tty --fast --duration 1 --quiet --control none --log-dir {}/run --overwrite",
                                        lauv_hil(), source_path("config/lauv-serial.yaml"), dir, dir);
   for (const std::string bad : {"127.0.0.1", "127.0.0.1:http", "::1:0", "127.0.0.1:70000"}) {
     const CommandResult r = run_command(base + " --control-tcp '" + bad + "'");
@@ -262,12 +263,8 @@ TEST(InputsEndToEnd, ControlTcpAddressesAndDuplicateKeys) {
   EXPECT_GT(port, 0);
   EXPECT_TRUE(wait_for_text(dir + "/run/events.jsonl", fmt::format(R"("event":"control_tcp","detail":"127.0.0.1:{}")", port), 5.0));
 
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  const int fd = connect_loopback_tcp(port);
+  ASSERT_GE(fd, 0);
   const std::string request = "{\"cmd\":\"status\",\"cmd\":\"pause\"}\n{\"cmd\":\"status\",\"id\":2}\n";
   ASSERT_EQ(::write(fd, request.data(), request.size()), static_cast<ssize_t>(request.size()));
   std::string replies;

@@ -21,6 +21,7 @@
 
 #include "bridge_facts.h"
 #include "child_process.h"
+#include "loopback_tcp.h"
 #include "run_command.h"
 #include "test_files.h"
 #include "test_paths.h"
@@ -29,19 +30,6 @@ namespace lauv::test {
 namespace {
 
 std::string fresh_dir(const std::string& name) { return fresh_test_dir("lauv-peers-" + name + "-" + std::to_string(::getpid())); }
-
-int connect_loopback(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
 
 // What the peer reads until `text` shows up (true) or the server closes / the timeout (false).
 bool read_until(int fd, const std::string& text, std::string& got, double timeout_s = kFactTimeout_s) {
@@ -98,7 +86,7 @@ TEST(OutsidePeers, ResetsAndSecondClientsOnATcpSerialLineEndOnlyThatPeer) {
   // Clients that connect and reset at once (SO_LINGER 0): each one ends itself only.
   constexpr int kResets = 30;
   for (int i = 0; i < kResets; ++i) {
-    const int fd = connect_loopback(port);
+    const int fd = connect_loopback_tcp(port);
     ASSERT_GE(fd, 0);
     const linger reset{1, 0};
     ::setsockopt(fd, SOL_SOCKET, SO_LINGER, &reset, sizeof reset);
@@ -111,13 +99,13 @@ TEST(OutsidePeers, ResetsAndSecondClientsOnATcpSerialLineEndOnlyThatPeer) {
   ASSERT_TRUE(bridge.running()) << read_file(dir + "/bridge.out");
 
   // A reader gets the GPS's sentences; a second client is refused, the reader keeps the line.
-  const int reader = connect_loopback(port);
+  const int reader = connect_loopback_tcp(port);
   ASSERT_GE(reader, 0);
   std::string got;
   ASSERT_TRUE(read_until(reader, "\r\n$G", got)) << got;
   constexpr int kProbes = 10;
   for (int i = 0; i < kProbes; ++i) {
-    const int probe = connect_loopback(port);
+    const int probe = connect_loopback_tcp(port);
     ASSERT_GE(probe, 0);
     EXPECT_TRUE(closed_by_server(probe)) << "probe " << i;
     ::close(probe);

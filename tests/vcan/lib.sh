@@ -21,3 +21,12 @@ wait_for() {
     sleep 0.05
   done
 }
+
+# start_bridge LAUV_HIL CONFIG DIR: `lauv-hil run` on vcan0 in real time in the background,
+# its control socket DIR/control.sock, its logs in DIR/run, stdout/stderr in DIR/bridge.out and
+# DIR/bridge.err; sets $bridge to its pid.
+start_bridge() {
+  "$1" run --config "$2" --can vcan0 --realtime --quiet --control "$3/control.sock" --log-dir "$3/run" \
+    >"$3/bridge.out" 2>"$3/bridge.err" &
+  bridge=$!
+}
