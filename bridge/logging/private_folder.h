@@ -8,10 +8,11 @@
 
 namespace lauv::bridge {
 
-// Why DIR is not safe to write in, with the fix; nothing when it is. Safe: a folder (or a
-// symlink of ours or root's to one) owned by this user, not writable by group or others,
-// and every folder above it writable only by its owner unless sticky (/tmp); below a
-// sticky folder, every folder is this user's (another user could have made it first).
+// Why DIR is not safe to write in, with the fix; nothing when it is. Trusted owners: this
+// user, root, and under sudo the user who ran it (SUDO_UID). Safe: a folder (or a trusted
+// owner's symlink to one) of a trusted owner, writable by nobody else (a group write bit
+// is fine for the owner's own private group, as Debian's ssh allows), and every folder above
+// it a trusted owner's and writable only by its owner unless sticky (/tmp).
 std::optional<std::string> folder_problem(const std::string& dir);
 
 // Makes DIR and the missing folders above it with MODE (umask does not widen it), then
@@ -27,19 +28,25 @@ struct MarkerOwner {
 };
 std::optional<MarkerOwner> read_marker(const std::string& path);
 
-// A marker file holding this process's pid while it lives: written at construction,
-// removed at destruction (a clean exit). Left behind by a crash.
+// A marker file holding this process's pid while it lives, created exclusively (O_EXCL: of
+// two processes claiming at once one wins; a dead writer's marker is taken over), removed at
+// destruction if still ours, unless keep_on_exit (a run that started and did not finish its
+// summary keeps it: the next run sees a crashed run, not one that never started). Left
+// behind by a crash.
 class PidMarker {
  public:
-  // Throws std::runtime_error naming PATH when it cannot be written.
+  // Throws std::runtime_error naming PATH when it cannot be written, or when a live
+  // process holds it (the message names its pid).
   PidMarker(std::string path, const std::string& run_folder);
   ~PidMarker();
   PidMarker(const PidMarker&) = delete;
   PidMarker& operator=(const PidMarker&) = delete;
   const std::string& path() const { return path_; }
+  void keep_on_exit(bool keep) { keep_ = keep; }
 
  private:
   std::string path_;
+  bool keep_ = false;
 };
 
 }  // namespace lauv::bridge

@@ -65,6 +65,11 @@ std::string default_run_name() {
 }  // namespace
 
 bool run_file_name(const std::string& name) {
+  // A rotated log (--log-max-mb): can.log.1, serial-gps.log.3, ...
+  const auto dot = name.find_last_of('.');
+  if (dot != std::string::npos && dot + 1 < name.size() &&
+      name.find_first_not_of("0123456789", dot + 1) == std::string::npos)
+    return run_file_name(name.substr(0, dot));
   for (const char* f : kRunFiles)
     if (name == f) return true;
   // serial-<device>.log and serial-<device>.decoded.log

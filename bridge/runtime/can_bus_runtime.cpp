@@ -355,20 +355,24 @@ bool same_frame(const can::CanFrame& a, const can::CanFrame& b) {
 }
 }  // namespace
 
-// The copies come in the order the frames went; one without a copy (an ID the socket's
-// filters do not pass back: a fault's frame) is skipped over and logged as sent.
+// The copies come in the order the frames went; the frames before the one a copy matches had
+// none (an ID the socket's filters do not pass back: a fault's frame) and are logged as sent.
+// A copy that matches nothing waiting (its frame already logged at its send time after a
+// stall) is counted and dropped.
 void CanBusRuntime::on_echo(const can::CanFrame& frame, double wall_time_s) {
-  while (!awaiting_echo_.empty()) {
-    const AwaitingEcho front = awaiting_echo_.front();
-    awaiting_echo_.pop_front();
-    if (same_frame(front.frame, frame)) {
-      ++bus_.tx_stamped_by_bus;
-      context_.logs.can_frame(wall_time_s, link_->interface(), front.frame, false, front.t_sim_s);
-      return;
-    }
-    ++bus_.tx_stamped_at_send;
-    context_.logs.can_frame(front.send_stamp_s, link_->interface(), front.frame, false, front.t_sim_s);
+  const auto match = std::find_if(awaiting_echo_.begin(), awaiting_echo_.end(),
+                                  [&](const AwaitingEcho& a) { return same_frame(a.frame, frame); });
+  if (match == awaiting_echo_.end()) {
+    ++bus_.tx_echoes_unmatched;
+    return;
   }
+  for (auto it = awaiting_echo_.begin(); it != match; ++it) {
+    ++bus_.tx_stamped_at_send;
+    context_.logs.can_frame(it->send_stamp_s, link_->interface(), it->frame, false, it->t_sim_s);
+  }
+  ++bus_.tx_stamped_by_bus;
+  context_.logs.can_frame(wall_time_s, link_->interface(), match->frame, false, match->t_sim_s);
+  awaiting_echo_.erase(awaiting_echo_.begin(), match + 1);
 }
 
 void CanBusRuntime::log_unconfirmed(bool all) {
@@ -505,6 +509,7 @@ void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
     j["bus"]["rx_stamps_after_read"] = bus_.rx_stamps_after_read;
     j["bus"]["tx_stamped_by_bus"] = bus_.tx_stamped_by_bus;
     j["bus"]["tx_stamped_at_send"] = bus_.tx_stamped_at_send;
+    j["bus"]["tx_echoes_unmatched"] = bus_.tx_echoes_unmatched;
   }
   if (replay_) {
     const ReplaySkipped& skipped = replay_->skipped();

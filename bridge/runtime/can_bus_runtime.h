@@ -43,6 +43,7 @@ struct BusCounters {
   // kEchoTimeout_s (the link went down, a fault's frame on an ID we do not send) with its send time.
   std::uint64_t tx_stamped_by_bus = 0;
   std::uint64_t tx_stamped_at_send = 0;
+  std::uint64_t tx_echoes_unmatched = 0;  // copies of frames already logged at their send time
 };
 
 // `lauv-hil replay`: the recorded frames this bus sent, and how late.

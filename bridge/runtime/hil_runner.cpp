@@ -360,6 +360,9 @@ int HilRunner::run() {
       fmt::print(stderr, "lauv-hil: warning: {} (a step of the system clock is then seen only at the next physics step)\n", *error);
   }
   running_ = true;
+  // From here a run that ends without its summary (a crash, a full disk) leaves run.lock: the
+  // next run in this folder sees a crashed run and keeps its logs unless --overwrite.
+  if (run_marker_) run_marker_->keep_on_exit(true);
   // The twins' first frames (heartbeats at power-on) before the first step.
   for (auto& v : vehicles_) v->power_on(step_s());
   run_due(0.0);
@@ -378,6 +381,10 @@ int HilRunner::run() {
   if (world_events_) world_events_->sync();
   report_log_write_failures();
   write_summaries();
+  {
+    std::error_code ec;
+    if (run_marker_ && std::filesystem::exists(folder_ + "/summary.json", ec)) run_marker_->keep_on_exit(false);
+  }
   print_status(true);
   if (behind_warnings_ > 0)
     fmt::print(stderr, "lauv-hil: warning: the loop fell {} s or more behind real time {} time(s), at most {:.3f} s (behind_real_time events)\n",

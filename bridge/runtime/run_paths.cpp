@@ -58,7 +58,7 @@ std::string HilRunner::pcap_path_of(const std::string& vehicle) const {
   return (p.parent_path() / (p.stem().string() + "-" + vehicle + p.extension().string())).string();
 }
 
-// Each folder a pty symlink goes in (serial.tty_dir, or the folder of an absolute path):
+// Each vehicle's serial.tty_dir (the folder of its relative pty paths):
 // made 0700 and checked (private_folder.h), refused while another run uses it, cleaned of a
 // crashed run's symlinks (they point at /dev/pts/N, which another program may own by now),
 // and claimed by lauv-hil.pid.
@@ -69,10 +69,12 @@ std::optional<std::string> HilRunner::claim_tty_folders() {
       if (e->bus != DeviceBus::kSerial) continue;
       const SerialDeviceWiring& w = e->serial_wiring(v.config);
       if (w.link != "pty") continue;
-      const bool in_tty_dir = !fs::path(w.path).is_absolute();
-      const std::string folder = in_tty_dir ? v.config.serial.tty_dir : fs::path(w.path).parent_path().string();
+      // An absolute path is the user's own place (/dev, $HOME): its link is replaced by the pty
+      // link itself, nothing else there is touched or claimed.
+      if (fs::path(w.path).is_absolute()) continue;
+      const std::string folder = v.config.serial.tty_dir;
       if (!done.insert(resolved(folder).string()).second) continue;
-      const std::string key = in_tty_dir ? "serial.tty_dir" : fmt::format("serial.devices.{}.path", e->key);
+      const std::string key = "serial.tty_dir";
       const std::string who = v.name.empty() ? "" : fmt::format("vehicle {}: ", v.name);
       try {
         make_private_folders(folder, kTtyFolderMode);

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
+#include <poll.h>
 #include <sys/file.h>
 #include <sys/inotify.h>
 #include <sys/ioctl.h>
@@ -14,6 +15,8 @@
 #include <cerrno>
 #include <cstring>
 #include <deque>
+#include <functional>
+#include <unordered_map>
 #include <vector>
 #include <filesystem>
 
@@ -71,14 +74,63 @@ bool make_raw(int fd, int baud, std::string& error) {
   return true;
 }
 
+// One inotify instance for every pty of the process: an instance per pty would hit the
+// per-user limit (fs.inotify.max_user_instances, 128 by default) at about 21 serial vehicles,
+// and the opens and closes of the rest would go unseen. Watches are cheap (8192 a user).
+// The daemon is one thread; so is every test that makes links.
+class PtyOpenWatch {
+ public:
+  using Handler = std::function<void(std::uint32_t mask)>;
+  static PtyOpenWatch& instance() {
+    static PtyOpenWatch watch;
+    return watch;
+  }
+  // The watch descriptor, or -1 with errno set.
+  int add(const std::string& path, Handler handler) {
+    if (fd_ < 0) fd_ = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+    if (fd_ < 0) return -1;
+    const int wd = ::inotify_add_watch(fd_, path.c_str(), IN_OPEN | IN_CLOSE);
+    if (wd >= 0) handlers_[wd] = std::move(handler);
+    return wd;
+  }
+  void remove(int wd) {
+    if (wd < 0 || fd_ < 0) return;
+    ::inotify_rm_watch(fd_, wd);
+    handlers_.erase(wd);
+  }
+  // The events queued now, each to its pty's handler, without waiting for the loop.
+  void drain() {
+    if (fd_ < 0) return;
+    pollfd p{fd_, POLLIN, 0};
+    while (::poll(&p, 1, 0) > 0 && (p.revents & POLLIN)) {
+      const ssize_t n = ::read(fd_, buffer_.data(), buffer_.size());
+      if (n <= 0) return;
+      std::size_t at = 0;
+      while (at + sizeof(inotify_event) <= static_cast<std::size_t>(n)) {
+        inotify_event ev{};
+        std::memcpy(&ev, buffer_.data() + at, sizeof ev);
+        const auto h = handlers_.find(ev.wd);
+        if (h != handlers_.end()) h->second(ev.mask);
+        at += sizeof(inotify_event) + ev.len;
+      }
+    }
+  }
+
+ private:
+  int fd_ = -1;
+  std::unordered_map<int, Handler> handlers_;
+  std::array<std::uint8_t, 16384> buffer_{};
+};
+
 // Pseudo-terminal: we hold the master and one slave descriptor of our own, so the driver
 // can close and reopen the slave at will without the master seeing a hang-up; packet mode
 // tells us about flushes, inotify about the driver opening and closing the slave.
 class PtyLink : public SerialLink {
  public:
   PtyLink(boost::asio::io_context& io, std::string symlink_path, int baud)
-      : io_(io), symlink_(std::move(symlink_path)), baud_(baud), master_(io), notify_(io) {}
+      : io_(io), symlink_(std::move(symlink_path)), baud_(baud), master_(io) {}
   ~PtyLink() override {
+    PtyOpenWatch::instance().remove(watch_);
     // Only our own symlink: one another run made there since stays.
     std::error_code ec;
     if (made_symlink_ && std::filesystem::read_symlink(symlink_, ec) == slave_name_) std::filesystem::remove(symlink_, ec);
@@ -108,8 +160,15 @@ class PtyLink : public SerialLink {
     if (ec) return fmt::format("cannot create the symlink {} -> {}: {}", symlink_, slave_name_, ec.message());
     made_symlink_ = true;
     // Watch the driver's opens and closes of the slave (our own open happened before).
-    const int in = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
-    if (in >= 0 && ::inotify_add_watch(in, slave_name_.c_str(), IN_OPEN | IN_CLOSE) >= 0) notify_.assign(in);
+    watch_ = PtyOpenWatch::instance().add(slave_name_, [this](std::uint32_t mask) {
+      if (!on_event_) return;
+      if (mask & IN_OPEN) on_event_(SerialLinkEvent::kPeerOpened, slave_name_);
+      if (mask & IN_CLOSE) on_event_(SerialLinkEvent::kPeerClosed, slave_name_);
+    });
+    if (watch_ < 0)
+      watch_error_ = fmt::format("cannot watch {} for the driver's opens and closes (inotify: {}): no port_opened/port_closed "
+                                 "events, and a reopen does not reset the device",
+                                 slave_name_, std::strerror(errno));
     last_speed_ = current_speed();
     return std::nullopt;
   }
@@ -117,6 +176,7 @@ class PtyLink : public SerialLink {
   void start(BytesHandler on_bytes, EventHandler on_event) override {
     on_bytes_ = std::move(on_bytes);
     on_event_ = std::move(on_event);
+    if (!watch_error_.empty() && on_event_) on_event_(SerialLinkEvent::kError, watch_error_);
     read_master();
     // The slave's opens and closes: read when the master has bytes (before them) and at each
     // poll(), never by a read of their own, which the loop could run after the bytes.
@@ -196,40 +256,20 @@ class PtyLink : public SerialLink {
     }
   }
 
-  // The open/close events queued now, without waiting for the loop to get to them.
-  void drain_notify_now() {
-    if (!notify_.is_open()) return;
-    pollfd p{notify_.native_handle(), POLLIN, 0};
-    while (::poll(&p, 1, 0) > 0 && (p.revents & POLLIN)) {
-      const ssize_t n = ::read(notify_.native_handle(), notify_buffer_.data(), notify_buffer_.size());
-      if (n <= 0) return;
-      dispatch_notify(static_cast<std::size_t>(n));
-    }
-  }
-
-  void dispatch_notify(std::size_t n) {
-    std::size_t at = 0;
-    while (at + sizeof(inotify_event) <= n) {
-      inotify_event ev{};
-      std::memcpy(&ev, notify_buffer_.data() + at, sizeof ev);
-      if (on_event_) {
-        if (ev.mask & IN_OPEN) on_event_(SerialLinkEvent::kPeerOpened, slave_name_);
-        if (ev.mask & IN_CLOSE) on_event_(SerialLinkEvent::kPeerClosed, slave_name_);
-      }
-      at += sizeof(inotify_event) + ev.len;
-    }
-  }
+  // The open/close events queued now (every pty's: each goes to its own link), without
+  // waiting for the loop to get to them.
+  void drain_notify_now() { PtyOpenWatch::instance().drain(); }
 
   boost::asio::io_context& io_;
   std::string symlink_;
   int baud_;
   boost::asio::posix::stream_descriptor master_;
-  boost::asio::posix::stream_descriptor notify_;
+  int watch_ = -1;           // in PtyOpenWatch
+  std::string watch_error_;  // reported at start when there is no watch
   int slave_fd_ = -1;
   std::string slave_name_;
   unsigned last_speed_ = 0;
   std::array<std::uint8_t, 4097> buffer_{};
-  std::array<std::uint8_t, 4096> notify_buffer_{};
   BytesHandler on_bytes_;
   EventHandler on_event_;
 };
@@ -454,7 +494,8 @@ class TcpServerLink : public SerialLink {
   }
 
   // A client whose host vanished (cable, crash) sends no FIN; with one client at a time it
-  // would hold the line for good. Keepalive probes end it within about 20 s of silence.
+  // would hold the line for good. Keepalive probes end an idle one within about 20 s; one we
+  // stream to (unacknowledged data: no probes) ends after 20 s without an ACK (TCP_USER_TIMEOUT).
   static void keep_alive(boost::asio::ip::tcp::socket& socket) {
     boost::system::error_code ec;
     socket.set_option(boost::asio::socket_base::keep_alive(true), ec);
@@ -463,6 +504,8 @@ class TcpServerLink : public SerialLink {
     ::setsockopt(fd, IPPROTO_TCP, TCP_KEEPIDLE, &idle_s, sizeof idle_s);
     ::setsockopt(fd, IPPROTO_TCP, TCP_KEEPINTVL, &interval_s, sizeof interval_s);
     ::setsockopt(fd, IPPROTO_TCP, TCP_KEEPCNT, &probes, sizeof probes);
+    const unsigned user_timeout_ms = 20000;
+    ::setsockopt(fd, IPPROTO_TCP, TCP_USER_TIMEOUT, &user_timeout_ms, sizeof user_timeout_ms);
   }
 
   void write_next() {

@@ -8,8 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <memory>
 #include <thread>
 
 #include "transport/byte_pacer.h"
@@ -109,6 +111,34 @@ TEST(PtyLink, DriverOpensWritesReadsClosesReopensAndChangesBaud) {
   EXPECT_TRUE(events.has(SerialLinkEvent::kPeerClosed));
   EXPECT_EQ(link->counters().bytes_in, 8u);
   EXPECT_EQ(link->counters().bytes_out, 10u);
+}
+
+// A world of serial vehicles has hundreds of ptys: more than the per-user inotify instances
+// (fs.inotify.max_user_instances, 128 by default). Every one still reports its driver's open.
+TEST(PtyLink, EveryOneOfManyPtysSeesItsDriversOpen) {
+  boost::asio::io_context io;
+  constexpr int kLinks = 150;
+  const std::string dir = ::testing::TempDir() + "/lauv-many-ptys";
+  std::filesystem::remove_all(dir);
+  std::vector<std::unique_ptr<SerialLink>> links;
+  std::vector<int> opened(kLinks, 0);
+  for (int i = 0; i < kLinks; ++i) {
+    links.push_back(make_pty_link(io, dir + "/tty" + std::to_string(i), 115200));
+    ASSERT_FALSE(links.back()->open()) << i;
+    links.back()->start([](const std::uint8_t*, std::size_t) {},
+                        [&opened, i](SerialLinkEvent e, const std::string&) { opened[static_cast<std::size_t>(i)] += e == SerialLinkEvent::kPeerOpened; });
+  }
+  for (int i = 0; i < kLinks; ++i) {
+    const int fd = ::open((dir + "/tty" + std::to_string(i)).c_str(), O_RDWR | O_NOCTTY);
+    ASSERT_GE(fd, 0) << i;
+    ::close(fd);
+  }
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::count(opened.begin(), opened.end(), 0) > 0 && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(6));  // past each link's poll period
+    for (auto& link : links) link->poll();
+  }
+  EXPECT_EQ(std::count(opened.begin(), opened.end(), 0), 0) << "ptys that never saw the open";
 }
 
 TEST(TcpServerLink, OneClientAtATime) {

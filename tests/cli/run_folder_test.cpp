@@ -8,6 +8,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <grp.h>
+#include <pwd.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -135,6 +137,35 @@ TEST(RunFolder, PcapOntoALogOfTheRunIsRefused) {
   const CommandResult ok = run_command(run_line(dir + "/tty", fmt::format("--log-dir {0}/run --pcap {0}/run/can.pcapng", dir)));
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   EXPECT_TRUE(fs::exists(dir + "/run/can.pcapng"));
+}
+
+// What is not refused: a folder writable by its owner's private group (Debian's umask 002
+// makes every folder of a clone so), and under sudo the invoking user's own folders (a run
+// in their checkout), whose new run folder stays theirs.
+TEST(RunFolder, APrivateGroupsFolderAndTheSudoUsersOwnAreAccepted) {
+  const std::string dir = fresh_dir();
+  const group* own = ::getgrgid(::getegid());
+  const passwd* me = ::getpwuid(::geteuid());
+  if (own == nullptr || me == nullptr || me->pw_gid != ::getegid() || (own->gr_mem != nullptr && own->gr_mem[0] != nullptr))
+    GTEST_SKIP() << "this user's primary group is not a private one";
+  fs::create_directories(dir + "/clone/tty");
+  ::chmod((dir + "/clone").c_str(), 0775);
+  ::chmod((dir + "/clone/tty").c_str(), 0770);
+  CommandResult r = run_command(run_line(dir + "/clone/tty", "--log-dir " + dir + "/clone/runs/one"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  if (::geteuid() != 0) return;
+  // As root under sudo: the checkout belongs to the user who ran sudo.
+  fs::create_directories(dir + "/users-checkout");
+  ASSERT_EQ(::chown((dir + "/users-checkout").c_str(), kOtherUser, kOtherUser), 0);
+  r = run_command(fmt::format("SUDO_UID={0} SUDO_GID={0} {1}", kOtherUser,
+                              run_line(dir + "/tty", "--log-dir " + dir + "/users-checkout/runs/one")));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  struct stat made {};
+  ASSERT_EQ(::stat((dir + "/users-checkout/runs/one").c_str(), &made), 0);
+  EXPECT_EQ(made.st_uid, kOtherUser);  // theirs, so their next run without sudo writes there
+  // Without sudo's word for it the same folder is another user's.
+  r = run_command(run_line(dir + "/tty", "--log-dir " + dir + "/users-checkout/runs/two"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
 }
 
 TEST(RunFolder, AnotherUsersOrAWorldWritableFolderIsRefused) {

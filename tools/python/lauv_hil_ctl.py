@@ -6,7 +6,7 @@ module sends the requests and hands back the results, so a HIL test reads like t
 
     from lauv_hil_ctl import start_run
 
-    with start_run(["--config", "lauv-serial", "--duration", "600"], run_dir="runs/t1") as run:
+    with start_run(["--config", "lauv-serial", "--duration", "600"], run_dir="runs/t1", overwrite=True) as run:
         ctl = run.client
         ctl.wait_for_devices(["serial/keller", "serial/ahrs"])
         reply = ctl.add_fault({"kind": "drop", "target": {"device": "keller"},
@@ -262,11 +262,12 @@ class Run:
         self.stop()
 
 
-def start_run(arguments, run_dir, lauv_hil="lauv-hil", timeout_s=30.0, stderr=None, **client_options):
+def start_run(arguments, run_dir, lauv_hil="lauv-hil", timeout_s=30.0, stderr=None, overwrite=False, **client_options):
     """Starts ``lauv-hil run ARGUMENTS --log-dir RUN_DIR --quiet`` and waits until its control
     socket answers ``status``. Returns a Run (a context manager that stops it). A daemon that
-    exits before answering raises RuntimeError with its exit status."""
-    command = [lauv_hil, "run", *arguments, "--log-dir", run_dir, "--quiet"]
+    exits before answering raises RuntimeError with its exit status. overwrite=True passes
+    ``--overwrite``: RUN_DIR may hold an earlier run, whose logs are replaced."""
+    command = [lauv_hil, "run", *arguments, "--log-dir", run_dir, "--quiet"] + (["--overwrite"] if overwrite else [])
     process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stderr=stderr)
     client = ControlClient(run_dir=run_dir, **client_options)
 
