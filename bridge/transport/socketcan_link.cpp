@@ -74,14 +74,8 @@ std::optional<std::string> SocketCanLink::open() {
     ::close(fd);
     return fmt::format("CAN interface {} is down", interface_);
   }
-  std::vector<can_filter> filters = filters_;
-  if (on_echo_) {
-    for (const std::uint32_t id : own_ids_) filters.push_back({id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
-    const int own = 1;
-    if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &own, sizeof own) < 0) return fail("cannot receive its own frames");
-  }
-  if (!filters.empty() &&
-      ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(), static_cast<socklen_t>(filters.size() * sizeof(can_filter))) < 0)
+  if (!filters_.empty() &&
+      ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters_.data(), static_cast<socklen_t>(filters_.size() * sizeof(can_filter))) < 0)
     return fail("cannot set CAN filters");
   // The controller's state changes as error frames (never a data frame: no filter passes them).
   const can_err_mask_t error_mask = can_state_error_mask();
@@ -96,6 +90,27 @@ std::optional<std::string> SocketCanLink::open() {
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifindex;
   if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) return fail("cannot bind");
+  if (on_echo_) {
+    // A second socket hears the bus's copies of our frames as candump's does (the same kernel
+    // stamp); its queue and its drops are its own, so the receive socket's budget and its
+    // overflow count stay the bus's input alone.
+    const int echo_fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+    if (echo_fd < 0) return fail("cannot open the socket for the copies of its own frames");
+    std::vector<can_filter> own;
+    for (const std::uint32_t id : own_ids_) own.push_back({id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
+    const can_err_mask_t no_errors = 0;
+    const bool ok = (own.empty() || ::setsockopt(echo_fd, SOL_CAN_RAW, CAN_RAW_FILTER, own.data(),
+                                                 static_cast<socklen_t>(own.size() * sizeof(can_filter))) == 0) &&
+                    ::setsockopt(echo_fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &no_errors, sizeof no_errors) == 0 &&
+                    ::setsockopt(echo_fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) == 0 &&
+                    ::bind(echo_fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+    ::setsockopt(echo_fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+    if (!ok) {
+      ::close(echo_fd);
+      return fail("cannot set up the socket for the copies of its own frames");
+    }
+    echo_descriptor_.emplace(io_, echo_fd);
+  }
   descriptor_.emplace(io_, fd);
   return std::nullopt;
 }
@@ -108,6 +123,7 @@ void SocketCanLink::start(FrameHandler on_frame, LinkHandler on_link, BatchHandl
     schedule_reopen();
   } else {
     watch();
+    watch_echoes();
   }
 }
 
@@ -130,6 +146,11 @@ void SocketCanLink::close() {
     descriptor_->close(ignored);
     descriptor_.reset();
   }
+  if (echo_descriptor_) {
+    boost::system::error_code ignored;
+    echo_descriptor_->close(ignored);
+    echo_descriptor_.reset();
+  }
 }
 
 void SocketCanLink::begin_step() {
@@ -149,6 +170,7 @@ void SocketCanLink::take_remaining() {
   if (!descriptor_) return;
   budget_left_ = receive_budget_frames;
   drain();
+  drain_echoes();
 }
 
 void SocketCanLink::watch() {
@@ -232,13 +254,6 @@ bool SocketCanLink::drain() {
   return done(false);
 }
 
-bool SocketCanLink::passes_receive_filters(canid_t can_id) const {
-  if (filters_.empty()) return true;
-  for (const auto& f : filters_)
-    if ((can_id & f.can_mask) == (f.can_id & f.can_mask)) return true;
-  return false;
-}
-
 void SocketCanLink::take(const can_frame& raw, const mmsghdr& header) {
   ReceivedCanFrame rx;
   bool stamped = false;
@@ -272,18 +287,6 @@ void SocketCanLink::take(const can_frame& raw, const mmsghdr& header) {
   rx.frame.id = raw.can_id & (rx.frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
   rx.frame.len = std::min<std::uint8_t>(raw.len, 8);
   std::memcpy(rx.frame.data.data(), raw.data, rx.frame.len);
-  if (on_echo_) {
-    if ((msg.msg_flags & MSG_CONFIRM) != 0) {  // our own frame, as the bus carried it
-      ++counters_.tx_echoes;
-      ++budget_left_;  // the receive budget is for the bus's input, not our own copies
-      on_echo_(rx.frame, rx.wall_time_s);
-      return;
-    }
-    if (!passes_receive_filters(raw.can_id)) {  // another node on one of our IDs: the kernel let it through for the copies
-      ++counters_.rx_others_on_own_ids;
-      return;
-    }
-  }
   ++counters_.rx_frames;
   if (on_frame_) on_frame_(rx);
 }
@@ -467,7 +470,56 @@ void SocketCanLink::schedule_reopen() {
     ++counters_.reopens;
     if (on_link_) on_link_(true, "reopened");
     watch();
+    watch_echoes();
   });
+}
+
+void SocketCanLink::watch_echoes() {
+  if (!echo_descriptor_ || stopping_) return;
+  echo_descriptor_->async_wait(boost::asio::posix::descriptor_base::wait_read,
+                               [this, generation = generation_](const boost::system::error_code& ec) {
+                                 if (ec || generation != generation_ || !echo_descriptor_) return;
+                                 drain_echoes();
+                                 watch_echoes();
+                               });
+}
+
+// The copies of the frames this host sent (MSG_DONTROUTE: made on this host; another
+// process here sending on our IDs is told apart by the runtime's matching) to on_echo.
+void SocketCanLink::drain_echoes() {
+  static thread_local ReceiveBatch batch;
+  for (int calls = 0; echo_descriptor_ && calls < kMaxEchoBatchesPerWake; ++calls) {
+    batch.prepare(kBatchFrames);
+    const int got = ::recvmmsg(echo_descriptor_->native_handle(), batch.headers.data(), kBatchFrames, MSG_DONTWAIT, nullptr);
+    if (got <= 0) return;
+    for (int i = 0; i < got; ++i) {
+      const mmsghdr& header = batch.headers[static_cast<unsigned>(i)];
+      const can_frame& raw = batch.frames[static_cast<unsigned>(i)];
+      if (header.msg_len < sizeof raw) continue;
+      if ((header.msg_hdr.msg_flags & MSG_DONTROUTE) == 0) {  // a remote node on one of our IDs
+        ++counters_.rx_others_on_own_ids;
+        continue;
+      }
+      ReceivedCanFrame rx;
+      rx.wall_time_s = realtime_now_s();
+      msghdr msg = header.msg_hdr;
+      for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMP) {
+          timeval tv{};
+          std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
+          rx.wall_time_s = static_cast<double>(tv.tv_sec) + static_cast<double>(tv.tv_usec) * 1e-6;
+        }
+      }
+      rx.frame.extended = (raw.can_id & CAN_EFF_FLAG) != 0;
+      rx.frame.remote = (raw.can_id & CAN_RTR_FLAG) != 0;
+      rx.frame.id = raw.can_id & (rx.frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+      rx.frame.len = std::min<std::uint8_t>(raw.len, 8);
+      std::memcpy(rx.frame.data.data(), raw.data, rx.frame.len);
+      ++counters_.tx_echoes;
+      if (on_echo_) on_echo_(rx.frame, rx.wall_time_s);
+    }
+    if (static_cast<unsigned>(got) < kBatchFrames) return;
+  }
 }
 
 }  // namespace lauv::bridge

@@ -41,8 +41,8 @@ struct CanLinkCounters {
   std::uint64_t rx_budget_deferrals = 0;  // steps whose budget left frames in the kernel queue
   std::uint64_t link_losses = 0;
   std::uint64_t reopens = 0;
-  // With stamp_own_frames: the bus's copies of our own frames (their kernel stamps), and
-  // frames of other nodes on the IDs we send (let through for the copies, then ignored).
+  // With stamp_own_frames: the bus's copies of this host's frames (their kernel stamps), and
+  // frames of remote nodes on the IDs we send (heard by the copies' socket, ignored).
   std::uint64_t tx_echoes = 0;
   std::uint64_t rx_others_on_own_ids = 0;
 };
@@ -99,9 +99,8 @@ class SocketCanLink {
   void on_retry_overflow(RetryOverflowHandler handler) { on_retry_overflow_ = std::move(handler); }
   void on_dropped_later(DroppedLaterHandler handler) { on_dropped_later_ = std::move(handler); }
   std::size_t retry_waiting() const { return retry_.size(); }
-  // Before open(): the socket also receives its own frames as the bus carried them
-  // (CAN_RAW_RECV_OWN_MSGS, as candump's socket sees them), for frames with these IDs
-  // (standard); each goes to on_echo, not to the frame handler.
+  // Before open(): a second socket hears the bus's copies of the frames this host sends with
+  // these IDs (standard), as candump's socket does: each goes to on_echo with its kernel stamp.
   void stamp_own_frames(std::vector<std::uint32_t> ids, EchoHandler on_echo) {
     own_ids_ = std::move(ids);
     on_echo_ = std::move(on_echo);
@@ -126,7 +125,9 @@ class SocketCanLink {
   bool drain();
   void watch();  // waits for the socket to be readable, then drains (within the budget)
   void take(const can_frame& raw, const mmsghdr& header);
-  bool passes_receive_filters(canid_t can_id) const;
+  void watch_echoes();
+  void drain_echoes();
+  static constexpr int kMaxEchoBatchesPerWake = 64;  // 2048 copies: a wake's work stays bounded
   void lose(const std::string& why);
   void queue_for_retry(const std::vector<can::CanFrame>& frames, std::size_t from, std::vector<std::uint8_t>& sent);
   void arm_retry(bool wait_writable);
@@ -137,6 +138,7 @@ class SocketCanLink {
   std::string interface_;
   std::vector<can_filter> filters_;
   std::optional<boost::asio::posix::stream_descriptor> descriptor_;
+  std::optional<boost::asio::posix::stream_descriptor> echo_descriptor_;  // with stamp_own_frames
   boost::asio::steady_timer reopen_timer_;
   boost::asio::steady_timer holdoff_timer_;
   FrameHandler on_frame_;

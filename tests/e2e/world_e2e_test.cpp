@@ -89,7 +89,9 @@ vehicles:
   EXPECT_EQ(alpha["devices"]["servo_controller"]["lost_commands"].get<int>(), 0);
   EXPECT_EQ(bravo["devices"]["servo_controller"]["lost_commands"].get<int>(), 0);
   // charlie lived in the same world: its twins on its ptys, its truth every step.
-  EXPECT_NE(read_file(dir + "/run/charlie/serial-umodem.log").find("INIT"), std::string::npos);
+  // (The decoded log: the hex log's lines are the line's write chunks, which split a sentence
+  // wherever the wakes fell.)
+  EXPECT_NE(read_file(dir + "/run/charlie/serial-umodem.decoded.log").find("dev>D $CAREV,000000,INIT,"), std::string::npos);
   const auto world = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
   ASSERT_EQ(world["vehicles"].size(), 3u);
   EXPECT_EQ(world["contacts_started"].get<int>(), 0);  // 200 m apart all the way
