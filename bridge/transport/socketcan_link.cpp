@@ -30,6 +30,29 @@ double realtime_now_s() {
 std::string errno_text(const char* what, const std::string& iface) {
   return fmt::format("{} on {}: {}", what, iface, std::strerror(errno));
 }
+
+// A classic frame as the socket gave it, in our terms.
+can::CanFrame frame_of(const can_frame& raw) {
+  can::CanFrame f;
+  f.extended = (raw.can_id & CAN_EFF_FLAG) != 0;
+  f.remote = (raw.can_id & CAN_RTR_FLAG) != 0;
+  f.id = raw.can_id & (f.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+  f.len = std::min<std::uint8_t>(raw.len, 8);
+  std::memcpy(f.data.data(), raw.data, f.len);
+  return f;
+}
+
+// The kernel's SO_TIMESTAMP of a received message (CLOCK_REALTIME), if it gave one.
+std::optional<double> kernel_stamp_s(msghdr msg) {
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMP) {
+      timeval tv{};
+      std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
+      return static_cast<double>(tv.tv_sec) + static_cast<double>(tv.tv_usec) * 1e-6;
+    }
+  }
+  return std::nullopt;
+}
 }  // namespace
 
 bool kernel_has_can() {
@@ -256,21 +279,16 @@ bool SocketCanLink::drain() {
 
 void SocketCanLink::take(const can_frame& raw, const mmsghdr& header) {
   ReceivedCanFrame rx;
-  bool stamped = false;
   msghdr msg = header.msg_hdr;
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMP) {
-      timeval tv{};
-      std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
-      rx.wall_time_s = static_cast<double>(tv.tv_sec) + static_cast<double>(tv.tv_usec) * 1e-6;
-      stamped = true;
-    } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
       // The socket's running count of drops when this frame was queued.
       std::memcpy(&overflow_now_, CMSG_DATA(c), sizeof overflow_now_);
       counters_.rx_kernel_overflow = overflow_base_ + overflow_now_;
     }
   }
-  if (!stamped) rx.wall_time_s = realtime_now_s();
+  const auto stamp_s = kernel_stamp_s(header.msg_hdr);
+  rx.wall_time_s = stamp_s ? *stamp_s : realtime_now_s();  // no clock read per stamped frame
   if (header.msg_len < sizeof raw) {
     ++counters_.rx_errors;  // a CAN FD or truncated frame: not ours to interpret
     return;
@@ -282,11 +300,7 @@ void SocketCanLink::take(const can_frame& raw, const mmsghdr& header) {
     if (change && on_state_) on_state_(*change);
     return;
   }
-  rx.frame.extended = (raw.can_id & CAN_EFF_FLAG) != 0;
-  rx.frame.remote = (raw.can_id & CAN_RTR_FLAG) != 0;
-  rx.frame.id = raw.can_id & (rx.frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
-  rx.frame.len = std::min<std::uint8_t>(raw.len, 8);
-  std::memcpy(rx.frame.data.data(), raw.data, rx.frame.len);
+  rx.frame = frame_of(raw);
   ++counters_.rx_frames;
   if (on_frame_) on_frame_(rx);
 }
@@ -500,23 +514,9 @@ void SocketCanLink::drain_echoes() {
         ++counters_.rx_others_on_own_ids;
         continue;
       }
-      ReceivedCanFrame rx;
-      rx.wall_time_s = realtime_now_s();
-      msghdr msg = header.msg_hdr;
-      for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMP) {
-          timeval tv{};
-          std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
-          rx.wall_time_s = static_cast<double>(tv.tv_sec) + static_cast<double>(tv.tv_usec) * 1e-6;
-        }
-      }
-      rx.frame.extended = (raw.can_id & CAN_EFF_FLAG) != 0;
-      rx.frame.remote = (raw.can_id & CAN_RTR_FLAG) != 0;
-      rx.frame.id = raw.can_id & (rx.frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
-      rx.frame.len = std::min<std::uint8_t>(raw.len, 8);
-      std::memcpy(rx.frame.data.data(), raw.data, rx.frame.len);
       ++counters_.tx_echoes;
-      if (on_echo_) on_echo_(rx.frame, rx.wall_time_s);
+      const auto stamp_s = kernel_stamp_s(header.msg_hdr);
+      if (on_echo_) on_echo_(frame_of(raw), stamp_s ? *stamp_s : realtime_now_s());
     }
     if (static_cast<unsigned>(got) < kBatchFrames) return;
   }
