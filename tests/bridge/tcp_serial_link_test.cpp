@@ -4,6 +4,7 @@
 #include "transport/serial_link.h"
 
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -79,16 +80,17 @@ void connect_and_reset(int port) {
 }
 
 // Reads what the server sends until it closes (EOF: true) or the timeout (false).
+// The server has closed its side by the time this is called (the test waited for the link's
+// counter): the client's read sees EOF (or a reset) within the timeout, waited for with poll().
 bool closed_by_server(tcp::socket& client, double timeout_s = 10.0) {
-  client.non_blocking(true);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   char buffer[256];
-  while (std::chrono::steady_clock::now() < end) {
-    boost::system::error_code ec;
-    client.read_some(boost::asio::buffer(buffer), ec);
-    if (ec == boost::asio::error::eof || ec == boost::asio::error::connection_reset) return true;
-    if (ec && ec != boost::asio::error::would_block) return true;
-    ::usleep(1000);
+  for (auto now = std::chrono::steady_clock::now(); now < end; now = std::chrono::steady_clock::now()) {
+    pollfd p{client.native_handle(), POLLIN, 0};
+    const auto left_ms = std::chrono::duration_cast<std::chrono::milliseconds>(end - now).count();
+    if (::poll(&p, 1, static_cast<int>(left_ms) + 1) <= 0) continue;
+    const ssize_t n = ::read(client.native_handle(), buffer, sizeof buffer);
+    if (n <= 0) return true;  // EOF, or ECONNRESET
   }
   return false;
 }
