@@ -62,6 +62,7 @@ add_library(lauv_bridge_runtime STATIC
   logging/pcapng_blocks.cpp
   logging/serial_traffic_log.cpp
   logging/fault_mark_log.cpp
+  logging/world_logs.cpp
   faults/condition.cpp
   faults/scenario_loader.cpp
   faults/fault_engine.cpp
@@ -70,6 +71,10 @@ add_library(lauv_bridge_runtime STATIC
   faults/fault_effects_serial.cpp
   faults/fault_effects_device.cpp
   runtime/hil_runner.cpp
+  runtime/acoustic_exchange.cpp
+  runtime/behind_real_time.cpp
+  runtime/contact_watch.cpp
+  runtime/solver_message_report.cpp
   runtime/run_paths.cpp
   runtime/vehicle_runner.cpp
   runtime/vehicle_report.cpp

@@ -10,7 +10,6 @@
 
 #include <fmt/format.h>
 
-#include "angle_units.h"
 #include "config/config_error.h"
 #include "faults/scenario_loader.h"
 #include "logging/log_text.h"
@@ -24,7 +23,6 @@ WorldConfig world_of_one(BridgeConfig config) {
   w.vehicles.push_back(WorldVehicle{"", std::move(config)});
   return w;
 }
-using sim::kDegPerRad;
 }  // namespace
 
 HilRunner::HilRunner(BridgeConfig config, RunOptions options) : HilRunner(world_of_one(std::move(config)), std::move(options)) {}
@@ -52,9 +50,8 @@ HilRunner::HilRunner(WorldConfig world, RunOptions options)
                                                         [this] { deadlines_changed(); }));
   }
   if (is_world()) {
-    world_csv_ = std::make_unique<LogFile>(folder_ + "/world.csv");
-    world_csv_->append_now("t_sim_s,vehicle,x_m,y_m,depth_m,roll_deg,pitch_deg,heading_deg,u_m_s,v_m_s,w_m_s,seabed_contact,vehicle_contact\n");
-    world_events_ = std::make_unique<LogFile>(folder_ + "/world-events.jsonl");
+    world_logs_ = std::make_unique<WorldLogs>(folder_);
+    acoustics_ = AcousticExchange(world_logs_.get());
   }
   if (options_.replay) {
     if (is_world()) throw std::logic_error("replay runs in a world of one (--config)");
@@ -124,40 +121,17 @@ void HilRunner::step() {
     }
   }
   const std::vector<sim::WorldContact>& contacts = world_.finish_step();
-  report_solver_messages(t_end);
+  solver_messages_.take(t_end, [this](double t, const std::string& kind, const std::string& detail) { event_all(t, kind, detail); });
   ++steps_done_;
   for (auto& v : vehicles_) v->end_step(step_s());
   after_physics(contacts, t_end);
   if (options_.duration_s > 0.0 && t_end >= options_.duration_s - 1e-9) stop("duration reached");
 }
 
-void HilRunner::report_solver_messages(double t_s) {
-  const sim::SolverMessages m = sim::take_solver_messages();
-  if (m.count == 0) return;
-  const std::string text = m.texts.empty() ? std::string("a message") : log_text(m.texts.front());
-  if (solver_messages_ == 0)
-    fmt::print(stderr, "lauv-hil: warning: the physics' contact solver: {} at t = {:.2f} s (hulls piled up or overlapping?); "
-                       "events.jsonl has them as physics_solver, summary.json counts them\n",
-               text, t_s);
-  solver_messages_ += m.count;
-  solver_messages_unreported_ += m.count;
-  if (t_s < next_solver_event_s_) return;
-  event_all(t_s, "physics_solver",
-            fmt::format("{} ({} message{} since the last such event, {} in all)", text, solver_messages_unreported_,
-                        solver_messages_unreported_ == 1 ? "" : "s", solver_messages_));
-  solver_messages_unreported_ = 0;
-  next_solver_event_s_ = t_s + 1.0;
-}
-
-// The world's part after a step: contacts (an event when a pair starts touching), the
-// pings between vehicles, and world.csv.
+// The world's part after a step: an event for each contact that started, the pings between
+// vehicles, and world.csv.
 void HilRunner::after_physics(const std::vector<sim::WorldContact>& contacts, double t_s) {
-  std::set<std::pair<int, int>> now_touching;
-  for (const auto& c : contacts) {
-    const std::pair<int, int> pair{c.body_a, c.body_b};
-    now_touching.insert(pair);
-    if (touching_.count(pair) != 0) continue;
-    ++contacts_started_;
+  for (const auto& c : contacts_.started(contacts)) {
     VehicleRunner& a = *vehicles_.at(static_cast<std::size_t>(c.body_a));
     const bool seabed = c.body_b == sim::WorldContact::kSeabed;
     const std::string other = seabed ? "the seabed" : vehicles_.at(static_cast<std::size_t>(c.body_b))->name();
@@ -166,51 +140,11 @@ void HilRunner::after_physics(const std::vector<sim::WorldContact>& contacts, do
     a.logs().event(t_s, "bridge", "contact", fmt::format("with {} {}", other, where));
     if (!seabed)
       vehicles_.at(static_cast<std::size_t>(c.body_b))->logs().event(t_s, "bridge", "contact", fmt::format("with {} {}", a.name(), where));
-    if (world_events_)
-      world_events_->append_now(json_text(nlohmann::ordered_json{{"t_sim", t_s}, {"event", "contact"}, {"a", a.name()},
-                                                                 {"b", seabed ? std::string("seabed") : other},
-                                                                 {"north_m", c.position_ned_m.x()}, {"east_m", c.position_ned_m.y()},
-                                                                 {"depth_m", c.position_ned_m.z()}, {"penetration_m", c.penetration_m}}) + "\n");
+    if (world_logs_) world_logs_->contact(ContactRecord{t_s, a.name(), seabed ? std::string("seabed") : other, c.position_ned_m, c.penetration_m});
   }
-  touching_ = std::move(now_touching);
   if (!is_world()) return;
-  route_acoustics();
-  for (const auto& v : vehicles_) {
-    const sim::VehicleState& s = v->simulation().state();
-    world_csv_->append(fmt::format("{:.3f},{},{:.3f},{:.3f},{:.4f},{:.3f},{:.3f},{:.3f},{:.4f},{:.4f},{:.4f},{},{}\n", t_s, v->name(),
-                                   s.position_ned_m.x(), s.position_ned_m.y(), s.position_ned_m.z(), s.euler.phi_rad * kDegPerRad,
-                                   s.euler.theta_rad * kDegPerRad, s.euler.psi_rad * kDegPerRad, s.nu(0), s.nu(1), s.nu(2),
-                                   s.seabed_contact ? 1 : 0, s.vehicle_contact ? 1 : 0));
-  }
-}
-
-// Each vehicle's modem hears the others: their addresses and transducers now (for the
-// wavefronts of the next step), and the pings that reached a vehicle go to its modem.
-void HilRunner::route_acoustics() {
-  std::vector<std::optional<shim::AcousticPeer>> identities;
-  for (auto& v : vehicles_) identities.push_back(v->acoustic_identity());
-  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
-    std::vector<shim::AcousticPeer> peers;
-    for (std::size_t j = 0; j < vehicles_.size(); ++j)
-      if (j != i && identities[j]) peers.push_back(*identities[j]);
-    vehicles_[i]->set_acoustic_peers(std::move(peers));
-  }
-  for (auto& v : vehicles_) {
-    for (auto* modem : v->micromodems()) {
-      for (const auto& ping : modem->take_pings_delivered()) {
-        ++pings_delivered_;
-        for (auto& target : vehicles_) {
-          if (target->name() != ping.vehicle) continue;
-          for (auto* heard : target->micromodems()) heard->hear_ping(ping.source_address, ping.destination_address, ping.t_arrival_s);
-          if (world_events_)
-            world_events_->append_now(json_text(nlohmann::ordered_json{{"t_sim", ping.t_arrival_s}, {"event", "modem_ping"},
-                                                                       {"from", v->name()}, {"to", ping.vehicle},
-                                                                       {"source_address", ping.source_address},
-                                                                       {"destination_address", ping.destination_address}}) + "\n");
-        }
-      }
-    }
-  }
+  acoustics_.exchange(vehicles_);
+  for (const auto& v : vehicles_) world_logs_->vehicle_row(t_s, v->name(), v->simulation().state());
 }
 
 void HilRunner::run_due(double t_s) {
@@ -268,8 +202,7 @@ void HilRunner::run_fast() {
 
 void HilRunner::flush_logs(bool run_over) {
   for (auto& v : vehicles_) v->flush_logs(run_over);
-  if (world_csv_) world_csv_->flush();
-  if (world_events_) world_events_->flush();
+  if (world_logs_) world_logs_->flush();
 }
 
 void HilRunner::housekeeping() {
@@ -297,16 +230,7 @@ void HilRunner::warn_all(const std::string& kind, const std::string& what) {
 }
 
 void HilRunner::note_lateness(double late_s) {
-  if (late_s < kBehindWarning_s) return;
-  const std::int64_t now_ns = Clock::monotonic_now_ns();
-  if (now_ns < next_behind_warning_ns_) return;
-  next_behind_warning_ns_ = now_ns + static_cast<std::int64_t>(kBehindRepeat_s * 1e9);
-  ++behind_warnings_;
-  const std::string what = fmt::format(
-      "the loop is {:.3f} s behind real time: this machine does not keep up (load, a slow disk, too many vehicles); "
-      "the on-board software sees late frames and bytes, so this run's timing is not the vehicle's",
-      late_s);
-  warn_all("behind_real_time", what);
+  if (const auto warning = behind_.note(late_s, Clock::monotonic_now_ns())) warn_all("behind_real_time", *warning);
 }
 
 void HilRunner::stop(const std::string& why) {
@@ -320,7 +244,7 @@ void HilRunner::stop(const std::string& why) {
 
 WorldRunInfo HilRunner::run_info() const {
   return WorldRunInfo{options_.realtime, clock_.speedup(),          paused_,          steps_done_,
-                      max_lateness_s_,   clock_step_watch_.steps(), behind_warnings_, rt_outcome_};
+                      max_lateness_s_,   clock_step_watch_.steps(), behind_.warnings(), rt_outcome_};
 }
 
 int HilRunner::run() {
@@ -353,7 +277,7 @@ int HilRunner::run() {
       event_all(0.0, "realtime_warning", w);
     }
   }
-  if (is_world()) route_acoustics();  // the peers of the first step
+  if (is_world()) acoustics_.exchange(vehicles_);  // the peers of the first step
   clock_.start();
   if (options_.realtime) {
     if (const auto error = clock_step_watch_.start([this] { on_clock_step(); }))
@@ -377,8 +301,7 @@ int HilRunner::run() {
   flush_logs(true);
   for (auto& v : vehicles_) v->write_timing(run_info());
   for (auto& v : vehicles_) v->logs().sync();  // the events above; everything handed to the log writer is written
-  if (world_csv_) world_csv_->sync();
-  if (world_events_) world_events_->sync();
+  if (world_logs_) world_logs_->sync();
   report_log_write_failures();
   write_summaries();
   {
@@ -386,9 +309,9 @@ int HilRunner::run() {
     if (run_marker_ && std::filesystem::exists(folder_ + "/summary.json", ec)) run_marker_->keep_on_exit(false);
   }
   print_status(true);
-  if (behind_warnings_ > 0)
+  if (behind_.warnings() > 0)
     fmt::print(stderr, "lauv-hil: warning: the loop fell {} s or more behind real time {} time(s), at most {:.3f} s (behind_real_time events)\n",
-               kBehindWarning_s, behind_warnings_, max_lateness_s_);
+               BehindRealTime::kWarning_s, behind_.warnings(), max_lateness_s_);
   for (auto& v : vehicles_) v->close();
   if (control_) control_->close();
   if (!log_write_failures().empty() && exit_code_ == 0) return 1;  // the logs are not whole

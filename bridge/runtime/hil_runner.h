@@ -11,7 +11,6 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -19,9 +18,13 @@
 #include "config/world_config.h"
 #include "control/control_handler.h"
 #include "control/control_server.h"
-#include "logging/log_file.h"
 #include "logging/private_folder.h"
+#include "logging/world_logs.h"
+#include "runtime/acoustic_exchange.h"
+#include "runtime/behind_real_time.h"
+#include "runtime/contact_watch.h"
 #include "runtime/deadline_timer.h"
+#include "runtime/solver_message_report.h"
 #include "runtime/vehicle_runner.h"
 #include "time/clock.h"
 #include "time/clock_step_watch.h"
@@ -63,10 +66,6 @@ class HilRunner : public ControlHandler {
   // steps or kMaxWakeWork_s of work: the next wake is due at once and goes on.
   static constexpr int kMaxStepsPerWake = 16;
   static constexpr double kMaxWakeWork_s = 0.02;
-  // A step this late (25 steps at 100 Hz) means the machine does not keep real time: a
-  // warning and an event, again at most every kBehindRepeat_s of wall time while it lasts.
-  static constexpr double kBehindWarning_s = 0.25;
-  static constexpr double kBehindRepeat_s = 10.0;
 
   bool is_world() const { return !world_config_.file.empty(); }
   double step_s() const { return world_.step_s(); }
@@ -77,7 +76,6 @@ class HilRunner : public ControlHandler {
   void add_scenarios();
   void step();
   void after_physics(const std::vector<sim::WorldContact>& contacts, double t_s);
-  void route_acoustics();
   void wake();
   void run_fast();
   void run_due(double t_s);
@@ -85,7 +83,7 @@ class HilRunner : public ControlHandler {
   void housekeeping();  // log flushes, write-failure reports, the status line
   void stop(const std::string& why);
   void on_clock_step();
-  void note_lateness(double late_s);  // CLOCK_REALTIME was set: the wall stamps follow it, the loop does not
+  void note_lateness(double late_s);
   void event_all(double t_s, const std::string& kind, const std::string& detail);
   void warn_all(const std::string& kind, const std::string& what);
   void set_paused(bool paused);
@@ -132,24 +130,16 @@ class HilRunner : public ControlHandler {
   std::vector<std::unique_ptr<PidMarker>> tty_claims_;   // each pty folder's lauv-hil.pid
   sim::WorldSimulation world_;
   std::vector<std::unique_ptr<VehicleRunner>> vehicles_;
-  std::unique_ptr<LogFile> world_csv_;       // a world: every vehicle's truth at every step
-  std::unique_ptr<LogFile> world_events_;    // a world: contacts, pings between vehicles
-  std::set<std::pair<int, int>> touching_;   // pairs (or vehicle, -1 seabed) in contact last step
-  std::uint64_t contacts_started_ = 0;
-  // ODE's solver messages (sim::take_solver_messages): counted, an event at most once per
-  // virtual second, one warning on stderr.
-  std::uint64_t solver_messages_ = 0;
-  std::uint64_t solver_messages_unreported_ = 0;
-  double next_solver_event_s_ = 0.0;
-  void report_solver_messages(double t_s);
-  std::uint64_t pings_delivered_ = 0;
+  std::unique_ptr<WorldLogs> world_logs_;  // a world: world.csv, world-events.jsonl
+  ContactWatch contacts_;
+  AcousticExchange acoustics_{nullptr};
+  SolverMessageReport solver_messages_;
   std::unique_ptr<ControlServer> control_;
   RealtimeOutcome rt_outcome_;  // what --rt / --cpu applied, and what the OS refused
   long long steps_done_ = 0;
   double max_lateness_s_ = 0.0;
   std::int64_t next_status_ns_ = 0;
-  std::int64_t next_behind_warning_ns_ = 0;
-  std::uint64_t behind_warnings_ = 0;  // CLOCK_MONOTONIC: a clock step neither stops nor floods the status line
+  BehindRealTime behind_;  // on CLOCK_MONOTONIC: a clock step neither stops nor floods the status line
   std::size_t reported_write_failures_ = 0;
   std::size_t reported_dropping_logs_ = 0;
   bool running_ = false;

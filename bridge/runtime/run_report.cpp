@@ -60,7 +60,7 @@ void HilRunner::write_summaries() {
     for (auto& v : vehicles_) {
       nlohmann::ordered_json world_part = nlohmann::ordered_json::object();
       if (is_world()) world_part["world"] = {{"file", log_text(world_config_.file)}, {"vehicles", vehicles_.size()}};
-      world_part["physics_solver_messages"] = solver_messages_;
+      world_part["physics_solver_messages"] = solver_messages_.count();
       v->write_summary(info, world_part);
     }
     if (is_world()) {
@@ -71,9 +71,9 @@ void HilRunner::write_summaries() {
       j["steps"] = steps_done_;
       j["wall_s"] = clock_.real_elapsed_s();
       j["max_step_lateness_s"] = max_lateness_s_;
-      j["contacts_started"] = contacts_started_;
-      j["physics_solver_messages"] = solver_messages_;
-      j["pings_between_vehicles"] = pings_delivered_;
+      j["contacts_started"] = contacts_.contacts_started();
+      j["physics_solver_messages"] = solver_messages_.count();
+      j["pings_between_vehicles"] = acoustics_.pings_delivered();
       nlohmann::ordered_json list = nlohmann::ordered_json::array();
       for (const auto& v : vehicles_) {
         const auto& s = v->simulation().state();

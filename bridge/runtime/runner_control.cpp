@@ -75,8 +75,8 @@ nlohmann::ordered_json HilRunner::cmd_status(const nlohmann::json& args) {
           {"paused", paused_},
           {"real_time_factor", wall > 0 ? now_s() / wall : 0.0},
           {"run_folder", folder_},
-          {"contacts_started", contacts_started_},
-          {"pings_between_vehicles", pings_delivered_},
+          {"contacts_started", contacts_.contacts_started()},
+          {"pings_between_vehicles", acoustics_.pings_delivered()},
           {"vehicles", list}};
 }
 

@@ -44,7 +44,7 @@ VehicleRunner::VehicleRunner(std::string name, BridgeConfig config, boost::asio:
   }
   if (config_.devices_on == "serial" || config_.devices_on == "both")
     for (auto& port : make_serial_ports(config_, io, logs_->folder(), *context_)) {
-      if (auto* modem = dynamic_cast<shim::MicroModemTwin*>(&port->twin())) micromodems_.push_back(modem);
+      if (auto* node = port->twin().acoustic_node()) acoustic_nodes_.push_back(node);
       runtimes_.push_back(std::move(port));
     }
   build_faults();
@@ -122,9 +122,9 @@ void VehicleRunner::end_step(double dt_s) {
 }
 
 std::optional<shim::AcousticPeer> VehicleRunner::acoustic_identity() const {
-  if (micromodems_.empty()) return std::nullopt;
-  const shim::MicroModemTwin& modem = *micromodems_.front();
-  return shim::AcousticPeer{name_, modem.address(), modem.transducer_ned_m(world_.vehicle(index_).state())};
+  if (acoustic_nodes_.empty()) return std::nullopt;
+  const shim::AcousticNode& node = *acoustic_nodes_.front();
+  return shim::AcousticPeer{name_, node.address(), node.transducer_ned_m(world_.vehicle(index_).state())};
 }
 
 void VehicleRunner::flush_logs(bool run_over) {

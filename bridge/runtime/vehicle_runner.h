@@ -17,7 +17,7 @@
 #include "faults/fault_spec.h"
 #include "logging/fault_mark_log.h"
 #include "logging/run_logs.h"
-#include "micromodem_twin.h"
+#include "acoustic_node.h"
 #include "runtime/bus_runtime.h"
 #include "runtime/can_bus_runtime.h"
 #include "runtime/event_rate_limiter.h"
@@ -88,8 +88,8 @@ class VehicleRunner : public DeviceWorldSource {
   // The acoustic world: the other vehicles' modems (set by the world each step), this
   // vehicle's modems (for the peers list and the pings between vehicles).
   void set_acoustic_peers(std::vector<shim::AcousticPeer> peers) { peers_ = std::move(peers); }
-  const std::vector<shim::MicroModemTwin*>& micromodems() const { return micromodems_; }
-  std::optional<shim::AcousticPeer> acoustic_identity() const;  // the first Micro-Modem: address and transducer now
+  const std::vector<shim::AcousticNode*>& acoustic_nodes() const { return acoustic_nodes_; }
+  std::optional<shim::AcousticPeer> acoustic_identity() const;  // the first node's address and transducer now
 
   // DeviceWorldSource, for the runtimes.
   shim::DeviceWorld world_for(const std::string& device) override;
@@ -133,7 +133,7 @@ class VehicleRunner : public DeviceWorldSource {
   std::unique_ptr<RuntimeContext> context_;
   CanBusRuntime* can_ = nullptr;  // in runtimes_, when CAN twins are wired
   std::vector<std::unique_ptr<BusRuntime>> runtimes_;
-  std::vector<shim::MicroModemTwin*> micromodems_;  // the serial runtimes' Micro-Modem twins (world acoustics)
+  std::vector<shim::AcousticNode*> acoustic_nodes_;  // the twins heard by the other vehicles of a world
   std::unique_ptr<FaultEngine> faults_;
 };
 

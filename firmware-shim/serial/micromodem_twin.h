@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "acoustic_node.h"
 #include "acoustic_wavefront.h"
 #include "device_world.h"
 #include "kinematics.h"
@@ -120,15 +121,7 @@ struct ReplyFate {
   double detection_jitter_s = 0.0;  // error of the measured arrival time
 };
 
-// A $CCMPC of this modem reached another vehicle's modem; the bridge hands it to that vehicle's twin.
-struct PingDelivery {
-  std::string vehicle;          // the pinged vehicle (AcousticPeer::vehicle)
-  int destination_address = 0;  // its address
-  int source_address = 0;       // the pinging modem ($CCMPC src)
-  double t_arrival_s = 0.0;     // the query's wavefront reaches its transducer
-};
-
-class MicroModemTwin : public SerialTwin {
+class MicroModemTwin : public SerialTwin, public AcousticNode {
  public:
   MicroModemTwin(const MicroModemParams& params, std::uint64_t seed, EventSink* events);
   int default_baud() const override { return 19200; }
@@ -146,13 +139,13 @@ class MicroModemTwin : public SerialTwin {
                        double t_s);
   // Another vehicle's $CCMPC reached this modem at t_s: $CAMPA,src,dst then (booted, addressed to us).
   // The reply itself is the pinging twin's business (it models our turnaround).
-  void hear_ping(int source_address, int destination_address, double t_s);
+  void hear_ping(int source_address, int destination_address, double t_s) override;
   // The pings this modem's $CCMPC delivered to other vehicles since the last call, in arrival order.
-  std::vector<PingDelivery> take_pings_delivered();
+  std::vector<PingDelivery> take_pings_delivered() override;
+  AcousticNode* acoustic_node() override { return this; }
 
-  int address() const;
-  // Where the transducer is when the vehicle is in this state (its body offset from the CB).
-  sim::Vector3 transducer_ned_m(const sim::VehicleState& truth) const;
+  int address() const override;
+  sim::Vector3 transducer_ned_m(const sim::VehicleState& truth) const override;
   const std::map<std::string, long>& nvram() const { return nvram_; }
   static constexpr const char* kFirmwareVersion = "0.93.0.30";
 

@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "acoustic_node.h"
 #include "can_twin.h"  // EventSink
 #include "device_world.h"
 
@@ -72,6 +73,8 @@ class SerialTwin {
   // protocol's error/exception code, -1 the device's usual one; empty: answer normally again).
   // False: the device's protocol has no error replies (or not that code).
   virtual bool set_error_reply(std::optional<int> /*code*/) { return false; }
+  // The twin's acoustic side in a world of several vehicles (nullptr: it has none).
+  virtual AcousticNode* acoustic_node() { return nullptr; }
   // Where decoded lines go (nullptr: none, and decoding costs nothing).
   void set_decoded_sink(DecodedSink* sink) { decoded_ = sink; }
 
