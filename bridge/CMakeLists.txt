@@ -99,7 +99,7 @@ add_library(lauv_bridge_analysis STATIC
   analysis/period_plots.cpp
 )
 target_include_directories(lauv_bridge_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lauv_bridge_analysis PUBLIC lauv_can_defs lauv_candump_decode lauv_data_paths fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(lauv_bridge_analysis PUBLIC lauv_can_defs lauv_data_paths fmt::fmt nlohmann_json::nlohmann_json)
 
 # The live control socket: the daemon's server and the `lauv-hil ctl` client.
 add_library(lauv_bridge_control STATIC

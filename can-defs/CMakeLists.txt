@@ -1,10 +1,12 @@
-# can-defs: the LAUV CAN bus as a DBC (lauv.dbc) and the codec that loads it at run time.
+# can-defs: the LAUV CAN bus as a DBC (lauv.dbc), the codec that loads it at run time, and the
+# candump -l line format every log, reader and tool shares.
 add_library(lauv_can_defs STATIC
   dbc.cpp
   dbc_tokenizer.cpp
   dbc_parser.cpp
   codec.cpp
   e2e.cpp
+  candump.cpp
 )
 target_include_directories(lauv_can_defs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_can_defs PRIVATE fmt::fmt)

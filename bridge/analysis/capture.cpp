@@ -1,7 +1,6 @@
 #include "analysis/capture.h"
 
 #include <cerrno>
-#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -10,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "analysis/pcap_capture.h"
-#include "candump_line.h"
+#include "candump.h"
 
 namespace lauv::bridge::analysis {
 std::uint16_t capture_interface_index(Capture& capture, std::string_view name) {
@@ -23,31 +22,11 @@ std::uint16_t capture_interface_index(Capture& capture, std::string_view name) {
   return static_cast<std::uint16_t>(capture.interfaces.size() - 1);
 }
 
-bool parse_timestamp_ns(std::string_view text, std::int64_t& time_ns) {
-  const std::size_t dot = text.find('.');
-  const std::string_view whole = text.substr(0, dot);
-  const std::string_view fraction = dot == std::string_view::npos ? std::string_view{} : text.substr(dot + 1);
-  if (whole.empty() || whole.size() > 10 || fraction.size() > 9) return false;
-  std::int64_t seconds = 0;
-  auto [end, ec] = std::from_chars(whole.data(), whole.data() + whole.size(), seconds);
-  if (ec != std::errc() || end != whole.data() + whole.size()) return false;
-  // Nanoseconds in an int64 end in 2262 (9223372036 s): a later stamp would overflow.
-  if (seconds < 0 || seconds > kMaxTimestampSeconds) return false;
-  std::int64_t nanos = 0;
-  if (!fraction.empty()) {
-    auto [fend, fec] = std::from_chars(fraction.data(), fraction.data() + fraction.size(), nanos);
-    if (fec != std::errc() || fend != fraction.data() + fraction.size()) return false;
-    for (std::size_t digits = fraction.size(); digits < 9; ++digits) nanos *= 10;
-  }
-  time_ns = seconds * 1'000'000'000 + nanos;
-  return true;
-}
-
 Capture parse_capture(std::string_view text, const std::string& source_name, const CaptureReadOptions& options) {
   Capture capture;
   capture.source = source_name;
   capture.frames.reserve(text.size() / 32);  // candump -l lines are ~30-45 bytes
-  tools::LogLine parsed;
+  can::CandumpLine parsed;
   std::string error;
   std::uint64_t line_number = 0;
   std::size_t pos = 0;
@@ -57,19 +36,19 @@ Capture parse_capture(std::string_view text, const std::string& source_name, con
     const std::string_view line = text.substr(pos, end - pos);
     pos = end + 1;
     ++line_number;
-    if (line.size() > kMaxCaptureLineBytes)
+    if (line.size() > can::kMaxCandumpLineBytes)
       throw CaptureError(fmt::format("{}:{}: line longer than {} bytes: not a candump -l log", source_name, line_number,
-                                     kMaxCaptureLineBytes));
-    const tools::LineKind kind = tools::parse_candump_line(line, parsed, error);
-    if (kind == tools::LineKind::kBlank) continue;
-    if (kind == tools::LineKind::kErrorFrame) {  // the controller's state, no message: as for pcap
+                                     can::kMaxCandumpLineBytes));
+    const can::CandumpLineKind kind = can::parse_candump_line(line, parsed, error);
+    if (kind == can::CandumpLineKind::kBlank) continue;
+    if (kind == can::CandumpLineKind::kErrorFrame) {  // the controller's state, no message: as for pcap
       ++capture.other_packets;
       continue;
     }
     std::int64_t time_ns = 0;
-    if (kind == tools::LineKind::kFrame && !parse_timestamp_ns(parsed.timestamp, time_ns)) {
+    if (kind == can::CandumpLineKind::kFrame && !can::parse_candump_stamp_ns(parsed.timestamp, time_ns)) {
       error = fmt::format("the timestamp is out of range (0 to {} s, at most 9 digits of fraction)", kMaxTimestampSeconds);
-    } else if (kind == tools::LineKind::kFrame) {
+    } else if (kind == can::CandumpLineKind::kFrame) {
       CaptureFrame frame;
       frame.time_ns = time_ns;
       frame.id = parsed.frame.id;
@@ -110,9 +89,9 @@ Capture read_capture_file(const std::string& path, const CaptureReadOptions& opt
       if (text[i] == '\n') {
         ++newlines;
         line_bytes = 0;
-      } else if (++line_bytes > kMaxCaptureLineBytes) {
+      } else if (++line_bytes > can::kMaxCandumpLineBytes) {
         throw CaptureError(fmt::format("{}:{}: line longer than {} bytes: not a candump -l log", path, newlines + 1,
-                                       kMaxCaptureLineBytes));
+                                       can::kMaxCandumpLineBytes));
       }
     }
   }

@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "candump.h"
+
 namespace lauv::bridge::analysis {
 
 struct CaptureFrame {
@@ -34,17 +36,15 @@ struct Capture {
   std::vector<std::string> bad_line_examples;  // "file:line: why", the first few
 };
 
+// The latest timestamp a capture may hold (nanoseconds since the epoch in an int64, year 2262):
+// what the candump reader takes, and the bound for pcap too.
+inline constexpr std::int64_t kMaxTimestampSeconds = can::kMaxCandumpStampSeconds;
+
 // A malformed line, or a file that cannot be read: the message names file:line.
 class CaptureError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-// The latest timestamp a capture may hold (nanoseconds since the epoch in an int64, year 2262).
-inline constexpr std::int64_t kMaxTimestampSeconds = 9'223'372'035;
-
-// A candump -l line is under 100 bytes (CAN FD under 300): a longer one is not a capture.
-inline constexpr std::size_t kMaxCaptureLineBytes = 4096;
 
 struct CaptureReadOptions {
   bool skip_bad_lines = false;  // count and skip malformed lines instead of failing
@@ -55,14 +55,11 @@ struct CaptureReadOptions {
 // The index of the interface called name in capture.interfaces (added when new).
 std::uint16_t capture_interface_index(Capture& capture, std::string_view name);
 
-// Parses the text of a candump -l log. Blank lines and '#' comment lines are skipped; a line
-// longer than kMaxCaptureLineBytes is an error (even with skip_bad_lines).
+// Parses the text of a candump -l log (can-defs/candump.h). Blank lines and '#' comment lines
+// are skipped; a line longer than can::kMaxCandumpLineBytes is an error (even with skip_bad_lines).
 Capture parse_capture(std::string_view text, const std::string& source_name, const CaptureReadOptions& options = {});
 // Reads and parses a file: a candump -l log, or a pcap/pcapng capture of SocketCAN frames (by
 // its first bytes: pcap_capture.h); a missing or unreadable file is a CaptureError naming it.
 Capture read_capture_file(const std::string& path, const CaptureReadOptions& options = {});
-
-// "1702450000.123456" -> 1702450000123456000 ns. Up to 9 fraction digits (more: false).
-bool parse_timestamp_ns(std::string_view text, std::int64_t& time_ns);
 
 }  // namespace lauv::bridge::analysis

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "candump.h"
 #include "config/config_error.h"
 #include "config/param_schema.h"
 
@@ -239,17 +240,14 @@ void parse_params(const Ctx& c, const YAML::Node& n, const KindInfo& kind, Fault
   if (has("keep_bytes")) p.keep_bytes = integer(c, n["keep_bytes"], "params.keep_bytes", 0, 4096);
   if (has("frame")) {
     p.frame = text(c, n["frame"], "params.frame");
-    const auto hash = p.frame.find('#');
-    bool ok = hash != std::string::npos && hash > 0 && hash <= 8 && (p.frame.size() - hash - 1) % 2 == 0 && p.frame.size() - hash - 1 <= 16;
-    for (size_t i = 0; ok && i < p.frame.size(); ++i) ok = i == hash || std::isxdigit(static_cast<unsigned char>(p.frame[i]));
-    if (!ok) c.fail(n["frame"], "params.frame", fmt::format("'{}' is not a CAN frame in candump syntax (e.g. 010#0102030405060708)", p.frame));
-    p.can_frame.id = static_cast<std::uint32_t>(std::stoul(p.frame.substr(0, hash), nullptr, 16));
-    p.can_frame.extended = hash > 3;
-    if (p.can_frame.id > (p.can_frame.extended ? 0x1FFFFFFFu : 0x7FFu))
+    // ID#DATA with an ID of 1 to 8 hex digits (more than 3: extended), data without separators, no remote frame.
+    constexpr can::CandumpFrameSyntax kFaultFrame{.any_id_width = true, .remote = false, .byte_dots = false};
+    std::string why;
+    const can::CandumpFrameKind parsed = can::parse_candump_frame(p.frame, p.can_frame, why, kFaultFrame);
+    if (parsed == can::CandumpFrameKind::kMalformed)
+      c.fail(n["frame"], "params.frame", fmt::format("'{}' is not a CAN frame in candump syntax (e.g. 010#0102030405060708)", p.frame));
+    if (parsed != can::CandumpFrameKind::kFrame)  // an error frame's flag is beyond 29 bits too
       c.fail(n["frame"], "params.frame", fmt::format("'{}': the ID does not fit in {} bits", p.frame, p.can_frame.extended ? 29 : 11));
-    p.can_frame.len = static_cast<std::uint8_t>((p.frame.size() - hash - 1) / 2);
-    for (std::size_t i = 0; i < p.can_frame.len; ++i)
-      p.can_frame.data[i] = static_cast<std::uint8_t>(std::stoul(p.frame.substr(hash + 1 + 2 * i, 2), nullptr, 16));
   }
   if (has("bytes")) p.bytes = hex_bytes(c, n["bytes"], "params.bytes");
   if (has("rate_hz")) p.rate_hz = number(c, n["rate_hz"], "params.rate_hz", 0.0, 100000.0);

@@ -22,7 +22,7 @@ class CanPcapLog {
   // Creates (truncates) the file and writes its section header; throws "cannot write PATH: why".
   CanPcapLog(const std::string& path, std::int64_t reorder_window_us, LogWriter& writer = default_log_writer());
 
-  // stamp_us: can.log's stamp of the frame (candump_stamp_us); sim_time_s: its virtual time.
+  // stamp_us: can.log's stamp of the frame (can::candump_stamp_us); sim_time_s: its virtual time.
   void frame(std::int64_t stamp_us, double sim_time_s, const std::string& iface, const can::CanFrame& frame, bool received);
   void flush() { file_.flush(); }
   void sync() { file_.sync(); }

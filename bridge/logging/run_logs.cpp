@@ -1,68 +1,15 @@
 #include "run_logs.h"
 
-#include <cmath>
-#include <iterator>
 #include <numbers>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "candump.h"
 #include "log_text.h"
 #include "time/clock.h"
 
 namespace lauv::bridge {
-
-namespace {
-
-// "(SECONDS.MICROS) IFACE ID#DATA" without the newline, appended to line: hex by table, no
-// fmt call per byte (the loop formats every frame it logs).
-void append_candump(std::int64_t stamp_us, const std::string& iface, const can::CanFrame& frame, std::string& line) {
-  static constexpr char kHex[] = "0123456789ABCDEF";
-  const std::int64_t seconds = stamp_us >= 0 ? stamp_us / 1000000 : -((-stamp_us + 999999) / 1000000);
-  const std::int64_t micros = stamp_us - seconds * 1000000;
-  fmt::format_to(std::back_inserter(line), "({}.{:06d}) ", seconds, micros);
-  line += iface;
-  line += ' ';
-  const int id_digits = frame.extended ? 8 : 3;
-  for (int shift = 4 * (id_digits - 1); shift >= 0; shift -= 4) line += kHex[(frame.id >> shift) & 0xFu];
-  line += '#';
-  if (frame.remote) {
-    line += 'R';
-    return;
-  }
-  for (int i = 0; i < frame.len; ++i) {
-    const std::uint8_t b = frame.data[static_cast<std::size_t>(i)];
-    line += kHex[b >> 4];
-    line += kHex[b & 0xFu];
-  }
-}
-
-}  // namespace
-
-std::int64_t candump_stamp_us(double wall_time_s) {
-  const auto seconds = static_cast<long long>(std::floor(wall_time_s));
-  const auto micros = static_cast<long long>(std::llround((wall_time_s - static_cast<double>(seconds)) * 1e6));
-  return static_cast<std::int64_t>(seconds) * 1000000 + micros;
-}
-
-std::string candump_time(double wall_time_s) {
-  const std::int64_t stamp_us = candump_stamp_us(wall_time_s);
-  const std::int64_t seconds = stamp_us >= 0 ? stamp_us / 1000000 : -((-stamp_us + 999999) / 1000000);
-  return fmt::format("({}.{:06d})", seconds, stamp_us - seconds * 1000000);
-}
-
-std::string candump_line(double wall_time_s, const std::string& iface, const can::CanFrame& frame) {
-  std::string line;
-  append_candump(candump_stamp_us(wall_time_s), iface, frame, line);
-  line += '\n';
-  return line;
-}
-
-void can_log_line(std::int64_t stamp_us, const std::string& iface, const can::CanFrame& frame, bool received, std::string& line) {
-  line.clear();
-  append_candump(stamp_us, iface, frame, line);
-  line += received ? " R\n" : " T\n";
-}
 
 RunLogs::RunLogs(const std::string& folder)
     : folder_(folder),
@@ -78,8 +25,10 @@ RunLogs::RunLogs(const std::string& folder)
 void RunLogs::can_frame(double wall_time_s, const std::string& iface, const can::CanFrame& frame, bool received,
                         double sim_time_s) {
   // Staged; the runner hands the lines over after every receive batch and every wake.
-  const std::int64_t stamp_us = candump_stamp_us(wall_time_s);
-  can_log_line(stamp_us, iface, frame, received, line_);
+  const std::int64_t stamp_us = can::candump_stamp_us(wall_time_s);
+  line_.clear();
+  can::append_candump_line(stamp_us, iface, frame, received ? 'R' : 'T', line_);
+  line_ += '\n';
   can_.append_stamped(stamp_us, line_);
   if (pcap_) pcap_->frame(stamp_us, sim_time_s, iface, frame, received);
 }

@@ -59,14 +59,4 @@ class RunLogs : public shim::EventSink {
   std::string line_;  // the loop's scratch for one can.log line
 };
 
-// A candump stamp in whole microseconds, rounded as it is printed.
-std::int64_t candump_stamp_us(double wall_time_s);
-// candump -l line: "(1702450000.123456) vcan0 123#DEADBEEF\n"
-std::string candump_line(double wall_time_s, const std::string& iface, const can::CanFrame& frame);
-// can.log's line, candump -x's direction flag appended: "(1702450000.123456) vcan0 123#DEADBEEF T\n"
-// (T: sent by the bridge, R: received), into `line` (cleared first).
-void can_log_line(std::int64_t stamp_us, const std::string& iface, const can::CanFrame& frame, bool received, std::string& line);
-// Its timestamp: "(1702450000.123456)".
-std::string candump_time(double wall_time_s);
-
 }  // namespace lauv::bridge

@@ -1,25 +1,11 @@
-// The candump -l reader: timestamps to the nanosecond, IDs, lengths, interfaces, and
-// malformed lines named by file:line.
+// The candump -l reader: timestamps to the nanosecond (parsed by can-defs/candump.h), IDs,
+// lengths, interfaces, and malformed lines named by file:line.
 #include "analysis/capture.h"
 
 #include <gtest/gtest.h>
 
 namespace lauv::bridge::analysis {
 namespace {
-
-TEST(CaptureTimestamp, ParsesToExactNanoseconds) {
-  std::int64_t t = 0;
-  ASSERT_TRUE(parse_timestamp_ns("1702450000.123456", t));
-  EXPECT_EQ(t, 1702450000123456000);
-  ASSERT_TRUE(parse_timestamp_ns("12.5", t));
-  EXPECT_EQ(t, 12500000000);
-  ASSERT_TRUE(parse_timestamp_ns("7", t));
-  EXPECT_EQ(t, 7000000000);
-  ASSERT_TRUE(parse_timestamp_ns("0.000000001", t));
-  EXPECT_EQ(t, 1);
-  EXPECT_FALSE(parse_timestamp_ns("0.0000000001", t));  // beyond nanoseconds
-  EXPECT_FALSE(parse_timestamp_ns("12345678901.0", t));  // beyond 10 digits of seconds
-}
 
 TEST(CaptureReader, ReadsStandardExtendedRemoteAndSkipsBlankAndComments) {
   const std::string text =

@@ -178,11 +178,5 @@ TEST(RunLogs, CanLogIsInStampOrderWithTheDirectionFlag) {
   }
 }
 
-TEST(RunLogs, CandumpLineIsUnchangedForFaultMarks) {
-  EXPECT_EQ(candump_line(1702450000.123456, "vcan0", frame(0x123, {0xDE, 0xAD, 0xBE, 0xEF})), "(1702450000.123456) vcan0 123#DEADBEEF\n");
-  EXPECT_EQ(candump_time(1702450000.9999996), "(1702450001.000000)");
-  EXPECT_EQ(candump_stamp_us(1702450000.5), 1702450000500000);
-}
-
 }  // namespace
 }  // namespace lauv::bridge

@@ -5,11 +5,11 @@
 #include <benchmark/benchmark.h>
 
 #include <string>
-
-#include <fmt/format.h>
+#include <vector>
 
 #include "analysis/capture.h"
 #include "analysis/capture_analysis.h"
+#include "candump.h"
 #include "dbc.h"
 
 namespace {
@@ -24,14 +24,15 @@ const lauv::can::Database& lauv_dbc() {
 // About `frames` lines: every periodic non-OBC message of the DBC at its cycle time, in time order.
 std::string synthetic_log(std::size_t frames) {
   struct Source {
-    std::uint32_t id;
+    lauv::can::CanFrame frame;
     long long period_us;
     long long next_us;
   };
   std::vector<Source> sources;
   for (const auto& m : lauv_dbc().messages()) {
     if (m.cycle_time_ms && *m.cycle_time_ms > 0 && m.transmitter != "OBC") {
-      sources.push_back({m.id, static_cast<long long>(*m.cycle_time_ms) * 1000, 0});
+      lauv::can::CanFrame frame{.id = m.id, .len = 8, .extended = m.extended, .remote = false, .data = {0x00, 0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77}};
+      sources.push_back({frame, static_cast<long long>(*m.cycle_time_ms) * 1000, 0});
     }
   }
   std::string text;
@@ -44,7 +45,8 @@ std::string synthetic_log(std::size_t frames) {
     }
     const long long jitter_us = static_cast<long long>(n % 3) - 1;
     const long long t_us = t0_us + next->next_us + jitter_us;
-    text += fmt::format("({}.{:06d}) vcan0 {:03X}#0011223344556677\n", t_us / 1000000, t_us % 1000000, next->id);
+    lauv::can::append_candump_line(t_us, "vcan0", next->frame, 0, text);
+    text += '\n';
     next->next_us += next->period_us;
   }
   return text;

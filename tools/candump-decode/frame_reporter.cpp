@@ -66,7 +66,7 @@ can::E2eReceiver& FrameReporter::receiver(std::string_view iface, const can::Mes
   return receivers_[key];
 }
 
-void FrameReporter::report(const LogLine& line, fmt::memory_buffer& out) {
+void FrameReporter::report(const can::CandumpLine& line, fmt::memory_buffer& out) {
   ++counts_.frames;
   const can::MessageDef* message = dbc_.find_message(line.frame.id, line.frame.extended);
   const char* e2e = nullptr;
@@ -105,7 +105,7 @@ void FrameReporter::write_value(const can::SignalDef& signal, const SignalFormat
 }
 
 // (ts) iface [T|R] Name Sig=value unit ... e2e=ok  |  (ts) iface [T|R] Name remote  |  (ts) iface [T|R] 123#DEAD unknown
-void FrameReporter::write_text(const LogLine& line, const can::MessageDef* message, const char* e2e, fmt::memory_buffer& out) const {
+void FrameReporter::write_text(const can::CandumpLine& line, const can::MessageDef* message, const char* e2e, fmt::memory_buffer& out) const {
   out.push_back('(');
   append(out, line.timestamp);
   append(out, ") ");
@@ -148,7 +148,7 @@ void FrameReporter::write_text(const LogLine& line, const can::MessageDef* messa
 }
 
 // {"t":..., "iface":..., ["direction":"T"|"R",] "id":..., "name":..., "signals":{...}, "e2e":"ok"}
-void FrameReporter::write_json(const LogLine& line, const can::MessageDef* message, const char* e2e, fmt::memory_buffer& out) const {
+void FrameReporter::write_json(const can::CandumpLine& line, const can::MessageDef* message, const char* e2e, fmt::memory_buffer& out) const {
   append(out, "{\"t\":");
   write_json_timestamp(line.timestamp, out);
   append(out, ",\"iface\":");

@@ -9,7 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "candump_line.h"
+#include "candump.h"
 #include "dbc.h"
 #include "e2e.h"
 
@@ -30,7 +30,7 @@ class FrameReporter {
   FrameReporter(const can::Database& dbc, Format format);
 
   // Appends one line (with '\n') for the frame.
-  void report(const LogLine& line, fmt::memory_buffer& out);
+  void report(const can::CandumpLine& line, fmt::memory_buffer& out);
   const DecodeCounts& counts() const { return counts_; }
 
  private:
@@ -42,8 +42,8 @@ class FrameReporter {
 
   can::E2eReceiver& receiver(std::string_view iface, const can::MessageDef& message);
   void write_value(const can::SignalDef& signal, const SignalFormat& format, const std::uint8_t* data, fmt::memory_buffer& out) const;
-  void write_text(const LogLine& line, const can::MessageDef* message, const char* e2e, fmt::memory_buffer& out) const;
-  void write_json(const LogLine& line, const can::MessageDef* message, const char* e2e, fmt::memory_buffer& out) const;
+  void write_text(const can::CandumpLine& line, const can::MessageDef* message, const char* e2e, fmt::memory_buffer& out) const;
+  void write_json(const can::CandumpLine& line, const can::MessageDef* message, const char* e2e, fmt::memory_buffer& out) const;
 
   const can::Database& dbc_;
   Format format_;

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "candump_line.h"
+#include "candump.h"
 #include "config/data_paths.h"
 #include "dbc.h"
 #include "frame_reporter.h"
@@ -32,20 +32,16 @@ struct Input {
   std::string name;  // for warnings
 };
 
-// A candump -l line is under 100 bytes: a longer one means the input is not a candump log
-// (a binary file, /dev/zero), and reading on would only fill the memory.
-constexpr std::size_t kMaxLineBytes = 4096;
-
 // Reads one line (without its '\n') into `line`; false at the end of the input. Throws at a
-// line longer than kMaxLineBytes.
+// line longer than can::kMaxCandumpLineBytes: the input is no candump log.
 bool read_line(std::FILE* file, const Input& input, std::uint64_t line_number, std::string& line) {
   line.clear();
   int c;
   while ((c = ::getc_unlocked(file)) != EOF) {
     if (c == '\n') return true;
-    if (line.size() == kMaxLineBytes)
+    if (line.size() == lauv::can::kMaxCandumpLineBytes)
       throw std::runtime_error(fmt::format("{}:{}: line longer than {} bytes: not a candump -l log", input.name, line_number,
-                                           kMaxLineBytes));
+                                           lauv::can::kMaxCandumpLineBytes));
     line += static_cast<char>(c);
   }
   return !line.empty();
@@ -55,25 +51,25 @@ bool read_line(std::FILE* file, const Input& input, std::uint64_t line_number, s
 std::uint64_t decode_stream(const Input& input, lauv::tools::FrameReporter& reporter, fmt::memory_buffer& out) {
   std::uint64_t line_number = 0;
   std::uint64_t malformed = 0;
-  lauv::tools::LogLine line;
+  lauv::can::CandumpLine line;
   std::string error;
   std::string text;
   while (read_line(input.file, input, line_number + 1, text)) {
     ++line_number;
-    switch (lauv::tools::parse_candump_line(text, line, error)) {
-      case lauv::tools::LineKind::kFrame:
+    switch (lauv::can::parse_candump_line(text, line, error)) {
+      case lauv::can::CandumpLineKind::kFrame:
         reporter.report(line, out);
         if (out.size() >= kFlushBytes) flush(out);
         break;
-      case lauv::tools::LineKind::kBlank:
+      case lauv::can::CandumpLineKind::kBlank:
         break;
-      case lauv::tools::LineKind::kErrorFrame:
+      case lauv::can::CandumpLineKind::kErrorFrame:
         flush(out);
         std::fflush(stdout);
         fmt::print(stderr, "{}:{}: note: an error frame (classes 0x{:X}), no message to decode\n", input.name, line_number,
                    line.frame.id);
         break;
-      case lauv::tools::LineKind::kMalformed:
+      case lauv::can::CandumpLineKind::kMalformed:
         ++malformed;
         flush(out);  // keep stdout and stderr in order on a terminal
         std::fflush(stdout);
