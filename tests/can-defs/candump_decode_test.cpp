@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "can_test_helpers.h"
+#include "candump.h"
 #include "dbc.h"
 #include "e2e.h"
 #include "run_command.h"
@@ -33,8 +34,9 @@ CanFrame sealed_euler(std::uint8_t counter) {
   return f;
 }
 
+// The timestamp as given: some tests write it padded or short, as other tools do.
 std::string log_line(const std::string& timestamp, const std::string& iface, const CanFrame& f) {
-  return fmt::format("({}) {} {:03X}#{}\n", timestamp, iface, f.id, test::hex(f.data, f.len));
+  return "(" + timestamp + ") " + iface + " " + candump_frame_text(f) + "\n";
 }
 
 class CandumpDecode : public ::testing::Test {
