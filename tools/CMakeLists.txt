@@ -8,18 +8,18 @@ if(LAUV_BUILD_BENCHMARKS)
   add_executable(lauv-bench-jitter bench/jitter_bench.cpp)
   target_compile_definitions(lauv-bench-jitter PRIVATE LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(lauv-bench-jitter PRIVATE lauv_bridge_analysis benchmark::benchmark)
-  # issue 6: the cost of the bridge measuring itself (with and without, per step).
+  # The cost of the bridge measuring itself (with and without, per step).
   add_executable(lauv-bench-step-timing bench/step_timing_bench.cpp)
   target_compile_definitions(lauv-bench-step-timing PRIVATE LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(lauv-bench-step-timing PRIVATE lauv_bridge_runtime benchmark::benchmark)
-  # issue 13: N vehicles in one ODE world, one step.
+  # N vehicles in one ODE world, one step.
   add_executable(lauv-bench-world bench/world_bench.cpp)
   target_compile_definitions(lauv-bench-world PRIVATE LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(lauv-bench-world PRIVATE lauv_bridge_config benchmark::benchmark)
-  # The UART byte pacer with a large queue, against the pacer before the hardening.
+  # The UART byte pacer with a large queue, against a deque-of-bytes pacer.
   add_executable(lauv-bench-byte-pacer bench/byte_pacer_bench.cpp)
   target_link_libraries(lauv-bench-byte-pacer PRIVATE lauv_bridge_runtime benchmark::benchmark)
-  # issue 10: the loop thread's cost per CAN frame logged into can.log.
+  # The loop thread's cost per CAN frame logged into can.log.
   add_executable(lauv-bench-can-log bench/can_log_bench.cpp)
   target_link_libraries(lauv-bench-can-log PRIVATE lauv_bridge_runtime benchmark::benchmark)
 endif()

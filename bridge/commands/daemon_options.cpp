@@ -69,7 +69,7 @@ CLI::Option* add_pacing_options(CLI::App& cmd, PacingArgs& args) {
                      "real time at F x the vehicle's pace, 0.1..100 (virtual time, twins' periods and byte pacing scale; "
                      "the on-board software must run at the same factor)")
           ->check(finite_in(0.1, 100.0, ""));
-  // issue 6 (timing): the OS side of real time (bridge/time/realtime_setup.h).
+  // The OS side of real time (bridge/time/realtime_setup.h).
   auto* rt_flag = cmd.add_flag("--rt", args.rt,
                                "real-time scheduling for bench HIL: SCHED_FIFO (--rt-priority) and mlockall; "
                                "a clear warning and the run goes on where the OS refuses");

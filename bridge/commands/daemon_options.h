@@ -29,7 +29,7 @@ struct DaemonArgs {
 
 struct PacingArgs {
   double speedup = 1.0;
-  bool rt = false;  // issue 6 (timing): SCHED_FIFO and mlockall
+  bool rt = false;  // SCHED_FIFO and mlockall
   int rt_priority = 80;
   std::optional<int> cpu;
 };

@@ -1,8 +1,8 @@
 // The UART byte pacer with a large queue: one push (a block due at a random time among the
 // waiting ones, the worst case for ordering) and one pop per iteration, the queue held at
-// N bytes. BytePacer (a multimap of blocks, O(log n) a push) against the pacer before the
-// hardening (a deque of bytes, every push re-timing all bytes after its insertion point),
-// kept here only to measure the difference.
+// N bytes. BytePacer (a multimap of blocks, O(log n) a push) against a deque of bytes whose
+// every push re-times all bytes after its insertion point (O(n)), kept here only to measure
+// the difference.
 // Run: build/bin/lauv-bench-byte-pacer [--benchmark_repetitions=5]
 #include <benchmark/benchmark.h>
 
@@ -16,9 +16,9 @@
 
 namespace {
 
-class LegacyBytePacer {  // bridge/transport/byte_pacer.cpp before the hardening
+class DequeBytePacer {  // the O(n) design BytePacer is measured against
  public:
-  explicit LegacyBytePacer(int baud) : byte_time_s_(10.0 / baud) {}
+  explicit DequeBytePacer(int baud) : byte_time_s_(10.0 / baud) {}
   void push(const std::uint8_t* bytes, std::size_t n, double t_send_s) {
     std::size_t at = queue_.size();
     for (std::size_t i = 1; i < queue_.size(); ++i)
@@ -93,7 +93,7 @@ void BM_PushPop(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK_TEMPLATE(BM_PushPop, lauv::bridge::BytePacer)->RangeMultiplier(10)->Range(100, 1000000);
-BENCHMARK_TEMPLATE(BM_PushPop, LegacyBytePacer)->RangeMultiplier(10)->Range(100, 100000);
+BENCHMARK_TEMPLATE(BM_PushPop, DequeBytePacer)->RangeMultiplier(10)->Range(100, 100000);
 
 // The Keller echo of a garbage burst: one-byte blocks pushed at the same time behind a full
 // queue (the capped pacer drops them in O(1); the legacy one appends and re-times nothing).

@@ -1,4 +1,4 @@
-// The loop thread's cost of logging one CAN frame into can.log (issue 10: logs off the loop):
+// The loop thread's cost of logging one CAN frame into can.log (the logs are written off the loop):
 // RunLogs::can_frame for every frame and RunLogs::flush after every 16 (a wake's or a receive
 // batch's worth), timed with the calling thread's CPU clock, so the writer thread's write()
 // calls (and the kernel's page-cache work) are not counted unless the loop makes them itself.

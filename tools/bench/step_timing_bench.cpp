@@ -1,4 +1,4 @@
-// The cost of the bridge measuring itself (issue 6: < 1 us per step): the physics step alone
+// The cost of the bridge measuring itself (the goal: < 1 us per step): the physics step alone
 // and with the instrumentation the runner's wake() adds around each step (two CLOCK_MONOTONIC
 // reads, StepTimingRecorder::record_step, begin/end of the wake), plus the instrumentation
 // alone, a frame send record and the status line's p99.
