@@ -251,8 +251,9 @@ TEST(RunFolder, ACrashedRunIsRecognisedAndItsPtySymlinksCleaned) {
   EXPECT_EQ(daemon.stop(SIGKILL), -1);
   EXPECT_TRUE(fs::exists(run + "/run.lock"));
   EXPECT_FALSE(fs::exists(run + "/summary.json"));
+  // Its pty went with the daemon (the link dangles, unless another process has already been
+  // given the same /dev/pts number: not asserted, the suite runs tests side by side).
   ASSERT_TRUE(fs::is_symlink(tty + "/broom"));
-  EXPECT_FALSE(fs::exists(tty + "/broom"));  // dangling: its pty went with the daemon
   // ctl and the next run say what the folder holds.
   const CommandResult ctl = run_command(fmt::format("'{}' ctl --run-dir '{}' status", binary_path("lauv-hil"), run));
   EXPECT_EQ(ctl.exit_code, 3);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Runs inside `with-vcan -i vcan0`: a 4-s real-time run of the bridge on vcan0 while cansend
-# puts 5 frames on the bus; the run's can.log (candump -l lines with candump -x's direction
+# Runs inside `with-vcan -i vcan0`: a real-time run of the bridge on vcan0 (at least 4 s, until
+# it has received the 5 frames cansend puts on the bus, then SIGINT: a clean stop); the run's can.log (candump -l lines with candump -x's direction
 # flag: T sent by the bridge, R received) is in time order and read back by can-utils'
 # log2asc and python-can (when installed) with the same frames and directions, and by the
 # project's own `lauv-hil jitter` without a bad line.
@@ -13,8 +13,7 @@ command -v log2asc >/dev/null || fail "log2asc not found (package can-utils; too
 
 dir=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$dir"' EXIT
-"$lauv_hil" run --config "$config" --can vcan0 --realtime --duration 4 --quiet --control none --log-dir "$dir/run" \
-  >"$dir/bridge.out" 2>&1 &
+"$lauv_hil" run --config "$config" --can vcan0 --realtime --quiet --log-dir "$dir/run" >"$dir/bridge.out" 2>&1 &
 bridge=$!
 # The bridge is up once its own frames reach can.log (the reorder window holds them ~1 s).
 has_lines() { [[ -s $dir/run/can.log ]]; }
@@ -22,6 +21,18 @@ wait_for 60 has_lines || fail "no can.log lines: $(<"$dir/bridge.out")"
 # 01E/01F: in the on-board computer's block (the bridge's receive filter), no message of the DBC.
 for data in 01 0203 040506 DEADBEEF 1122334455667788; do cansend vcan0 "01E#$data"; done
 cansend vcan0 1F334455#CAFE  # extended: not in the filter, never received
+# A loaded machine (UML starts each cansend slowly) must not cut the run short: stop once the
+# bridge counted the five frames and ran 4 s of virtual time.
+received_all() {
+  local s
+  s=$("$lauv_hil" ctl --run-dir "$dir/run" status 2>/dev/null) || return 1
+  grep -q '"rx_frames": *5[,}]' <<<"$s" || return 1
+  local t
+  t=$(grep -o '"t_sim_s": *[0-9.eE+-]*' <<<"$s" | head -n 1 | sed 's/.*: *//')
+  [[ -n $t ]] && awk -v t="$t" 'BEGIN { exit !(t >= 4.0) }'
+}
+wait_for 120 received_all || fail "the bridge did not count 5 frames: $("$lauv_hil" ctl --run-dir "$dir/run" status 2>&1)"
+kill -INT "$bridge"
 status=0
 wait "$bridge" || status=$?
 expect_eq "bridge exit status" 0 "$status"
