@@ -26,7 +26,9 @@ add_library(lauv_bridge_config STATIC
   config/world_config.cpp
   config/runtime_dir.cpp
   config/geomagnetic_field.cpp
+  config/device_wiring.cpp
   devices/device_registry.cpp
+  devices/device_table.cpp
 )
 target_include_directories(lauv_bridge_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_bridge_config PUBLIC lauv_sim_core lauv_firmware_shim lauv_yaml_guard lauv_data_paths yaml-cpp fmt::fmt

@@ -21,12 +21,12 @@
 #include "log_text.h"
 #include "lauv_version.h"
 #include "logging/run_folder.h"
+#include "runtime/exit_status.h"
 
-namespace {
-constexpr int kExitRuntimeError = 1;
-constexpr int kExitBadArguments = 2;
-constexpr int kExitDiverged = 4;
-}  // namespace
+using lauv::bridge::kExitBadArguments;
+using lauv::bridge::kExitDiverged;
+using lauv::bridge::kExitOk;
+using lauv::bridge::kExitRuntimeError;
 
 int main(int argc, char** argv) {
   // A write to a pipe or FIFO whose reader quit (--pcap into tshark) is EPIPE, reported and
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", lauv::version_line("lauv-hil"));
   app.footer("Exit status: 0 ok, 1 runtime error, 2 bad config or arguments, 3 no equilibrium, 4 diverged, "
              "5 a CAN interface or serial line cannot be opened (ctl: see lauv-hil ctl --help).");
-  int exit_code = 0;
+  int exit_code = kExitOk;
   lauv::bridge::add_trim_command(app, exit_code);
   lauv::bridge::add_sim_command(app, exit_code);
   lauv::bridge::add_config_command(app, exit_code);
@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     // CLI11's own codes (105, 106, 109, ...) are one class for scripts: bad arguments.
     // Help and --version are its "errors" with code 0.
     const int cli11_code = app.exit(e);
-    return cli11_code == 0 ? 0 : kExitBadArguments;
+    return cli11_code == 0 ? kExitOk : kExitBadArguments;
   } catch (const lauv::bridge::ConfigError& e) {
     fmt::print(stderr, "config error: {}\n", e.what());
     return kExitBadArguments;

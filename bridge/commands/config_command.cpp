@@ -7,6 +7,7 @@
 
 #include "config/bridge_config.h"
 #include "config/world_config.h"
+#include "runtime/exit_status.h"
 
 namespace lauv::bridge {
 
@@ -30,8 +31,8 @@ void add_config_command(CLI::App& app, int& exit_code) {
       const WorldConfig world = load_world_config(opt->check);
       fmt::print("{}: ok (a world of {} vehicles)\n", opt->check, world.vehicles.size());
       for (const auto& v : world.vehicles)
-        fmt::print("  {}: {}, devices on {}{}\n", v.name, v.config.simulation.vehicle.name, v.config.devices_on,
-                   v.config.devices_on == "serial" ? " (ptys in " + v.config.serial.tty_dir + ")" : " (" + v.config.can.interface + ")");
+        fmt::print("  {}: {}, devices on {}{}\n", v.name, v.config.simulation.vehicle.name, to_string(v.config.devices_on),
+                   v.config.devices_on == DevicesOn::kSerial ? " (ptys in " + v.config.serial.tty_dir + ")" : " (" + v.config.can.interface + ")");
     } else if (!opt->check.empty()) {
       const BridgeConfig bridge = load_bridge_config(opt->check);
       const SimulationConfig& c = bridge.simulation;
@@ -39,7 +40,7 @@ void add_config_command(CLI::App& app, int& exit_code) {
       // The chain of extends as read, each file once.
       if (bridge.files.size() > 1) fmt::print("extends: {}\n", fmt::join(bridge.files, " -> "));
     }
-    exit_code = 0;
+    exit_code = kExitOk;
   });
 }
 

@@ -87,7 +87,7 @@ void apply_pacing_options(const PacingArgs& args, const WorldConfig& world, RunO
   if (args.speedup > 1.0)
     for (const auto& v : world.vehicles)
       for (const DeviceEntry* e : wired_devices(v.config))
-        if (e->bus == DeviceBus::kSerial && e->serial_wiring(v.config).link == "serial")
+        if (e->bus == DeviceBus::kSerial && e->serial_wiring(v.config).link == SerialLinkKind::kSerial)
           throw CLI::ValidationError("--speedup",
                                      fmt::format("{} needs every serial line to run {} x faster, but {} is a real UART "
                                                  "(serial.devices.{}.link: serial, {}) at its baud rate; use a pty or tcp link, or "

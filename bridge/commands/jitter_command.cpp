@@ -14,6 +14,7 @@
 #include "analysis/period_plots.h"
 #include "analysis/timing_file.h"
 #include "dbc.h"
+#include "runtime/exit_status.h"
 
 namespace lauv::bridge {
 namespace {
@@ -135,13 +136,13 @@ void add_jitter_command(CLI::App& app, int& exit_code) {
       } else {
         report_capture(*opt);
       }
-      exit_code = 0;
+      exit_code = kExitOk;
     } catch (const ArgumentError& e) {
       fmt::print(stderr, "lauv-hil jitter: {}\n", e.what());
-      exit_code = 2;
+      exit_code = kExitBadArguments;
     } catch (const std::exception& e) {
       fmt::print(stderr, "lauv-hil jitter: {}\n", e.what());
-      exit_code = 1;
+      exit_code = kExitRuntimeError;
     }
   });
 }

@@ -16,13 +16,12 @@
 #include "dbc.h"
 #include "devices/device_registry.h"
 #include "runtime/hil_runner.h"
+#include "runtime/exit_status.h"
 #include "runtime/replay_schedule.h"
 
 namespace lauv::bridge {
 namespace {
 
-constexpr int kExitRuntimeError = 1;
-constexpr int kExitBadArguments = 2;
 
 struct Options {
   std::string input;
@@ -58,7 +57,7 @@ int replay(const Options& opt) {
   BridgeConfig config = load_bridge_config(resolve_config_argument(opt.config), overrides);
   if (!opt.can.empty()) config.can.interface = opt.can;
   if (opt.seed) config.simulation.seed = *opt.seed;
-  if (config.devices_on == "serial")
+  if (config.devices_on == DevicesOn::kSerial)
     throw ReplayError("the config's devices_on is 'serial': replay puts frames on the CAN bus (devices_on: can or both)");
 
   const can::Database dbc = can::Database::load_file(config.can.dbc_path);

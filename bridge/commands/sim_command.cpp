@@ -19,13 +19,13 @@
 #include "config/data_paths.h"
 #include "config/simulation_config.h"
 #include "physics_world.h"
+#include "runtime/exit_status.h"
 #include "vehicle_simulation.h"
 
 namespace lauv::bridge {
 
 namespace {
 using sim::kDegPerRad;
-constexpr int kExitDiverged = 4;
 // Bounds of the command line's inputs: well past the LAUV's own limits (fins stop at their
 // max_angle, the motor at max_rpm), within what the physics integrates.
 constexpr double kMaxFinCommand_rad = std::numbers::pi / 2;
@@ -197,7 +197,7 @@ void add_sim_command(CLI::App& app, int& exit_code) {
                  s.position_ned_m.x(), s.position_ned_m.y(), s.euler.phi_rad * kDegPerRad,
                  s.euler.theta_rad * kDegPerRad, s.euler.psi_rad * kDegPerRad, s.thrust_N);
     }
-    exit_code = 0;
+    exit_code = kExitOk;
   });
 }
 

@@ -5,6 +5,8 @@
 
 #include <cstring>
 
+#include "runtime/exit_status.h"
+
 namespace lauv::bridge {
 namespace {
 
@@ -25,7 +27,7 @@ void stop_during_startup(int signal_number) {
   write_to_stderr(g_startup_stop_prefix);
   write_to_stderr(signal_number == SIGINT ? "SIGINT" : signal_number == SIGTERM ? "SIGTERM" : "SIGHUP");
   write_to_stderr(" before the run started (while loading its config and inputs): stopped, nothing written\n");
-  ::_exit(0);
+  ::_exit(kExitOk);
 }
 
 }  // namespace

@@ -13,13 +13,13 @@
 #include "commands/cli_checks.h"
 #include "config/data_paths.h"
 #include "config/simulation_config.h"
+#include "runtime/exit_status.h"
 #include "trim.h"
 
 namespace lauv::bridge {
 
 namespace {
 using sim::kDegPerRad;
-constexpr int kExitNoEquilibrium = 3;
 
 struct TrimOptions {
   std::string config;  // empty: the shipped config/lauv.yaml (data_paths.h)
@@ -55,7 +55,7 @@ int fit_thrust(const sim::TrimSolver& solver, const std::string& spec) {
       !good(rpm[0], u[0]) || !good(rpm[1], u[1])) {
     fmt::print(stderr, "error: --fit-thrust expects RPM1:U1,RPM2:U2 with two different speeds in (0, 100000] rpm and "
                        "surges in [0.05, 5] m/s, e.g. 900:1.0,1150:1.3\n");
-    return 2;
+    return kExitBadArguments;
   }
   double thrust[2];
   for (int i = 0; i < 2; ++i) {
@@ -73,7 +73,7 @@ int fit_thrust(const sim::TrimSolver& solver, const std::string& spec) {
   fmt::print("# straight-flight thrust from trim (delta_s = 0): {} rpm -> u {} m/s needs {:.5f} N; {} rpm -> u {} m/s needs {:.5f} N\n",
              rpm[0], u[0], thrust[0], rpm[1], u[1], thrust[1]);
   fmt::print("thrust_k2_N_per_rpm2: {:.6e}\nthrust_k1_N_per_rpm: {:.6e}\n", k2, k1);
-  return 0;
+  return kExitOk;
 }
 }  // namespace
 
@@ -129,7 +129,7 @@ void add_trim_command(CLI::App& app, int& exit_code) {
                  p.delta_s_rad, p.z_G_m, p.x_prop_N, p.u_m_s, p.w_m_s, p.theta_rad * kDegPerRad, p.zdot_m_s,
                  fmt::join(poles, ", "));
     }
-    exit_code = 0;
+    exit_code = kExitOk;
   });
 }
 

@@ -15,15 +15,16 @@ ParamSchema& serial_wiring_section(ParamSchema& devices, const std::string& key,
                                    SerialDeviceWiring& w) {
   ParamSchema& s = devices.section(key, description, true);
   s.boolean("enabled", &w.enabled, "the twin is on its link").defaulted(w.enabled ? "true" : "false");
-  s.text("link", &w.link, "how the on-board side reaches it", {"pty", "serial", "tcp"}).defaulted(w.link);
+  s.word("link", serial_link_words(), [&w](size_t i) { w.link = static_cast<SerialLinkKind>(i); }, "how the on-board side reaches it")
+      .defaulted(to_string(w.link));
   s.text("path", &w.path, "pty: symlink (relative: under serial.tty_dir); serial: the port's device").defaulted(w.path);
   s.number("baud", &w.baud, 0, 4e6, "bit/s", "line speed (byte pacing); 0: the device's default").defaulted(fmt::format("{}", w.baud));
   s.text("tcp_address", &w.tcp_address, "tcp: address to listen on (loopback by default)").defaulted(w.tcp_address);
   s.number("tcp_port", &w.tcp_port, 0, 65535, "", "tcp: port to listen on (0: one the kernel picks, printed and logged)")
       .defaulted(fmt::format("{}", w.tcp_port));
-  s.text("tcp_clients", &w.tcp_clients, "tcp: a second client while one is connected is refused or replaces it",
-         {"refuse", "replace"})
-      .defaulted(w.tcp_clients);
+  s.word("tcp_clients", tcp_clients_words(), [&w](size_t i) { w.tcp_clients = static_cast<TcpClients>(i); },
+         "tcp: a second client while one is connected is refused or replaces it")
+      .defaulted(to_string(w.tcp_clients));
   s.boolean("tcp_allow_remote", &w.tcp_allow_remote,
             "tcp: allow a non-loopback tcp_address (anyone who reaches it drives the device: no authentication)")
       .defaulted(w.tcp_allow_remote ? "true" : "false");
@@ -32,23 +33,22 @@ ParamSchema& serial_wiring_section(ParamSchema& devices, const std::string& key,
 
 ParamSchema bridge_schema(BridgeConfig& c) {
   ParamSchema root = simulation_schema(c.simulation);
-  root.text("devices_on", &c.devices_on,
-            "which twins lauv-hil run puts on the wire (both: each device's `enabled` flag picks its bus)",
-            {"can", "serial", "both"})
-      .defaulted(c.devices_on);
+  root.word("devices_on", devices_on_words(), [&c](size_t i) { c.devices_on = static_cast<DevicesOn>(i); },
+            "which twins lauv-hil run puts on the wire (both: each device's `enabled` flag picks its bus)")
+      .defaulted(to_string(c.devices_on));
   ParamSchema& serial = root.section("serial", "the real LAUV's serial devices (lauv-hil run with devices_on: serial)", true);
   serial.text("tty_dir", &c.serial.tty_dir, "folder of the pty symlinks").defaulted(c.serial.tty_dir);
   ParamSchema& sd = serial.section("devices", "per-device link and firmware parameters (all optional)", true);
-  // Each device's section from the device registry (one entry per twin).
+  // Each device's section from the device registry (one row per twin).
   for (const auto& device : device_registry())
-    if (device.bus == DeviceBus::kSerial) device.add_schema(sd, device, c);
+    if (device.bus == DeviceBus::kSerial) device.add_schema(sd, c);
   ParamSchema& can = root.section("can", "the CAN bus and the device twins on it (lauv-hil run)", true);
   can.text("interface", &c.can.interface, "SocketCAN interface (vcan0, can0, ...)").defaulted(c.can.interface);
   can.text("dbc", &c.can.dbc_path, "bus definition; a relative path is from the folder of the file naming it")
       .defaulted("the project's can-defs/lauv.dbc");
   ParamSchema& devices = can.section("devices", "per-device firmware parameters (all optional)", true);
   for (const auto& device : device_registry())
-    if (device.bus == DeviceBus::kCan) device.add_schema(devices, device, c);
+    if (device.bus == DeviceBus::kCan) device.add_schema(devices, c);
   return root;
 }
 

@@ -2,9 +2,11 @@
 // schema keys with their defaults, and a serial device's link keys.
 #pragma once
 
+#include <string>
+
 #include <fmt/format.h>
 
-#include "config/bridge_config.h"
+#include "config/device_wiring.h"
 #include "config/param_schema.h"
 
 namespace lauv::bridge {
@@ -24,25 +26,9 @@ class SchemaVisitor {
   ParamSchema& schema_;
 };
 
-// A CAN device's section: the twin's own declared parameters.
-template <class Params>
-void can_device_section(ParamSchema& devices, const std::string& key, const std::string& description, Params& params) {
-  ParamSchema& section = devices.section(key, description, true);
-  SchemaVisitor visitor(section);
-  params.visit(visitor);
-}
-
-// A serial device's link keys (enabled, link, path, baud, tcp_*).
+// A serial device's section with its link keys (enabled, link, path, baud, tcp_*); the twin's
+// own parameters follow in it.
 ParamSchema& serial_wiring_section(ParamSchema& devices, const std::string& key, const std::string& description,
                                    SerialDeviceWiring& wiring);
-
-// A serial device's section: its link, then the twin's own declared parameters.
-template <class Params>
-void serial_device_section(ParamSchema& devices, const std::string& key, const std::string& description,
-                           SerialDeviceWiring& wiring, Params& params) {
-  ParamSchema& s = serial_wiring_section(devices, key, description, wiring);
-  SchemaVisitor visitor(s);
-  params.visit(visitor);
-}
 
 }  // namespace lauv::bridge

@@ -119,15 +119,49 @@ ParamSchema& ParamSchema::boolean(const std::string& key, bool* target, const st
   return *this;
 }
 
-ParamSchema& ParamSchema::text(const std::string& key, std::string* target, const std::string& description,
-                               std::vector<std::string> allowed) {
+ParamSchema& ParamSchema::number(const std::string& key, int* target, double min, double max, const std::string& unit,
+                                 const std::string& description) {
+  add(key, fmt::format("number [{}] in [{}, {}]: {}", unit, min, max, description)).apply =
+      [=](const YAML::Node& n, const std::string& file, const std::string& path) {
+        *target = static_cast<int>(checked_number(n, file, path, min, max, unit));
+      };
+  return *this;
+}
+
+namespace {
+std::string text_summary(const std::string& description, const std::vector<std::string>& allowed) {
   std::string summary = "text: " + description;
   if (!allowed.empty()) summary += fmt::format(" (one of: {})", fmt::join(allowed, ", "));
-  add(key, summary).apply = [=](const YAML::Node& n, const std::string& file, const std::string& path) {
+  return summary;
+}
+
+// The index of `v` in `allowed` (any text when the list is empty: 0).
+size_t allowed_index(const std::string& v, const std::vector<std::string>& allowed, const YAML::Node& n,
+                     const std::string& file, const std::string& path) {
+  if (allowed.empty()) return 0;
+  const auto found = std::find(allowed.begin(), allowed.end(), v);
+  if (found == allowed.end())
+    throw ConfigError(file, line_of(n), path, fmt::format("'{}' is not one of: {}", v, fmt::join(allowed, ", ")));
+  return static_cast<size_t>(found - allowed.begin());
+}
+}  // namespace
+
+ParamSchema& ParamSchema::text(const std::string& key, std::string* target, const std::string& description,
+                               std::vector<std::string> allowed) {
+  add(key, text_summary(description, allowed)).apply = [=](const YAML::Node& n, const std::string& file,
+                                                          const std::string& path) {
     const auto v = scalar_as<std::string>(n, file, path, "text");
-    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end())
-      throw ConfigError(file, line_of(n), path, fmt::format("'{}' is not one of: {}", v, fmt::join(allowed, ", ")));
+    allowed_index(v, allowed, n, file, path);
     *target = v;
+  };
+  return *this;
+}
+
+ParamSchema& ParamSchema::word(const std::string& key, std::vector<std::string> allowed, std::function<void(size_t)> select,
+                               const std::string& description) {
+  add(key, text_summary(description, allowed)).apply = [=](const YAML::Node& n, const std::string& file,
+                                                          const std::string& path) {
+    select(allowed_index(scalar_as<std::string>(n, file, path, "text"), allowed, n, file, path));
   };
   return *this;
 }

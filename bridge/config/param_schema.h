@@ -23,11 +23,19 @@ class ParamSchema {
   // (e.g. degrees in the file, radians inside).
   ParamSchema& number(const std::string& key, double* target, double min, double max, const std::string& unit,
                       const std::string& description, double scale = 1.0);
+  // The same keys, checks and errors as the double form, for a count the code keeps whole (a
+  // baud rate): the value is truncated toward zero as a cast would.
+  ParamSchema& number(const std::string& key, int* target, double min, double max, const std::string& unit,
+                      const std::string& description);
   ParamSchema& integer(const std::string& key, int* target, int min, int max, const std::string& description);
   ParamSchema& unsigned64(const std::string& key, std::uint64_t* target, const std::string& description);
   ParamSchema& boolean(const std::string& key, bool* target, const std::string& description);
   ParamSchema& text(const std::string& key, std::string* target, const std::string& description,
                     std::vector<std::string> allowed = {});
+  // One of a fixed list of words, read, checked and described exactly as text() with that list;
+  // select(i) is called with the index of the word found (an enum's value, words in its order).
+  ParamSchema& word(const std::string& key, std::vector<std::string> allowed, std::function<void(size_t)> select,
+                    const std::string& description);
   // One of a fixed list of words; select(i) is called with the index of the word found.
   ParamSchema& choice(const std::string& key, std::vector<std::string> allowed, std::function<void(size_t)> select,
                       const std::string& description);

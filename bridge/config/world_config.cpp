@@ -7,6 +7,7 @@
 
 #include "config/config_error.h"
 #include "config/param_schema.h"
+#include "micromodem_twin.h"  // MicroModemParams: a vehicle's modem address
 
 namespace lauv::bridge {
 
@@ -66,8 +67,8 @@ void check_wiring(const WorldConfig& w, const std::string& file, const std::vect
   std::map<long, std::string> modem_owner;
   for (std::size_t i = 0; i < w.vehicles.size(); ++i) {
     const auto& v = w.vehicles[i];
-    const bool on_can = v.config.devices_on == "can" || v.config.devices_on == "both";
-    const bool on_serial = v.config.devices_on == "serial" || v.config.devices_on == "both";
+    const bool on_can = wires_can(v.config.devices_on);
+    const bool on_serial = wires_serial(v.config.devices_on);
     if (on_can) {
       auto [it, fresh] = can_owner.emplace(v.config.can.interface, v.name);
       if (!fresh)
@@ -80,8 +81,8 @@ void check_wiring(const WorldConfig& w, const std::string& file, const std::vect
       if (!fresh)
         throw ConfigError(file, lines[i], "serial.tty_dir",
                           fmt::format("vehicles '{}' and '{}' both put their ptys in {}", it->second, v.name, v.config.serial.tty_dir));
-      if (v.config.serial.umodem.enabled) {
-        const long address = std::lround(v.config.serial.umodem_params.address);
+      if (v.config.devices.link("serial/umodem").enabled) {
+        const long address = std::lround(v.config.devices.params<shim::MicroModemParams>("serial/umodem").address);
         auto [m, fresh_address] = modem_owner.emplace(address, v.name);
         if (!fresh_address)
           throw ConfigError(file, lines[i], "serial.devices.umodem.address",

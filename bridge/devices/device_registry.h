@@ -1,15 +1,18 @@
 // Every device twin lauv-hil can put on a wire, in one table: its id (`bus/key`), where its
 // parameters are in the config, how it is built, its seed stream, its DBC node or default
-// baud, and the short names users give it. The config schema, the runner's wiring, the
-// fault targets, `ctl devices`, the seeds and the serial log names all read this table, so
-// adding a twin is one entry here.
+// baud, and the short names users give it. The config schema and defaults, the runner's
+// wiring, the fault targets, `ctl devices`, the seeds and the serial log names all read this
+// table, so adding a twin is its own files and one row here (device_registry.cpp).
 #pragma once
 
+#include <any>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "devices/device_id.h"
 
 namespace lauv::can {
 class Database;
@@ -23,15 +26,29 @@ class EventSink;
 namespace lauv::bridge {
 
 struct BridgeConfig;
+struct DeviceSettings;
 struct SerialDeviceWiring;
 class ParamSchema;
 
 enum class DeviceBus { kCan, kSerial };
 const char* to_string(DeviceBus bus);  // "can", "serial"
 
+// What a row does with its twin's Params type, made once per twin by a per-bus template
+// (device_registry.cpp): `params` is the row's DeviceSettings::params, holding that type.
+struct DeviceRowBuilders {
+  std::any (*default_params)() = nullptr;
+  void (*add_params)(ParamSchema& section, std::any& params) = nullptr;
+  bool (*params_enabled)(const std::any& params) = nullptr;  // CAN: the twin's own `enabled`
+  std::unique_ptr<shim::CanDeviceTwin> (*can)(const can::Database& dbc, const std::any& params, const BridgeConfig& config,
+                                              std::uint64_t seed, shim::EventSink* events) = nullptr;
+  std::unique_ptr<shim::SerialTwin> (*serial)(const std::any& params, const BridgeConfig& config, std::uint64_t seed,
+                                              shim::EventSink* events) = nullptr;
+};
+
 struct DeviceEntry {
-  std::string id;  // "can/ahrs", "serial/umodem": unique, what logs and replies name
-  DeviceBus bus;
+  DeviceId device{0};  // its row: what the wiring resolves the id text to
+  std::string id;      // "can/ahrs", "serial/umodem": unique, what logs and replies name
+  DeviceBus bus = DeviceBus::kCan;
   std::string key;          // the id's second half (serial: also the log files' name, serial-<key>.log)
   std::string config_key;   // its section's key: "motor_controller" (under can.devices), "umodem"
   std::string config_path;  // "can.devices.motor_controller", "serial.devices.umodem" (the keys users have)
@@ -40,21 +57,25 @@ struct DeviceEntry {
   std::string seed_stream;  // sim::derive_seed(run seed, this); empty: the twin draws no random numbers
   std::string dbc_node;     // CAN: its node in the DBC (BO_), e.g. "MCU"; serial: empty
   int default_baud = 0;     // serial: the device's own line speed (what `baud: 0` means); CAN: 0
+  int config_baud = 0;      // serial: the config's default `baud` (the device's own but for the GPS)
   // Short names accepted wherever a user names a device (fault targets, ctl): never another
   // entry's id. Two entries may share one only across buses (`ahrs`: can/ahrs and serial/ahrs);
   // it then names whichever of them is wired, and is refused when both are.
   std::vector<std::string> short_names;
+  DeviceRowBuilders build;
 
-  // The entry's config section (under can.devices / serial.devices), bound to `config`.
-  void (*add_schema)(ParamSchema& devices_section, const DeviceEntry& self, BridgeConfig& config) = nullptr;
-  bool (*enabled)(const BridgeConfig& config) = nullptr;
-  // CAN twins (bus kCan): built on the DBC with the seed derived from seed_stream.
-  std::unique_ptr<shim::CanDeviceTwin> (*make_can)(const can::Database& dbc, const BridgeConfig& config, std::uint64_t seed,
-                                                   shim::EventSink* events) = nullptr;
-  // Serial twins (bus kSerial): the link section (serial.devices.<key>) and the twin.
-  const SerialDeviceWiring& (*serial_wiring)(const BridgeConfig& config) = nullptr;
-  std::unique_ptr<shim::SerialTwin> (*make_serial)(const BridgeConfig& config, std::uint64_t seed,
-                                                   shim::EventSink* events) = nullptr;
+  // Its defaults: the twin's default Params, and a serial device's line (a pty named after its
+  // key, at config_baud).
+  DeviceSettings default_settings() const;
+  // Its config section (under can.devices / serial.devices), bound to `config`.
+  void add_schema(ParamSchema& devices_section, BridgeConfig& config) const;
+  bool enabled(const BridgeConfig& config) const;
+  // Serial devices: the link section (serial.devices.<key>).
+  const SerialDeviceWiring& serial_wiring(const BridgeConfig& config) const;
+  // The twin, built from its section, with the seed derived from seed_stream.
+  std::unique_ptr<shim::CanDeviceTwin> make_can(const can::Database& dbc, const BridgeConfig& config, std::uint64_t seed,
+                                                shim::EventSink* events) const;
+  std::unique_ptr<shim::SerialTwin> make_serial(const BridgeConfig& config, std::uint64_t seed, shim::EventSink* events) const;
 
   // The twin's seed for a run seed (today's stream names: same seed, same run).
   std::uint64_t seed_for(std::uint64_t run_seed) const;
@@ -63,11 +84,12 @@ struct DeviceEntry {
 
 // All entries: the CAN twins, then the serial twins, each in wiring order.
 const std::vector<DeviceEntry>& device_registry();
+const DeviceEntry& device_entry(DeviceId id);
 const DeviceEntry* find_device(std::string_view id);  // by id only
 // The entry of a built twin (by its bus and the name it calls itself); nullptr: not registered.
 const DeviceEntry* device_of_twin(DeviceBus bus, std::string_view twin_name);
-// The id of a built twin: what the runner passes to the fault engine. Throws std::logic_error
-// for a twin that is not in the registry.
+// The id of a built twin, for the wiring (a run keeps the DeviceId beside the twin). Throws
+// std::logic_error for a twin that is not in the registry.
 const std::string& can_device_id(const shim::CanDeviceTwin& twin);
 const std::string& serial_device_id(const shim::SerialTwin& twin);
 

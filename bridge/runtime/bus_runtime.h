@@ -13,6 +13,7 @@
 
 #include "can_twin.h"  // shim::EventSink
 #include "device_world.h"
+#include "devices/device_id.h"
 
 namespace lauv::bridge {
 
@@ -29,7 +30,8 @@ inline constexpr double kNothingDue_s = std::numeric_limits<double>::infinity();
 class DeviceWorldSource {
  public:
   virtual ~DeviceWorldSource() = default;
-  virtual shim::DeviceWorld world_for(const std::string& device) = 0;
+  // kNoDevice: the physics' truth with no device's faults on it.
+  virtual shim::DeviceWorld world_for(std::optional<DeviceId> device) = 0;
   // A twin took input at t_s (virtual): whatever it did to the set-points holds from t_s on.
   virtual void input_taken(double t_s) = 0;
   // Called by a runtime after its handler did something that may move the earliest deadline.
@@ -76,9 +78,9 @@ class BusRuntime {
 
   // Faults and control.
   virtual void describe_devices(FaultRunInfo& info) = 0;
-  virtual bool reset_device(const std::string& device, double t_s) = 0;  // false: not here
+  virtual bool reset_device(DeviceId device, double t_s) = 0;  // false: not here
   // nullopt: not a device of this runtime; false: its protocol has no such error reply.
-  virtual std::optional<bool> set_error_reply(const std::string& /*device*/, std::optional<int> /*code*/) {
+  virtual std::optional<bool> set_error_reply(DeviceId /*device*/, std::optional<int> /*code*/) {
     return std::nullopt;
   }
 

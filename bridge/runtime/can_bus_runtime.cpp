@@ -39,10 +39,12 @@ CanBusRuntime::~CanBusRuntime() = default;
 void CanBusRuntime::build_twins(const BridgeConfig& config) {
   // The CAN entries of the device registry that this run wires, in its order.
   for (const DeviceEntry* device : wired_devices(config))
-    if (device->bus == DeviceBus::kCan)
+    if (device->bus == DeviceBus::kCan) {
       twins_.push_back(device->make_can(dbc_, config, device->seed_for(config.simulation.seed), &context_.events));
-  for (auto& twin : twins_)
-    for (std::uint32_t id : twin->subscribed_ids()) routes_[id].push_back(twin.get());
+      twin_ids_.push_back(device->device);
+    }
+  for (std::size_t i = 0; i < twins_.size(); ++i)
+    for (std::uint32_t id : twins_[i]->subscribed_ids()) routes_[id].push_back({twins_[i].get(), twin_ids_[i]});
 
   // The on-board computer's block of 16 IDs, from the IDs it transmits in the DBC.
   bool any = false;
@@ -139,9 +141,9 @@ void CanBusRuntime::close() {
 }
 
 void CanBusRuntime::power_on(double step_s) {
-  for (auto& twin : twins_) {
-    shim::DeviceWorld w = context_.world.world_for(can_device_id(*twin));
-    twin->advance(0.0, step_s, w, *this);
+  for (std::size_t i = 0; i < twins_.size(); ++i) {
+    shim::DeviceWorld w = context_.world.world_for(twin_ids_[i]);
+    twins_[i]->advance(0.0, step_s, w, *this);
   }
 }
 
@@ -153,7 +155,7 @@ void CanBusRuntime::on_frame(const ReceivedCanFrame& rx) {
   const double t_arrival_s = clock.realtime() ? arrival_time_s(rx.wall_time_s) : clock.now_s();
   context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, true, t_arrival_s);  // received: ` R`
   // The physics has reached t_physics: a command cannot act before it (a late read).
-  const double t_physics_s = context_.world.world_for("").truth.time_s;
+  const double t_physics_s = context_.world.world_for(kNoDevice).truth.time_s;
   faulted_scratch_.clear();
   context_.faults->can_in(rx.frame, t_arrival_s, stamp_s, faulted_scratch_);
   for (const auto& f : faulted_scratch_) {
@@ -185,9 +187,9 @@ void CanBusRuntime::route_command(const can::CanFrame& frame, double t_arrival_s
   context_.timing.record_command(t_effect_s - t_arrival_s);
   const auto route = routes_.find(frame.id);
   if (!frame.extended && route != routes_.end()) {
-    for (auto* twin : route->second) {
-      shim::DeviceWorld w = context_.world.world_for(can_device_id(*twin));
-      twin->receive(frame, t_effect_s, w);
+    for (const Route& to : route->second) {
+      shim::DeviceWorld w = context_.world.world_for(to.id);
+      to.twin->receive(frame, t_effect_s, w);
     }
     context_.world.input_taken(t_effect_s);
     if (!first_command_seen_) {
@@ -205,9 +207,9 @@ void CanBusRuntime::route_command(const can::CanFrame& frame, double t_arrival_s
 void CanBusRuntime::begin_step(double) { link_->begin_step(); }
 
 void CanBusRuntime::after_step(double t_s, double dt_s) {
-  for (auto& twin : twins_) {
-    shim::DeviceWorld w = context_.world.world_for(can_device_id(*twin));
-    twin->advance(t_s, dt_s, w, *this);
+  for (std::size_t i = 0; i < twins_.size(); ++i) {
+    shim::DeviceWorld w = context_.world.world_for(twin_ids_[i]);
+    twins_[i]->advance(t_s, dt_s, w, *this);
   }
   faulted_scratch_.clear();
   context_.faults->can_injections(t_s, t_s + dt_s, faulted_scratch_);
@@ -253,7 +255,7 @@ bool CanBusRuntime::run_due(double t_s) {
   bool did = false;
   log_unconfirmed(false);
   // Commands a delay fault held: they act at their release time (never before the physics).
-  const double t_physics_s = context_.world.world_for("").truth.time_s;
+  const double t_physics_s = context_.world.world_for(kNoDevice).truth.time_s;
   while (!delayed_ingress_.empty() && delayed_ingress_.top().t_s <= t_s + 1e-9) {
     const TimedFrame f = delayed_ingress_.top();
     delayed_ingress_.pop();
@@ -292,7 +294,7 @@ bool CanBusRuntime::run_due(double t_s) {
     TimedFrame f{replay_->next_time_s(), sequence_++, replay_->next_frame(), true};
     f.replayed = true;
     replay_->pop();
-    shim::DeviceWorld w = context_.world.world_for("");
+    shim::DeviceWorld w = context_.world.world_for(kNoDevice);
     if (replayed_actuators_->apply(f.frame, w.setpoints)) {
       ++replay_counters_.actuator_updates;
       context_.world.input_taken(std::max(f.t_s, t_physics_s));
@@ -417,18 +419,18 @@ void CanBusRuntime::count_replayed(bool sent, double t_s) {
 void CanBusRuntime::describe_devices(FaultRunInfo& info) {
   info.can_interface = link_->interface();
   // By their registry ids (can/ahrs): fault targets resolve to these.
-  for (const auto& t : twins_) {
-    info.can_devices.push_back(can_device_id(*t));
-    info.can_nodes.push_back(t->node());
+  for (std::size_t i = 0; i < twins_.size(); ++i) {
+    info.can_devices.push_back(to_string(twin_ids_[i]));
+    info.can_nodes.push_back(twins_[i]->node());
   }
   if (dbc_.bitrate_bit_s() > 0) info.can_bitrate_bit_s = dbc_.bitrate_bit_s();
 }
 
-bool CanBusRuntime::reset_device(const std::string& device, double t_s) {
+bool CanBusRuntime::reset_device(DeviceId device, double t_s) {
   bool found = false;
-  for (auto& twin : twins_)
-    if (can_device_id(*twin) == device) {
-      twin->reset(t_s);
+  for (std::size_t i = 0; i < twins_.size(); ++i)
+    if (twin_ids_[i] == device) {
+      twins_[i]->reset(t_s);
       found = true;
     }
   return found;
@@ -448,9 +450,10 @@ void CanBusRuntime::add_totals(StatusTotals& totals) const {
 }
 
 void CanBusRuntime::devices_json(nlohmann::ordered_json& list) const {
-  for (const auto& t : twins_) {
+  for (std::size_t i = 0; i < twins_.size(); ++i) {
+    const shim::CanDeviceTwin* t = twins_[i].get();
     const auto& c = t->counters();
-    list.push_back({{"id", can_device_id(*t)},
+    list.push_back({{"id", to_string(twin_ids_[i])},
                     {"bus", "can"},
                     {"state", t->state() == shim::NodeState::kOperational ? "operational"
                               : t->state() == shim::NodeState::kBooting   ? "booting"

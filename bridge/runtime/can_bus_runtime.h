@@ -69,7 +69,7 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   double next_deadline_s() const override;
   bool run_due(double t_s) override;
   void describe_devices(FaultRunInfo& info) override;
-  bool reset_device(const std::string& device, double t_s) override;
+  bool reset_device(DeviceId device, double t_s) override;
   void add_totals(StatusTotals& totals) const override;
   void devices_json(nlohmann::ordered_json& list) const override;
   void links_json(nlohmann::ordered_json& list) const override;
@@ -137,7 +137,12 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   FaultMarkLog& fault_marks_;
   std::unique_ptr<SocketCanLink> link_;
   std::vector<std::unique_ptr<shim::CanDeviceTwin>> twins_;
-  std::unordered_map<std::uint32_t, std::vector<shim::CanDeviceTwin*>> routes_;
+  std::vector<DeviceId> twin_ids_;  // twins_[i]'s registry id
+  struct Route {
+    shim::CanDeviceTwin* twin;
+    DeviceId id;
+  };
+  std::unordered_map<std::uint32_t, std::vector<Route>> routes_;
   std::uint32_t obc_block_first_ = 0, obc_block_last_ = 0;
   std::priority_queue<TimedFrame, std::vector<TimedFrame>, std::greater<>> egress_;
   std::priority_queue<TimedFrame, std::vector<TimedFrame>, std::greater<>> delayed_ingress_;  // by a delay fault

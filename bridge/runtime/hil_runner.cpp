@@ -14,6 +14,7 @@
 #include "faults/scenario_loader.h"
 #include "logging/log_text.h"
 #include "logging/run_folder.h"
+#include "runtime/exit_status.h"
 
 namespace lauv::bridge {
 
@@ -111,11 +112,11 @@ void HilRunner::step() {
     try {
       v->begin_step(t_start, t_end);
     } catch (const sim::DivergedError& e) {
-      // A diverged state stops the run (exit status 4), logs and summary written, before ODE.
+      // A diverged state stops the run (kExitDiverged), logs and summary written, before ODE.
       const std::string what = is_world() ? fmt::format("vehicle {}: {}", v->name(), e.what()) : e.what();
       fmt::print(stderr, "lauv-hil: {}\n", what);
       event_all(t_start, "diverged", what);
-      exit_code_ = 4;
+      exit_code_ = kExitDiverged;
       stop("diverged");
       return;
     }
@@ -250,12 +251,12 @@ WorldRunInfo HilRunner::run_info() const {
 int HilRunner::run() {
   if (const auto error = claim_tty_folders()) {
     fmt::print(stderr, "lauv-hil: {}\n", *error);
-    return 5;
+    return kExitCannotOpenLink;
   }
   for (auto& v : vehicles_) {
     if (const auto error = v->open()) {
       fmt::print(stderr, "lauv-hil: {}\n", *error);
-      return 5;
+      return kExitCannotOpenLink;
     }
   }
   if (is_world() && !options_.quiet)
@@ -314,7 +315,7 @@ int HilRunner::run() {
                BehindRealTime::kWarning_s, behind_.warnings(), max_lateness_s_);
   for (auto& v : vehicles_) v->close();
   if (control_) control_->close();
-  if (!log_write_failures().empty() && exit_code_ == 0) return 1;  // the logs are not whole
+  if (!log_write_failures().empty() && exit_code_ == kExitOk) return kExitRuntimeError;  // the logs are not whole
   return exit_code_;
 }
 

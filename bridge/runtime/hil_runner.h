@@ -145,7 +145,7 @@ class HilRunner : public ControlHandler {
   bool running_ = false;
   bool paused_ = false;
   bool stopping_ = false;
-  int exit_code_ = 0;
+  int exit_code_ = 0;  // kExitOk until the run ends otherwise
 };
 
 }  // namespace lauv::bridge

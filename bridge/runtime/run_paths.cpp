@@ -68,7 +68,7 @@ std::optional<std::string> HilRunner::claim_tty_folders() {
     for (const DeviceEntry* e : wired_devices(v.config)) {
       if (e->bus != DeviceBus::kSerial) continue;
       const SerialDeviceWiring& w = e->serial_wiring(v.config);
-      if (w.link != "pty") continue;
+      if (w.link != SerialLinkKind::kPty) continue;
       // An absolute path is the user's own place (/dev, $HOME): its link is replaced by the pty
       // link itself, nothing else there is touched or claimed.
       if (fs::path(w.path).is_absolute()) continue;

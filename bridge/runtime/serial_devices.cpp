@@ -12,15 +12,15 @@ namespace lauv::bridge {
 namespace {
 std::unique_ptr<SerialLink> make_link(const SerialWiring& wiring, const SerialDeviceWiring& w, boost::asio::io_context& io,
                                       int baud) {
-  if (w.link == "tcp") {
+  if (w.link == SerialLinkKind::kTcp) {
     TcpServerOptions options;
     options.bind_address = w.tcp_address;
-    options.port = static_cast<int>(w.tcp_port);
-    options.clients = w.tcp_clients == "replace" ? TcpClientPolicy::kReplace : TcpClientPolicy::kRefuse;
+    options.port = w.tcp_port;
+    options.clients = w.tcp_clients == TcpClients::kReplace ? TcpClientPolicy::kReplace : TcpClientPolicy::kRefuse;
     options.allow_remote = w.tcp_allow_remote;
     return make_tcp_server_link(io, std::move(options));
   }
-  if (w.link == "serial") return make_serial_port_link(io, w.path, baud);
+  if (w.link == SerialLinkKind::kSerial) return make_serial_port_link(io, w.path, baud);
   const std::filesystem::path p(w.path);
   return make_pty_link(io, p.is_absolute() ? w.path : (std::filesystem::path(wiring.tty_dir) / p).string(), baud);
 }
@@ -54,13 +54,13 @@ std::vector<std::unique_ptr<SerialPortRuntime>> make_serial_ports(const BridgeCo
     if (e->bus != DeviceBus::kSerial) continue;
     const SerialDeviceWiring& wiring = e->serial_wiring(config);
     auto twin = e->make_serial(config, e->seed_for(config.simulation.seed), &context.events);
-    const int baud = wiring.baud > 0 ? static_cast<int>(wiring.baud) : e->default_baud;
+    const int baud = wiring.baud > 0 ? wiring.baud : e->default_baud;
     auto link = make_link(config.serial, wiring, io, baud);
-    ports.push_back(std::make_unique<SerialPortRuntime>(e->id, std::move(twin), std::move(link), baud,
+    ports.push_back(std::make_unique<SerialPortRuntime>(e->device, std::move(twin), std::move(link), baud,
                                                         fmt::format("{}/serial-{}.log", run_folder, e->key), context,
                                                         fmt::format("{}/serial-{}.decoded.log", run_folder, e->key)));
   }
-  if (ports.empty() && config.devices_on == "serial")
+  if (ports.empty() && config.devices_on == DevicesOn::kSerial)
     throw std::runtime_error("devices_on: serial, but every serial twin is disabled");
   return ports;
 }

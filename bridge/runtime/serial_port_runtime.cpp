@@ -10,12 +10,12 @@
 
 namespace lauv::bridge {
 
-SerialPortRuntime::SerialPortRuntime(std::string device_id, std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
+SerialPortRuntime::SerialPortRuntime(DeviceId device_id, std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
                                      const std::string& traffic_log_path, RuntimeContext& context,
                                      const std::string& decoded_log_path)
-    : id_(std::move(device_id)), twin_(std::move(twin)), link_(std::move(link)), configured_baud_(baud > 0 ? baud : twin_->default_baud()),
+    : id_(device_id), twin_(std::move(twin)), link_(std::move(link)), configured_baud_(baud > 0 ? baud : twin_->default_baud()),
       pacer_(configured_baud_), log_(traffic_log_path), context_(context) {
-  // Decoded event lines (issue 4): the twin reports what it understood and answered.
+  // Decoded event lines: the twin reports what it understood and answered.
   if (!decoded_log_path.empty()) {
     decoded_log_ = std::make_unique<SerialDecodedLog>(decoded_log_path);
     decoded_log_->set_wall_clock([this] { return context_.clock.wall_now_s(); });
@@ -43,7 +43,7 @@ void SerialPortRuntime::start(bool quiet) {
         if (e == SerialLinkEvent::kBaudChanged) {
           // The line now runs at the driver's speed (a mismatch with the device would garble it
           // on a real UART; the twin decides what it does about it). At once, as a reopen.
-          const int baud = std::atoi(detail.c_str());
+          const int baud = link_->line_baud();
           if (baud > 0) {
             pacer_.set_baud(baud);
             twin_->on_baud_changed(baud, context_.clock.now_s());
@@ -115,7 +115,7 @@ void SerialPortRuntime::take_received(double t_s) {
   const std::uint8_t* data = ingress_.data() + ingress_read_;
   if (context_.faults != nullptr) {
     fault_scratch_.clear();
-    context_.faults->serial_in(id_, data, n, t_effect_s, fault_scratch_);
+    context_.faults->serial_in(to_string(id_), data, n, t_effect_s, fault_scratch_);
     for (auto& c : fault_scratch_) {
       if (c.t_s <= t_effect_s + 1e-9) {
         if (!c.bytes.empty()) twin_->receive(c.bytes.data(), c.bytes.size(), t_effect_s, world);
@@ -158,9 +158,9 @@ void SerialPortRuntime::after_step(double t_s, double dt_s) {
   twin_->advance(t_s, dt_s, world, *this);
   if (FaultEngine* faults = context_.faults) {
     fault_scratch_.clear();
-    faults->serial_injections(id_, t_s, t_s + dt_s, true, fault_scratch_);
+    faults->serial_injections(to_string(id_), t_s, t_s + dt_s, true, fault_scratch_);
     for (const auto& c : fault_scratch_) pacer_.push(c.bytes.data(), c.bytes.size(), c.t_s);
-    faults->serial_injections(id_, t_s, t_s + dt_s, false, delayed_ingress_);
+    faults->serial_injections(to_string(id_), t_s, t_s + dt_s, false, delayed_ingress_);
   }
 }
 
@@ -228,7 +228,7 @@ void SerialPortRuntime::write(const std::uint8_t* data, std::size_t n, double t_
   // The twin's own writes pass the faults on their way to the line; what a delay holds past
   // this step waits outside the transmit queue (a delay is the fault's, not the UART's).
   std::vector<ByteChunk> chunks;
-  faults->serial_out(id_, data, n, t_send_s, chunks);
+  faults->serial_out(to_string(id_), data, n, t_send_s, chunks);
   for (auto& c : chunks) {
     if (c.bytes.empty()) continue;
     if (c.t_s < horizon_s_) {
@@ -251,20 +251,20 @@ void SerialPortRuntime::send_due(double t_s) {
 
 void SerialPortRuntime::describe_devices(FaultRunInfo& info) {
   // By its registry id (serial/ahrs): fault targets resolve to these.
-  const std::string& id = id_;
+  const std::string& id = to_string(id_);
   info.serial_devices.push_back(id);
   // Asking is harmless: normal replies are restored at once.
   if (twin_->set_error_reply(std::nullopt)) info.error_reply_devices.push_back(id);
   info.serial_baud[id] = configured_baud_;
 }
 
-bool SerialPortRuntime::reset_device(const std::string& device, double t_s) {
+bool SerialPortRuntime::reset_device(DeviceId device, double t_s) {
   if (device != id_) return false;
   twin_->reset(t_s);
   return true;
 }
 
-std::optional<bool> SerialPortRuntime::set_error_reply(const std::string& device, std::optional<int> code) {
+std::optional<bool> SerialPortRuntime::set_error_reply(DeviceId device, std::optional<int> code) {
   if (device != id_) return std::nullopt;
   return twin_->set_error_reply(code);
 }
@@ -280,7 +280,7 @@ void SerialPortRuntime::add_totals(StatusTotals& totals) const {
 void SerialPortRuntime::devices_json(nlohmann::ordered_json& list) const {
   const auto& c = twin_->counters();
   // Serial twins have no health state machine of their own: answering once a request was valid.
-  list.push_back({{"id", id_},
+  list.push_back({{"id", to_string(id_)},
                   {"bus", "serial"},
                   {"state", c.requests > 0 ? "answering" : "waiting"},
                   {"link", link_->describe()},

@@ -35,9 +35,9 @@ class SerialPortRuntime : public BusRuntime, public shim::ByteSink {
  public:
   // decoded_log_path: the twin's decoded event lines (empty: none).
   // device_id: the twin's registry id (serial/ahrs), for the faults and the world.
-  SerialPortRuntime(std::string device_id, std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
+  SerialPortRuntime(DeviceId device_id, std::unique_ptr<shim::SerialTwin> twin, std::unique_ptr<SerialLink> link, int baud,
                     const std::string& traffic_log_path, RuntimeContext& context, const std::string& decoded_log_path = {});
-  const std::string& device_id() const { return id_; }
+  DeviceId device_id() const { return id_; }
 
   // The device's receive buffer (Linux N_TTY's 4 KiB): what the driver sends beyond it while
   // the device has not taken it is lost (counted), as on a UART overrun.
@@ -61,8 +61,8 @@ class SerialPortRuntime : public BusRuntime, public shim::ByteSink {
   // Held input and received bytes the budget left, then the bytes whose time has come.
   bool run_due(double t_s) override;
   void describe_devices(FaultRunInfo& info) override;
-  bool reset_device(const std::string& device, double t_s) override;
-  std::optional<bool> set_error_reply(const std::string& device, std::optional<int> code) override;
+  bool reset_device(DeviceId device, double t_s) override;
+  std::optional<bool> set_error_reply(DeviceId device, std::optional<int> code) override;
   void add_totals(StatusTotals& totals) const override;
   void devices_json(nlohmann::ordered_json& list) const override;
   void links_json(nlohmann::ordered_json& list) const override;
@@ -89,7 +89,7 @@ class SerialPortRuntime : public BusRuntime, public shim::ByteSink {
   const SerialLink& link() const { return *link_; }
 
  private:
-  std::string id_;
+  DeviceId id_;
   std::unique_ptr<shim::SerialTwin> twin_;
   std::unique_ptr<SerialLink> link_;
   int configured_baud_;

@@ -37,12 +37,12 @@ VehicleRunner::VehicleRunner(std::string name, BridgeConfig config, boost::asio:
   fault_marks_ = std::make_unique<FaultMarkLog>(logs_->folder() + "/faults.log");
   context_ = std::make_unique<RuntimeContext>(RuntimeContext{clock_, *logs_, *device_events_, step_timing_, *this});
   // "both" mixes them: each device's own `enabled` flag then picks its bus.
-  if (config_.devices_on == "can" || config_.devices_on == "both") {
+  if (wires_can(config_.devices_on)) {
     auto can = std::make_unique<CanBusRuntime>(io, config_, dbc_, *context_, *fault_marks_);
     can_ = can.get();
     runtimes_.push_back(std::move(can));
   }
-  if (config_.devices_on == "serial" || config_.devices_on == "both")
+  if (wires_serial(config_.devices_on))
     for (auto& port : make_serial_ports(config_, io, logs_->folder(), *context_)) {
       if (auto* node = port->twin().acoustic_node()) acoustic_nodes_.push_back(node);
       runtimes_.push_back(std::move(port));
@@ -76,9 +76,10 @@ void VehicleRunner::add_scenarios(const std::vector<std::string>& files) {
     for (const auto& fault : load_scenario_file(file, dbc_).faults) add_fault(fault, file);
 }
 
-shim::DeviceWorld VehicleRunner::world_for(const std::string& device) {
+shim::DeviceWorld VehicleRunner::world_for(std::optional<DeviceId> device) {
   const sim::VehicleSimulation& simulation = world_.vehicle(index_);
-  const sim::VehicleState& truth = faults_ && !device.empty() ? faults_->truth_for(device, simulation.state()) : simulation.state();
+  const sim::VehicleState& truth =
+      faults_ && device ? faults_->truth_for(to_string(*device), simulation.state()) : simulation.state();
   return shim::DeviceWorld{truth, simulation.actuators(), setpoints_, config_.simulation.environment, peers_};
 }
 
@@ -102,10 +103,11 @@ void VehicleRunner::begin_step(double t_start, double t_end) {
   sim::VehicleSimulation& simulation = world_.vehicle(index_);
   faults_->update(t_start, clock_.wall_at_s(t_start), simulation.state(), simulation);
   for (const auto& device : faults_->take_reboots())
-    for (auto& runtime : runtimes_) runtime->reset_device(device, t_start);
+    if (const auto id = find_device_id(device))
+      for (auto& runtime : runtimes_) runtime->reset_device(*id, t_start);
   for (const auto& [device, code] : faults_->take_error_reply_changes())
     for (auto& runtime : runtimes_)
-      if (runtime->set_error_reply(device, code) == false)
+      if (const auto id = find_device_id(device); id && runtime->set_error_reply(*id, code) == false)
         logs_->event(t_start, device, "fault_error", fmt::format("error code {} is not one this protocol has", code.value_or(0)));
   for (auto& runtime : runtimes_) runtime->begin_step(t_start);
   input_taken(t_start);  // whatever changed the set-points outside a command (a reboot)
@@ -137,7 +139,7 @@ void VehicleRunner::flush_logs(bool run_over) {
 
 void VehicleRunner::set_replay(std::shared_ptr<ReplaySchedule> schedule) {
   if (can_ == nullptr)
-    throw std::invalid_argument(fmt::format("replay puts frames on the CAN bus, but devices_on is '{}'", config_.devices_on));
+    throw std::invalid_argument(fmt::format("replay puts frames on the CAN bus, but devices_on is '{}'", to_string(config_.devices_on)));
   logs_->event(0.0, "bridge", "replay",
                fmt::format("{} frames of {} from {} ({}){}", schedule->entries().size(), fmt::join(schedule->nodes(), ","),
                            schedule->source(), schedule->interface(), schedule->loop() ? ", looped" : ""));

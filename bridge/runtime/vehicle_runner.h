@@ -92,7 +92,7 @@ class VehicleRunner : public DeviceWorldSource {
   std::optional<shim::AcousticPeer> acoustic_identity() const;  // the first node's address and transducer now
 
   // DeviceWorldSource, for the runtimes.
-  shim::DeviceWorld world_for(const std::string& device) override;
+  shim::DeviceWorld world_for(std::optional<DeviceId> device) override;
   void input_taken(double t_s) override;
   void deadlines_changed() override { deadlines_changed_(); }
 

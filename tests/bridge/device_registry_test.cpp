@@ -16,6 +16,7 @@
 #include "devices/device_registry.h"
 #include "random.h"
 #include "runtime/serial_devices.h"
+#include "sensor_twins.h"
 #include "serial_twin.h"
 #include "test_paths.h"
 
@@ -51,16 +52,16 @@ TEST(DeviceRegistry, EveryTwinIsRegisteredOnceUnderItsId) {
   for (const auto& e : device_registry()) {
     EXPECT_EQ(e.id, std::string(bridge::to_string(e.bus)) + "/" + e.key);
     if (e.bus == DeviceBus::kCan) {
-      ASSERT_NE(e.make_can, nullptr) << e.id;
-      EXPECT_EQ(e.make_serial, nullptr) << e.id;
+      ASSERT_NE(e.build.can, nullptr) << e.id;
+      EXPECT_EQ(e.build.serial, nullptr) << e.id;
       const auto twin = e.make_can(lauv_dbc(), config, e.seed_for(1), nullptr);
       EXPECT_EQ(twin->name(), e.twin_name);
       EXPECT_EQ(twin->node(), e.dbc_node) << e.id;
       EXPECT_EQ(&bridge::can_device_id(*twin), &e.id);
       EXPECT_TRUE(twins.insert({e.bus, twin->name()}).second) << e.id;
     } else {
-      ASSERT_NE(e.make_serial, nullptr) << e.id;
-      EXPECT_EQ(e.make_can, nullptr) << e.id;
+      ASSERT_NE(e.build.serial, nullptr) << e.id;
+      EXPECT_EQ(e.build.can, nullptr) << e.id;
       const auto twin = e.make_serial(config, e.seed_for(1), nullptr);
       EXPECT_EQ(twin->name(), e.twin_name);
       EXPECT_EQ(twin->default_baud(), e.default_baud) << e.id;  // the registry's (baud: 0) and the twin's own agree
@@ -155,13 +156,13 @@ TEST(DeviceRegistry, WiredDevicesFollowDevicesOnAndEnabled) {
     return ids;
   };
   bridge::BridgeConfig c;
-  c.devices_on = "can";
+  c.devices_on = bridge::DevicesOn::kCan;
   EXPECT_EQ(ids_of(c).size(), 6u);
-  c.devices_on = "serial";
-  c.serial.keller.enabled = false;
+  c.devices_on = bridge::DevicesOn::kSerial;
+  c.devices.link("serial/keller").enabled = false;
   EXPECT_EQ(ids_of(c), (std::vector<std::string>{"serial/broom", "serial/scrtv4", "serial/ahrs", "serial/umodem", "serial/gps"}));
-  c.devices_on = "both";
-  c.can.gps.common.enabled = false;
+  c.devices_on = bridge::DevicesOn::kBoth;
+  c.devices.params<shim::SensorDeviceParams>("can/gps").common.enabled = false;
   const auto both = ids_of(c);
   EXPECT_EQ(both.size(), 10u);
   EXPECT_EQ(std::count(both.begin(), both.end(), "can/gps"), 0);

@@ -128,7 +128,7 @@ struct NoEvents : shim::EventSink {
 
 // The runner's side for one port: the truth the twin sees, virtual time (fast mode).
 struct FakeWorld : DeviceWorldSource {
-  shim::DeviceWorld world_for(const std::string&) override { return {state, actuators, setpoints, environment}; }
+  shim::DeviceWorld world_for(std::optional<DeviceId>) override { return {state, actuators, setpoints, environment}; }
   void input_taken(double) override {}
   void deadlines_changed() override {}
   sim::VehicleState state;
@@ -147,7 +147,7 @@ struct SerialPortBounds : ::testing::Test {
     twin = t.get();
     auto l = std::make_unique<FakeLink>();
     link = l.get();
-    port = std::make_unique<SerialPortRuntime>("serial/echo", std::move(t), std::move(l), 115200, (folder / "serial.log").string(), *context);
+    port = std::make_unique<SerialPortRuntime>(device_id("serial/broom") /* any serial row: it only names the port */, std::move(t), std::move(l), 115200, (folder / "serial.log").string(), *context);
   }
   ~SerialPortBounds() override {
     port.reset();

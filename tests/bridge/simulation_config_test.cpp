@@ -1,5 +1,6 @@
 #include "config/bridge_config.h"
 #include "config/simulation_config.h"
+#include "keller_twin.h"
 
 #include <filesystem>
 
@@ -140,18 +141,18 @@ namespace {
 
 TEST(BridgeConfig, SerialConfigsExtendTheVehicle) {
   const auto serial = load_bridge_config(test::source_path("config/lauv-serial.yaml"));
-  EXPECT_EQ(serial.devices_on, "serial");
+  EXPECT_EQ(to_string(serial.devices_on), "serial");
   EXPECT_DOUBLE_EQ(serial.simulation.vehicle.rigid_body.weight_N, 176.0);  // from lauv.yaml
   EXPECT_EQ(serial.simulation.vehicle.tail.fins.size(), 4u);
-  EXPECT_EQ(serial.serial.keller.link, "pty");
-  EXPECT_DOUBLE_EQ(serial.serial.gps.baud, 57600);
-  EXPECT_TRUE(serial.serial.keller_params.local_echo);
+  EXPECT_EQ(to_string(serial.devices.link("serial/keller").link), "pty");
+  EXPECT_DOUBLE_EQ(serial.devices.link("serial/gps").baud, 57600);
+  EXPECT_TRUE(serial.devices.params<shim::KellerParams>("serial/keller").local_echo);
   const auto bench = load_bridge_config(test::source_path("config/lauv-bench.yaml"));
-  EXPECT_EQ(bench.serial.keller.link, "serial");
-  EXPECT_EQ(bench.serial.keller.path, "/dev/ttyUSB2");
-  EXPECT_FALSE(bench.serial.keller_params.local_echo);
-  EXPECT_EQ(bench.serial.gps.link, "tcp");
-  EXPECT_DOUBLE_EQ(bench.serial.gps.tcp_port, 5005);
+  EXPECT_EQ(to_string(bench.devices.link("serial/keller").link), "serial");
+  EXPECT_EQ(bench.devices.link("serial/keller").path, "/dev/ttyUSB2");
+  EXPECT_FALSE(bench.devices.params<shim::KellerParams>("serial/keller").local_echo);
+  EXPECT_EQ(to_string(bench.devices.link("serial/gps").link), "tcp");
+  EXPECT_DOUBLE_EQ(bench.devices.link("serial/gps").tcp_port, 5005);
 }
 
 TEST(BridgeConfig, ErrorsInAnExtendingFileNameThatFile) {

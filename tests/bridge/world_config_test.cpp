@@ -58,7 +58,7 @@ TEST(WorldConfig, TheShippedTwoLauvsWorld) {
 TEST(WorldConfig, TheShippedMixedFleetHasASerialVehicle) {
   const WorldConfig w = load_world_config(test::source_path("config/worlds/mixed-fleet.yaml"));
   ASSERT_EQ(w.vehicles.size(), 3u);
-  EXPECT_EQ(w.vehicles[2].config.devices_on, "serial");
+  EXPECT_EQ(to_string(w.vehicles[2].config.devices_on), "serial");
   EXPECT_EQ(w.vehicles[2].config.serial.tty_dir, default_runtime_dir() + "/charlie/tty");
 }
 

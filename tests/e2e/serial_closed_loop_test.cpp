@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config/bridge_config.h"
+#include "micromodem_twin.h"
 #include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"
@@ -110,7 +111,7 @@ TEST(SerialClosedLoop, DivesToThreeMetresAndHoldsHeadingThroughTheSerialTwins) {
   for (const auto& s : sets) overrides.push_back(bridge::parse_override(s));
   const bridge::BridgeConfig config = bridge::load_bridge_config(config_file, overrides);
   const auto& env = config.simulation.environment;
-  const auto& modem = config.serial.umodem_params;
+  const auto& modem = config.devices.params<shim::MicroModemParams>("serial/umodem");
   const double sound_speed_m_s = env.sound_speed_m_s;
   const double range_sigma_m = sound_speed_m_s * modem.timing_noise_s / 2.0;  // one-way = round trip / 2
   const double declination_deg = std::atan2(env.magnetic_field_ned_T.y(), env.magnetic_field_ned_T.x()) * 180.0 / std::numbers::pi;

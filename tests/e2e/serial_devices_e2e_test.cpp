@@ -31,6 +31,8 @@
 #include "child_process.h"
 #include "driver_protocols.h"
 #include "config/bridge_config.h"
+#include "micromodem_twin.h"
+#include "nmea_gps_twin.h"
 #include "pty_driver.h"
 #include "run_command.h"
 #include "serial_traffic_log.h"
@@ -1069,7 +1071,7 @@ TEST(SerialDevicesEndToEnd, MicroModemConfigurationThenTransponderPingsMatchGeom
     stats.check_pacing(t, expected);
   }
   // Geometry: slant range from the transducer (the CB plus its offset) to each beacon.
-  const auto& umodem = cfg.serial.umodem_params;
+  const auto& umodem = cfg.devices.params<shim::MicroModemParams>("serial/umodem");
   const auto range_to = [&](int beacon_id, const TruthRow& r) {
     for (const auto& b : cfg.simulation.environment.lbl_beacons)
       if (b.id == beacon_id) {
@@ -1190,7 +1192,7 @@ TEST(SerialDevicesEndToEnd, GpsRateCommandsThenEpochsAt1HzWithTheFixAtTheSurface
   const auto& cfg = shipped_config();
   const auto& gps = cfg.simulation.sensors.gps;
   const auto& env = cfg.simulation.environment;
-  const double utc_at_t0_s = cfg.serial.gps_params.utc_at_t0_s;
+  const double utc_at_t0_s = cfg.devices.params<shim::NmeaGpsParams>("serial/gps").utc_at_t0_s;
   int fixes = 0;
   double first_fix_t_sim = -1, worst_horizontal_m = 0, worst_height_m = 0;
   for (std::size_t e = 0; e < epochs; ++e) {
@@ -1211,7 +1213,7 @@ TEST(SerialDevicesEndToEnd, GpsRateCommandsThenEpochsAt1HzWithTheFixAtTheSurface
     const double utc_of_day = std::stod(z[1].substr(0, 2)) * 3600 + std::stod(z[1].substr(2, 2)) * 60 + std::stod(z[1].substr(4));
     EXPECT_DOUBLE_EQ(utc_of_day, std::round(utc_of_day));
     const double t_epoch_sim = utc_of_day - std::fmod(utc_at_t0_s, 86400.0);
-    const TruthRow& at_epoch = truth.nearest_sim(t_epoch_sim + cfg.serial.gps_params.output_latency_s);
+    const TruthRow& at_epoch = truth.nearest_sim(t_epoch_sim + cfg.devices.params<shim::NmeaGpsParams>("serial/gps").output_latency_s);
     stats.check_latency({at_epoch.t_wall_s, vtg.first_byte_s, pubx.last_byte_s, burst.bytes}, fmt::format("epoch {}", e));
     const auto p = fields_of(pubx.text);
     ASSERT_EQ(p.size(), 21u) << pubx.text;
@@ -1248,7 +1250,7 @@ TEST(SerialDevicesEndToEnd, GpsRateCommandsThenEpochsAt1HzWithTheFixAtTheSurface
     worst_horizontal_m = std::max({worst_horizontal_m, std::abs(north_err), std::abs(east_err)});
     stats.value_error(std::hypot(north_err, east_err));
     // Height above the ellipsoid: the sea surface's 52 m minus the antenna's depth (printed to 1 mm).
-    const double height_err = std::stod(p[7]) - (cfg.serial.gps_params.sea_surface_height_m - antenna_depth);
+    const double height_err = std::stod(p[7]) - (cfg.devices.params<shim::NmeaGpsParams>("serial/gps").sea_surface_height_m - antenna_depth);
     EXPECT_LE(std::abs(height_err), 0.01) << pubx.text;
     worst_height_m = std::max(worst_height_m, std::abs(height_err));
     EXPECT_NEAR(std::stod(p[9]), std::max(0.5, std::sqrt(2.0) * gps.horizontal_position_m.noise_std), 0.051);  // hAcc

@@ -14,6 +14,7 @@
 #include "can_commander.h"
 #include "config/bridge_config.h"
 #include "config/config_error.h"
+#include "microstrain_3dm_gx3_twin.h"
 #include "serial_poller.h"
 
 namespace {
@@ -73,8 +74,8 @@ int main(int argc, char** argv) {
       std::vector<lauv::bridge::ConfigOverride> overrides;
       for (const auto& s : sets) overrides.push_back(lauv::bridge::parse_override(s));
       const auto config = lauv::bridge::load_bridge_config(config_path, overrides);
-      poll.device_latency_s = config.serial.ahrs_params.reply_latency_s;
-      poll.baud = config.serial.ahrs.baud > 0 ? static_cast<int>(config.serial.ahrs.baud) : 115200;
+      poll.device_latency_s = config.devices.params<lauv::shim::Microstrain3dmGx3Params>("serial/ahrs").reply_latency_s;
+      poll.baud = config.devices.link("serial/ahrs").baud > 0 ? config.devices.link("serial/ahrs").baud : 115200;
       poll.phase_spread_s = config.simulation.step_s;
       poll.seed = seed;
       return write_json(lauv::rt_probe::run_serial_poller(poll), json_path);
