@@ -26,6 +26,7 @@
 #include "child_process.h"
 #include "config/bridge_config.h"
 #include "driver_protocols.h"
+#include "microstrain_3dm_gx3_twin.h"
 #include "pty_driver.h"
 #include "run_command.h"
 #include "serial_traffic_log.h"
@@ -70,7 +71,9 @@ bool on_step_grid(double t_s) {
 }
 
 TEST(ArrivalTiming, Gx3PollIsAnsweredAtItsArrivalPlusTheDeviceLatencyAtAnyPhaseOfTheStep) {
-  const double latency_s = bridge::load_bridge_config(source_path("config/lauv.yaml")).serial.ahrs_params.reply_latency_s;
+  const double latency_s = bridge::load_bridge_config(source_path("config/lauv.yaml"))
+                               .devices.params<shim::Microstrain3dmGx3Params>("serial/ahrs")
+                               .reply_latency_s;
   SerialRun run("ahrs");
   const int fd = open_like_a_driver(run.tty("ahrs"), B115200, 10.0);
   ASSERT_GE(fd, 0) << run.output();
