@@ -64,8 +64,10 @@ add_library(lauv_bridge_runtime STATIC
   logging/fault_mark_log.cpp
   faults/condition.cpp
   faults/scenario_loader.cpp
+  faults/fault_kind_table.cpp
   faults/fault_engine.cpp
   faults/fault_limits.cpp
+  faults/fault_physics.cpp
   faults/fault_effects_can.cpp
   faults/fault_effects_serial.cpp
   faults/fault_effects_device.cpp

@@ -1,6 +1,7 @@
 #include "param_schema.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <set>
 
@@ -77,29 +78,106 @@ double checked_number(const YAML::Node& node, const std::string& file, const std
     throw ConfigError(file, line_of(node), path, fmt::format("{} {} is out of range [{}, {}]", v, unit, min, max));
   return v;
 }
+
+// The scenario rules' readers.
+double scenario_number(const YAML::Node& n, const std::string& file, const std::string& path, double lo, double hi) {
+  double v = 0.0;
+  bool ok = n.IsScalar();
+  if (ok) {
+    const std::string& s = n.Scalar();
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    ok = r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(v);
+  }
+  if (!ok) throw ConfigError(file, line_of(n), path, "expected a number");
+  if (v < lo || v > hi) throw ConfigError(file, line_of(n), path, fmt::format("{} is out of range [{}, {}]", v, lo, hi));
+  return v;
+}
+
+int scenario_integer(const YAML::Node& n, const std::string& file, const std::string& path, int lo, int hi) {
+  const double v = scenario_number(n, file, path, lo, hi);
+  if (v != std::floor(v)) throw ConfigError(file, line_of(n), path, "expected a whole number");
+  return static_cast<int>(v);
+}
+
+std::string scenario_text(const YAML::Node& n, const std::string& file, const std::string& path) {
+  if (!n.IsScalar()) throw ConfigError(file, line_of(n), path, "expected a string");
+  return n.Scalar();
+}
+
+bool scenario_boolean(const YAML::Node& n, const std::string& file, const std::string& path) {
+  const std::string s = n.IsScalar() ? n.Scalar() : "";
+  if (s == "true" || s == "yes" || s == "on") return true;
+  if (s == "false" || s == "no" || s == "off") return false;
+  throw ConfigError(file, line_of(n), path, "expected true or false");
+}
 }  // namespace
 
+std::string allowed_words_hint(const std::string& word, const std::vector<std::string>& allowed) {
+  std::string best;
+  size_t best_d = 4;
+  for (const auto& a : allowed) {
+    const size_t d = edit_distance(word, a);
+    if (d < best_d) {
+      best_d = d;
+      best = a;
+    }
+  }
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  return (best.empty() ? "" : fmt::format(" (did you mean '{}'?)", best)) + (list.empty() ? " (takes none)" : " (allowed: " + list + ")");
+}
+
 ParamSchema::Entry& ParamSchema::add(const std::string& key, std::string summary) {
-  entries_.push_back(Entry{key, std::move(summary), false, {}, nullptr});
+  entries_.push_back(Entry{key, std::move(summary), false, {}, nullptr, {}});
   return entries_.back();
 }
 
 ParamSchema& ParamSchema::number(const std::string& key, double* target, double min, double max, const std::string& unit,
                                  const std::string& description, double scale) {
+  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, fmt::format("number [{}] in [{}, {}]: {}", unit, min, max, description)).apply =
       [=](const YAML::Node& n, const std::string& file, const std::string& path) {
-        *target = checked_number(n, file, path, min, max, unit) * scale;
+        *target = (scenario ? scenario_number(n, file, path, min, max) : checked_number(n, file, path, min, max, unit)) * scale;
       };
   return *this;
 }
 
+ParamSchema& ParamSchema::number(const std::string& key, std::optional<double>* target, double min, double max,
+                                 const std::string& unit, const std::string& description) {
+  const bool scenario = rules_ == ParamRules::kScenario;
+  add(key, fmt::format("number [{}] in [{}, {}]: {}", unit, min, max, description)).apply =
+      [=](const YAML::Node& n, const std::string& file, const std::string& path) {
+        *target = scenario ? scenario_number(n, file, path, min, max) : checked_number(n, file, path, min, max, unit);
+      };
+  entries_.back().optional = true;
+  return *this;
+}
+
 ParamSchema& ParamSchema::integer(const std::string& key, int* target, int min, int max, const std::string& description) {
+  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, fmt::format("integer in [{}, {}]: {}", min, max, description)).apply =
       [=](const YAML::Node& n, const std::string& file, const std::string& path) {
+        if (scenario) {
+          *target = scenario_integer(n, file, path, min, max);
+          return;
+        }
         const long long v = scalar_as<long long>(n, file, path, "an integer");
         if (v < min || v > max) throw ConfigError(file, line_of(n), path, fmt::format("{} is out of range [{}, {}]", v, min, max));
         *target = static_cast<int>(v);
       };
+  return *this;
+}
+
+ParamSchema& ParamSchema::integer(const std::string& key, std::optional<int>* target, int min, int max,
+                                  const std::string& description) {
+  auto value = std::make_shared<int>(0);
+  integer(key, value.get(), min, max, description);
+  auto& e = entries_.back();
+  e.apply = [read = e.apply, value, target](const YAML::Node& n, const std::string& file, const std::string& path) {
+    read(n, file, path);
+    *target = *value;
+  };
+  entries_.back().optional = true;
   return *this;
 }
 
@@ -112,9 +190,10 @@ ParamSchema& ParamSchema::unsigned64(const std::string& key, std::uint64_t* targ
 }
 
 ParamSchema& ParamSchema::boolean(const std::string& key, bool* target, const std::string& description) {
+  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, fmt::format("true/false: {}", description)).apply = [=](const YAML::Node& n, const std::string& file,
                                                                  const std::string& path) {
-    *target = scalar_as<bool>(n, file, path, "true or false");
+    *target = scenario ? scenario_boolean(n, file, path) : scalar_as<bool>(n, file, path, "true or false");
   };
   return *this;
 }
@@ -123,8 +202,9 @@ ParamSchema& ParamSchema::text(const std::string& key, std::string* target, cons
                                std::vector<std::string> allowed) {
   std::string summary = "text: " + description;
   if (!allowed.empty()) summary += fmt::format(" (one of: {})", fmt::join(allowed, ", "));
+  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, summary).apply = [=](const YAML::Node& n, const std::string& file, const std::string& path) {
-    const auto v = scalar_as<std::string>(n, file, path, "text");
+    const auto v = scenario ? scenario_text(n, file, path) : scalar_as<std::string>(n, file, path, "text");
     if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end())
       throw ConfigError(file, line_of(n), path, fmt::format("'{}' is not one of: {}", v, fmt::join(allowed, ", ")));
     *target = v;
@@ -135,9 +215,12 @@ ParamSchema& ParamSchema::text(const std::string& key, std::string* target, cons
 ParamSchema& ParamSchema::choice(const std::string& key, std::vector<std::string> allowed,
                                  std::function<void(size_t)> select, const std::string& description) {
   const std::string summary = fmt::format("one of {}: {}", fmt::join(allowed, ", "), description);
+  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, summary).apply = [=](const YAML::Node& n, const std::string& file, const std::string& path) {
-    const auto v = scalar_as<std::string>(n, file, path, "text");
+    const auto v = scenario ? scenario_text(n, file, path) : scalar_as<std::string>(n, file, path, "text");
     const auto found = std::find(allowed.begin(), allowed.end(), v);
+    if (found == allowed.end() && scenario)
+      throw ConfigError(file, line_of(n), path, fmt::format("'{}' is not one of{}", v, allowed_words_hint(v, allowed)));
     if (found == allowed.end())
       throw ConfigError(file, line_of(n), path, fmt::format("'{}' is not one of: {}", v, fmt::join(allowed, ", ")));
     select(static_cast<size_t>(found - allowed.begin()));
@@ -147,14 +230,42 @@ ParamSchema& ParamSchema::choice(const std::string& key, std::vector<std::string
 
 ParamSchema& ParamSchema::vector3(const std::string& key, sim::Vector3* target, double min, double max,
                                   const std::string& unit, const std::string& description) {
+  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, fmt::format("[x, y, z] [{}], each in [{}, {}]: {}", unit, min, max, description)).apply =
       [=](const YAML::Node& n, const std::string& file, const std::string& path) {
+        if (scenario) {
+          if (!n.IsSequence() || n.size() != 3) throw ConfigError(file, line_of(n), path, "expected a list of 3 numbers [x, y, z]");
+          for (size_t i = 0; i < 3; ++i) (*target)(static_cast<Eigen::Index>(i)) = scenario_number(n[i], file, path, min, max);
+          return;
+        }
         if (!n.IsSequence() || n.size() != 3)
           throw ConfigError(file, line_of(n), path, "expected a list of three numbers [x, y, z]");
         for (size_t i = 0; i < 3; ++i)
           (*target)(static_cast<Eigen::Index>(i)) = checked_number(n[i], file, fmt::format("{}[{}]", path, i), min, max, unit);
       };
   return *this;
+}
+
+ParamSchema& ParamSchema::custom(const std::string& key, const std::string& summary,
+                                 std::function<void(const YAML::Node&, const std::string&, const std::string&)> read) {
+  add(key, summary).apply = std::move(read);
+  return *this;
+}
+
+ParamSchema& ParamSchema::check(std::function<std::string()> error) {
+  if (!entries_.empty()) entries_.back().check = std::move(error);
+  return *this;
+}
+
+ParamSchema& ParamSchema::apply_order(std::vector<std::string> keys) {
+  apply_order_ = std::move(keys);
+  return *this;
+}
+
+std::vector<std::string> ParamSchema::keys() const {
+  std::vector<std::string> out;
+  for (const auto& e : entries_) out.push_back(e.key);
+  return out;
 }
 
 ParamSchema& ParamSchema::defaulted(const std::string& default_text) {
@@ -166,7 +277,7 @@ ParamSchema& ParamSchema::defaulted(const std::string& default_text) {
 }
 
 ParamSchema& ParamSchema::section(const std::string& key, const std::string& description, bool optional) {
-  auto child = std::make_shared<ParamSchema>();
+  auto child = std::make_shared<ParamSchema>(rules_);
   Entry& e = add(key, description);
   e.optional = optional;
   e.child = child;
@@ -200,6 +311,45 @@ void ParamSchema::list(const std::string& key, const std::string& description, s
 }
 
 void ParamSchema::apply(const YAML::Node& mapping, const std::string& file, const std::string& path) const {
+  if (rules_ == ParamRules::kScenario) {
+    apply_scenario(mapping, file, path);
+  } else {
+    apply_config_file(mapping, file, path);
+  }
+}
+
+void ParamSchema::apply_entry(const Entry& e, const YAML::Node& value, const std::string& file, const std::string& path) const {
+  e.apply(value, file, path);
+  if (e.check) {
+    const std::string error = e.check();
+    if (!error.empty()) throw ConfigError(file, line_of(value), path, error);
+  }
+}
+
+void ParamSchema::check_keys(const YAML::Node& mapping, const std::string& file, const std::string& path) const {
+  if (!mapping.IsMap()) throw ConfigError(file, line_of(mapping), path, "expected a mapping");
+  const std::vector<std::string> allowed = keys();
+  for (const auto& kv : mapping) {
+    if (!kv.first.IsScalar()) throw ConfigError(file, line_of(kv.first), path, "a key must be a plain name, not a list or a mapping");
+    const std::string& key = kv.first.Scalar();
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+      throw ConfigError(file, line_of(kv.first), join(path, key), "unknown key" + allowed_words_hint(key, allowed));
+  }
+}
+
+void ParamSchema::apply_key(const YAML::Node& mapping, const std::string& key, const std::string& file,
+                            const std::string& path) const {
+  const auto entry = std::find_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.key == key; });
+  if (entry == entries_.end()) return;
+  if (const YAML::Node value = mapping[key]) apply_entry(*entry, value, file, join(path, key));
+}
+
+void ParamSchema::apply_scenario(const YAML::Node& mapping, const std::string& file, const std::string& path) const {
+  check_keys(mapping, file, path);
+  for (const auto& key : apply_order_.empty() ? keys() : apply_order_) apply_key(mapping, key, file, path);
+}
+
+void ParamSchema::apply_config_file(const YAML::Node& mapping, const std::string& file, const std::string& path) const {
   if (!mapping.IsMap()) throw ConfigError(file, line_of(mapping), path, "expected a mapping of keys");
   std::set<std::string> seen;
   for (auto it = mapping.begin(); it != mapping.end(); ++it) {
@@ -221,7 +371,7 @@ void ParamSchema::apply(const YAML::Node& mapping, const std::string& file, cons
       }
       throw ConfigError(file, key_line, full, "unknown key" + hint);
     }
-    entry->apply(it->second, file, full);
+    apply_entry(*entry, it->second, file, full);
   }
   for (const auto& e : entries_) {
     if (!e.optional && !seen.count(e.key))

@@ -1,10 +1,14 @@
 // A declared set of configuration parameters: key, unit, range and description, written
 // once and read by the loader (validation and errors) and by `lauv-hil config --describe`.
 // Every declared key must be present; unknown keys are errors, with a suggestion.
+// Fault parameters (scenario files, the control socket) are declared here too, read under
+// the scenario rules below.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,15 +19,33 @@
 
 namespace lauv::bridge {
 
+// How a file spells its values and how its errors read. Both rule sets are the ones the
+// shipped files and their tests have always been held to; making them one is a change in
+// what is accepted, not a refactoring, so it is left to be decided on its own.
+enum class ParamRules {
+  // Configuration files: yaml-cpp's own conversions ("+1", hex and octal integers, y/n);
+  // keys in file order; a duplicate or missing key is an error; hints name the full path.
+  kConfigFile,
+  // Scenario files and control-socket faults: numbers as std::from_chars reads them (no
+  // '+', no hex, finite), integers as whole numbers, true/yes/on and false/no/off; every key
+  // is checked before any value is read; values in declaration order (or apply_order());
+  // every key optional; hints list the allowed keys.
+  kScenario,
+};
+
 class ParamSchema {
  public:
-  ParamSchema() = default;
+  explicit ParamSchema(ParamRules rules = ParamRules::kConfigFile) : rules_(rules) {}
 
   // A real number; the file holds value_in_file, the target gets value_in_file * scale
   // (e.g. degrees in the file, radians inside).
   ParamSchema& number(const std::string& key, double* target, double min, double max, const std::string& unit,
                       const std::string& description, double scale = 1.0);
+  // Present only when the file gives it (scenario rules).
+  ParamSchema& number(const std::string& key, std::optional<double>* target, double min, double max,
+                      const std::string& unit, const std::string& description);
   ParamSchema& integer(const std::string& key, int* target, int min, int max, const std::string& description);
+  ParamSchema& integer(const std::string& key, std::optional<int>* target, int min, int max, const std::string& description);
   ParamSchema& unsigned64(const std::string& key, std::uint64_t* target, const std::string& description);
   ParamSchema& boolean(const std::string& key, bool* target, const std::string& description);
   ParamSchema& text(const std::string& key, std::string* target, const std::string& description,
@@ -33,6 +55,15 @@ class ParamSchema {
                       const std::string& description);
   ParamSchema& vector3(const std::string& key, sim::Vector3* target, double min, double max, const std::string& unit,
                        const std::string& description);
+  // A value with a reader of its own (a CAN frame, hex bytes): read(node, file, path) throws
+  // ConfigError.
+  ParamSchema& custom(const std::string& key, const std::string& summary,
+                      std::function<void(const YAML::Node&, const std::string& file, const std::string& path)> read);
+  // A check on the entry declared last, once its value is read: an error message, or empty.
+  ParamSchema& check(std::function<std::string()> error);
+  // Scenario rules: the order values are read in (so which error comes first), when it is
+  // not the order the keys are listed in.
+  ParamSchema& apply_order(std::vector<std::string> keys);
   // Marks the entry declared last as optional: left out of the file, its target keeps the
   // value it had (the declared default, shown in --describe).
   ParamSchema& defaulted(const std::string& default_text);
@@ -46,8 +77,15 @@ class ParamSchema {
   // Applies a parsed mapping; throws ConfigError naming file, line and key.
   void apply(const YAML::Node& mapping, const std::string& file, const std::string& path = "") const;
 
+  // Scenario rules, a mapping read in stages: its keys alone, then one declared key's value
+  // (if the mapping has it).
+  void check_keys(const YAML::Node& mapping, const std::string& file, const std::string& path) const;
+  void apply_key(const YAML::Node& mapping, const std::string& key, const std::string& file, const std::string& path) const;
+
   // Human-readable reference of every key (for --describe and the README).
   std::string describe(const std::string& indent = "") const;
+  std::vector<std::string> keys() const;  // as declared
+
 
  private:
   struct Entry {
@@ -56,9 +94,15 @@ class ParamSchema {
     bool optional = false;
     std::function<void(const YAML::Node&, const std::string& file, const std::string& path)> apply;
     std::shared_ptr<ParamSchema> child;  // sections
+    std::function<std::string()> check;
   };
   Entry& add(const std::string& key, std::string summary);
+  void apply_config_file(const YAML::Node& mapping, const std::string& file, const std::string& path) const;
+  void apply_scenario(const YAML::Node& mapping, const std::string& file, const std::string& path) const;
+  void apply_entry(const Entry& e, const YAML::Node& value, const std::string& file, const std::string& path) const;
+  ParamRules rules_;
   std::vector<Entry> entries_;
+  std::vector<std::string> apply_order_;
 };
 
 // Loads a YAML file: a folder, an unreadable file, a syntax error or an alias (see
@@ -70,5 +114,7 @@ std::string key_text(const YAML::Node& key, const std::string& file, const std::
 int line_of(const YAML::Node& node);  // 1-based, 0 when unknown
 // Levenshtein distance, for "did you mean" hints.
 size_t edit_distance(const std::string& a, const std::string& b);
+// " (did you mean 'x'?) (allowed: a, b)" or " (takes none)": the scenario rules' hint.
+std::string allowed_words_hint(const std::string& word, const std::vector<std::string>& allowed);
 
 }  // namespace lauv::bridge

@@ -1,14 +1,11 @@
 #include "fault_engine.h"
 
 #include <algorithm>
-#include <cctype>
-#include <numbers>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "devices/device_registry.h"
-#include "fault_limits.h"
 
 namespace lauv::bridge {
 
@@ -22,6 +19,10 @@ const char* to_string(FaultState s) {
   return "?";
 }
 
+FaultRefused::FaultRefused(const FaultSpec& spec, const std::string& why)
+    : std::invalid_argument(fmt::format("{}: fault '{}': {}", to_string(spec.origin), spec.name, why)),
+      detail_(fmt::format("fault '{}': {}", spec.name, why)) {}
+
 FaultEngine::FaultEngine(const can::Database& dbc, std::uint64_t seed, FaultRunInfo run, shim::EventSink& events,
                          FaultMarkLog& marks)
     : dbc_(dbc), seed_(seed), run_(std::move(run)), events_(events), marks_(marks) {}
@@ -32,11 +33,11 @@ std::string FaultEngine::can_device_of_node(const std::string& node) const {
   return node;
 }
 
+void FaultEngine::refuse(const FaultSpec& spec, const std::string& why) const { throw FaultRefused(spec, why); }
+
 int FaultEngine::add(const FaultSpec& spec, double t_s) {
   const auto& t = spec.target;
-  const auto refuse = [&](const std::string& why) {
-    throw std::invalid_argument(fmt::format("{}: fault '{}': {}", spec.origin, spec.name, why));
-  };
+  const FaultParams& params = *spec.params;
   // Names resolve to the device registry's ids among the devices this run wires: the full id
   // (serial/ahrs) or a short name (ahrs, MCU, micromodem) that matches exactly one of them.
   std::string device;
@@ -46,7 +47,7 @@ int FaultEngine::add(const FaultSpec& spec, double t_s) {
     try {
       device = resolve_device_name(t.device, wired);
     } catch (const std::invalid_argument& e) {
-      refuse(e.what());
+      refuse(spec, e.what());
     }
   }
   std::string link = t.link;
@@ -54,30 +55,20 @@ int FaultEngine::add(const FaultSpec& spec, double t_s) {
     try {
       link = resolve_serial_device_name(t.link, run_.serial_devices);
     } catch (const std::invalid_argument& e) {
-      refuse(fmt::format("{}{}", e.what(),
-                         run_.can_interface.empty() ? "" : fmt::format("; the CAN link is 'can' or '{}'", run_.can_interface)));
+      refuse(spec, fmt::format("{}{}", e.what(),
+                               run_.can_interface.empty() ? "" : fmt::format("; the CAN link is 'can' or '{}'", run_.can_interface)));
     }
   }
-  const bool can_kind = spec.kind == FaultKind::kBusOff || spec.kind == FaultKind::kSignal || spec.kind == FaultKind::kCounter ||
-                        ((spec.kind == FaultKind::kInject || spec.kind == FaultKind::kFlood) && !spec.params.frame.empty());
-  if (can_kind && run_.can_interface.empty())
-    throw std::invalid_argument(fmt::format("{}: fault '{}': {} needs a CAN bus and this run has none", spec.origin, spec.name,
-                                            to_string(spec.kind)));
-  if (spec.kind == FaultKind::kErrorReply &&
-      std::find(run_.error_reply_devices.begin(), run_.error_reply_devices.end(), device) == run_.error_reply_devices.end()) {
-    std::string list;
-    for (const auto& d : run_.error_reply_devices) list += (list.empty() ? "" : ", ") + d;
-    throw std::invalid_argument(fmt::format("{}: fault '{}': '{}' has no error replies in its protocol (devices with them: {})",
-                                            spec.origin, spec.name, t.device, list.empty() ? "none in this run" : list));
-  }
+  if (params.needs_can_bus() && run_.can_interface.empty())
+    refuse(spec, fmt::format("{} needs a CAN bus and this run has none", to_string(spec.kind)));
+  if (const auto why = params.refusal(spec, run_, device)) refuse(spec, *why);
   if (t.fin >= 0 && static_cast<std::size_t>(t.fin) >= run_.fin_count)
-    throw std::invalid_argument(fmt::format("{}: fault '{}': fin {} does not exist (the tail has {} fins, 0..{})", spec.origin,
-                                            spec.name, t.fin, run_.fin_count, run_.fin_count - 1));
+    refuse(spec, fmt::format("fin {} does not exist (the tail has {} fins, 0..{})", t.fin, run_.fin_count, run_.fin_count - 1));
   const std::string serial_device = !device.empty() ? device : link;
   const auto baud = run_.serial_baud.find(serial_device);
-  if (const auto error = link_capacity_error(spec, baud == run_.serial_baud.end() ? 0 : baud->second, run_.serial_buffer_bytes,
-                                             run_.can_bitrate_bit_s))
-    throw std::invalid_argument(fmt::format("{}: fault '{}': {}", spec.origin, spec.name, *error));
+  if (const auto why = params.over_budget(
+          LinkBudget{baud == run_.serial_baud.end() ? 0 : baud->second, run_.serial_buffer_bytes, run_.can_bitrate_bit_s}))
+    refuse(spec, *why);
   Entry e;
   e.id = next_id_++;
   e.spec = spec;
@@ -85,6 +76,7 @@ int FaultEngine::add(const FaultSpec& spec, double t_s) {
   e.spec.target.link = link;
   e.random = sim::Random(sim::derive_seed(seed_, fmt::format("fault-{}-{}", e.id, spec.name)));
   e.next_try_s = spec.trigger.after_event.empty() ? std::max(spec.trigger.at_s, t_s) : 0.0;
+  e.effect = spec.kind->make_effect(e.spec);
   entries_.push_back(std::move(e));
   events_.event(t_s, "faults", "fault_added", describe(entries_.back()));
   return entries_.back().id;
@@ -134,6 +126,7 @@ void FaultEngine::notify(const std::string& event, double t_s) {
 void FaultEngine::update(double t_s, double wall_s, const sim::VehicleState& truth, sim::VehicleSimulation& simulation) {
   t_now_s_ = t_s;
   wall_now_s_ = wall_s;
+  FaultPhysicsPort physics(simulation);
   for (auto& e : entries_) {
     const auto& s = e.spec;
     if (e.state == FaultState::kActive && s.duration_s && t_s >= e.on_s + *s.duration_s - 1e-9) {
@@ -163,61 +156,33 @@ void FaultEngine::update(double t_s, double wall_s, const sim::VehicleState& tru
       finish_or_rearm(e, t_s);
       continue;
     }
-    activate(e, t_s, truth, simulation);
+    activate(e, t_s, truth, physics);
   }
-  apply_physics(t_s, simulation);
+  apply_physics(t_s, physics);
 }
 
-void FaultEngine::activate(Entry& e, double t_s, const sim::VehicleState& truth, sim::VehicleSimulation& simulation) {
+void FaultEngine::activate(Entry& e, double t_s, const sim::VehicleState& truth, FaultPhysicsPort& physics) {
   e.state = FaultState::kActive;
   e.on_s = t_s;
   ++e.activations;
   ++active_count_;
   e.matched = 0;
-  e.counter_base.clear();
-  e.counter_frames.clear();
-  e.last_delayed_s.clear();
-  e.emitted_once = false;
-  e.emitted = 0;
-  const auto& s = e.spec;
-  if (s.kind == FaultKind::kFrozen) e.frozen = truth;
-  if (s.kind == FaultKind::kFinStuck) {
-    const auto& fins = simulation.actuators().fin_angles_rad;
-    const auto fin = static_cast<std::size_t>(s.target.fin);
-    e.stuck_rad = s.params.angle_deg ? *s.params.angle_deg * std::numbers::pi / 180.0 : (fin < fins.size() ? fins[fin] : 0.0);
-  }
-  if (s.kind == FaultKind::kCurrent) {
-    e.saved_current = simulation.current_ned();
-    simulation.set_current_ned(sim::Vector3(s.params.current_ned_m_s[0], s.params.current_ned_m_s[1], s.params.current_ned_m_s[2]));
-  }
-  if (s.kind == FaultKind::kReboot) reboots_.push_back(s.target.device);
-  if (s.kind == FaultKind::kErrorReply) error_reply_changes_.emplace_back(s.target.device, s.params.code.value_or(-1));
+  e.effect->on_activate(e, *this, FaultActivation{t_s, truth, physics});
   events_.event(t_s, "faults", "fault_on", describe(e) + fmt::format(" activation={}", e.activations));
-  // One-shot kinds without a duration are done once they acted.
-  const bool one_shot = s.kind == FaultKind::kReboot || (s.kind == FaultKind::kInject && s.params.rate_hz <= 0.0);
-  if (one_shot && !s.duration_s) {
-    e.state = FaultState::kActive;  // inject once emits at the next injection pass, then finishes
-    if (s.kind == FaultKind::kReboot) {
-      deactivate(e, t_s, "done");
-      finish_or_rearm(e, t_s);
-    }
-  }
+  if (e.effect->done_when_activated(e)) done(e, t_s);
 }
 
 void FaultEngine::deactivate(Entry& e, double t_s, const char* why) {
   if (e.state != FaultState::kActive) return;
   e.state = FaultState::kFinished;
   --active_count_;
-  if (e.spec.kind == FaultKind::kCurrent) restore_current_ = e.saved_current;
-  if (e.spec.kind == FaultKind::kErrorReply) error_reply_changes_.emplace_back(e.spec.target.device, std::nullopt);  // applied at the next update
-  if (e.held) {
-    // A frame held for reordering goes out now rather than never.
-    released_.push_back(*e.held);
-    e.held.reset();
-  }
-  e.frozen.reset();
-  e.frozen_frames.clear();
+  e.effect->on_deactivate(e, *this);
   events_.event(t_s, "faults", "fault_off", describe(e) + fmt::format(" ({}, {} frames touched)", why, e.frames_touched));
+}
+
+void FaultEngine::done(Entry& e, double t_s) {
+  deactivate(e, t_s, "done");
+  finish_or_rearm(e, t_s);
 }
 
 void FaultEngine::finish_or_rearm(Entry& e, double t_s) {
@@ -230,6 +195,18 @@ void FaultEngine::finish_or_rearm(Entry& e, double t_s) {
   if (e.spec.trigger.when) return;  // waits for the condition's next rising edge
   e.next_try_s = e.on_s + e.spec.repeat_every_s;
   if (e.next_try_s <= t_s) e.next_try_s = t_s + 1e-9;
+}
+
+void FaultEngine::apply_physics(double t_s, FaultPhysicsPort& physics) {
+  if (restore_current_) {
+    physics.set_current_ned_m_s(*restore_current_);
+    restore_current_.reset();
+  }
+  PhysicsFaultInputs inputs;
+  inputs.actuators.fins.resize(run_.fin_count);
+  for (const auto& e : entries_)
+    if (e.state == FaultState::kActive) e.effect->physics(e, inputs, t_s);
+  physics.apply(inputs);
 }
 
 std::vector<std::pair<std::string, std::optional<int>>> FaultEngine::take_error_reply_changes() {

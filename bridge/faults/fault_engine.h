@@ -1,20 +1,26 @@
 // Carries out the faults of a run: arms them, fires their triggers on the virtual clock,
 // applies them to the frames and bytes on the links, to what each device twin samples and to
-// the physics, and records every activation and every frame it touched. All randomness comes
-// from the run seed (one stream per fault), so a fast run with the same scenario and seed is
-// byte-identical.
+// the physics, and records every activation and every frame it touched. What each kind does
+// is its effect's (fault_effect.h, kinds/); the engine runs the lifecycle and the passes.
+// All randomness comes from the run seed (one stream per fault), so a fast run with the same
+// scenario and seed is byte-identical.
 #pragma once
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "can_frame.h"
 #include "can_twin.h"  // EventSink
 #include "dbc.h"
+#include "fault_effect.h"
+#include "fault_kind.h"
 #include "fault_spec.h"
+#include "fault_traffic.h"
 #include "logging/fault_mark_log.h"
 #include "random.h"
 #include "vehicle_simulation.h"
@@ -38,55 +44,45 @@ struct FaultRunInfo {
 enum class FaultState { kArmed, kActive, kFinished, kCleared };
 const char* to_string(FaultState state);
 
-// A frame the faults let through, made, or held, and when it goes. `action` (if any) is
-// marked in faults.log when it is really sent.
-struct FaultedFrame {
-  can::CanFrame frame;
-  double t_s = 0.0;
-  int fault_id = 0;
-  const char* action = nullptr;
+// A fault this run cannot take: what() is "origin: fault 'name': why", detail() the same
+// without the origin (for a ConfigError that names the file and line itself).
+class FaultRefused : public std::invalid_argument {
+ public:
+  FaultRefused(const FaultSpec& spec, const std::string& why);
+  const std::string& detail() const { return detail_; }
+
+ private:
+  std::string detail_;
 };
 
-struct ByteChunk {
-  std::vector<std::uint8_t> bytes;
-  double t_s = 0.0;
+struct FaultEntry {
+  int id = 0;
+  FaultSpec spec;
+  FaultState state = FaultState::kArmed;
+  int activations = 0;
+  double on_s = 0.0;        // start of the current/last activation
+  double next_try_s = 0.0;  // time triggers: next activation attempt
+  bool condition_was = true;  // when-triggers fire on false -> true (so a state already true waits)
+  std::uint64_t frames_touched = 0;
+  sim::Random random{0};
+  std::uint64_t matched = 0;  // frames/chunks the fault matched since activation (every Nth)
+  std::unique_ptr<FaultEffect> effect;  // the kind's, with its state
 };
 
 class FaultEngine {
  public:
+  using Entry = FaultEntry;
+
   FaultEngine(const can::Database& dbc, std::uint64_t seed, FaultRunInfo run, shim::EventSink& events, FaultMarkLog& marks);
 
-  // Adds a fault (armed); throws std::invalid_argument naming a device, link or fin this run
-  // does not have, or a short name that matches two of its devices. Its target's device and
-  // link are stored as ids. Returns its id (1, 2, ...).
+  // Adds a fault (armed); throws FaultRefused naming a device, link or fin this run does not
+  // have, or a short name that matches two of its devices. Its target's device and link are
+  // stored as ids. Returns its id (1, 2, ...).
   int add(const FaultSpec& spec, double t_s);
   bool clear(int id, double t_s);
   int clear_all(double t_s);
   void notify(const std::string& event, double t_s);  // start, first_command, first_serial_request
 
-  struct Entry {
-    int id = 0;
-    FaultSpec spec;
-    FaultState state = FaultState::kArmed;
-    int activations = 0;
-    double on_s = 0.0;        // start of the current/last activation
-    double next_try_s = 0.0;  // time triggers: next activation attempt
-    bool condition_was = true;  // when-triggers fire on false -> true (so a state already true waits)
-    std::uint64_t frames_touched = 0;
-    // Effect state.
-    sim::Random random{0};
-    std::uint64_t matched = 0;
-    std::optional<FaultedFrame> held;  // reorder
-    std::map<std::uint32_t, double> last_delayed_s;  // keep_order: per ID
-    std::map<std::uint32_t, int> counter_base;       // counter faults: per ID
-    std::map<std::uint32_t, std::uint64_t> counter_frames;
-    std::optional<sim::VehicleState> frozen;
-    std::map<std::uint32_t, can::CanFrame> frozen_frames;  // CAN devices: the payload each message is stuck at
-    std::uint64_t emitted = 0;  // injections since activation: the k-th is due at on_s + k / rate_hz
-    bool emitted_once = false;
-    std::optional<double> stuck_rad;
-    sim::Vector3 saved_current = sim::Vector3::Zero();
-  };
   const std::vector<Entry>& faults() const { return entries_; }
   const Entry* find(int id) const;
   std::string describe(const Entry& e) const;
@@ -116,23 +112,32 @@ class FaultEngine {
   bool any_active() const { return active_count_ > 0; }
   std::uint64_t marks_written() const { return marks_.lines(); }
 
- private:
-  void activate(Entry& e, double t_s, const sim::VehicleState& truth, sim::VehicleSimulation& simulation);
-  void deactivate(Entry& e, double t_s, const char* why);
-  void finish_or_rearm(Entry& e, double t_s);
-  void apply_physics(double t_s, sim::VehicleSimulation& simulation);
-  std::string can_device_of_node(const std::string& node) const;  // a DBC node's wired CAN device id
+  // For the kinds' effects (kinds/).
+  const can::Database& dbc() const { return dbc_; }
+  bool on_can_link(const FaultTarget& t) const;  // the target's link is the CAN bus (or any link)
   bool matches_can(const Entry& e, const can::CanFrame& frame, bool to_onboard) const;
   bool matches_serial(const Entry& e, const std::string& device, bool to_onboard) const;
-  bool hits(Entry& e);  // the per-frame probability / every Nth
+  bool hits(Entry& e, double probability, int every_nth = 0);  // the per-frame probability / every Nth
   void mark_can(const Entry& e, const can::CanFrame& frame, bool to_onboard, const char* action,
                 const can::CanFrame* original = nullptr);
   void mark_serial(const Entry& e, const std::string& device, const std::uint8_t* data, std::size_t n, bool to_onboard,
                    const char* action);
-  void alter_can(Entry& e, can::CanFrame& frame);
   bool is_heartbeat(std::uint32_t id) const;
   std::string transmitter_device(std::uint32_t id) const;
   bool receiver_is(std::uint32_t id, const std::string& device) const;
+  void done(Entry& e, double t_s);  // a one-shot fault acted: off, then finished or armed again
+  void queue_reboot(const std::string& device) { reboots_.push_back(device); }
+  void queue_error_reply(const std::string& device, std::optional<int> code) { error_reply_changes_.emplace_back(device, code); }
+  void restore_current(const sim::Vector3& current) { restore_current_ = current; }  // at the next update
+  void release(const FaultedFrame& held) { released_.push_back(held); }           // at the next injection pass
+
+ private:
+  void activate(Entry& e, double t_s, const sim::VehicleState& truth, FaultPhysicsPort& physics);
+  void deactivate(Entry& e, double t_s, const char* why);
+  void finish_or_rearm(Entry& e, double t_s);
+  void apply_physics(double t_s, FaultPhysicsPort& physics);
+  std::string can_device_of_node(const std::string& node) const;  // a DBC node's wired CAN device id
+  [[noreturn]] void refuse(const FaultSpec& spec, const std::string& why) const;
 
   const can::Database& dbc_;
   std::uint64_t seed_;

@@ -4,13 +4,11 @@
 // slowed the line down, several floods at once) is clamped and counted where it queues.
 #pragma once
 
-#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
 
 #include "can_frame.h"
-#include "fault_spec.h"
 
 namespace lauv::bridge {
 
@@ -23,9 +21,10 @@ double can_frames_per_s(const can::CanFrame& frame, std::uint32_t bitrate_bit_s)
 // The average size of a garbage fault's chunk (1 to 16 random bytes).
 inline constexpr double kGarbageMeanChunkBytes = 8.5;
 
-// Why the fault cannot fit its link, or nothing. serial_baud: the target serial line's
-// speed (0 when the fault is not on a serial line); queue_bytes: its transmit/receive buffer.
-std::optional<std::string> link_capacity_error(const FaultSpec& spec, int serial_baud, std::size_t queue_bytes,
-                                               std::uint32_t can_bitrate_bit_s);
+// Why `kind` sending `frame` (as written: frame_text) at rate_hz cannot fit the bus, or nothing.
+std::optional<std::string> can_traffic_over_budget(const char* kind, const std::string& frame_text, const can::CanFrame& frame,
+                                                   double rate_hz, std::uint32_t bitrate_bit_s);
+// What a serial line carries at `baud`, 8N1.
+inline double serial_line_bytes_per_s(int baud) { return baud / 10.0; }
 
 }  // namespace lauv::bridge

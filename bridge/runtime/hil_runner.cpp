@@ -71,8 +71,7 @@ void HilRunner::add_scenarios() {
   for (const auto& file : options_.scenario_files) {
     const Scenario scenario = load_scenario_file(file, vehicles_.front()->dbc());
     for (const auto& fault : scenario.faults) {
-      const auto colon = fault.origin.rfind(':');
-      const int line = std::atoi(fault.origin.c_str() + colon + 1);
+      const int line = fault.origin.line;
       VehicleRunner* target = nullptr;
       for (auto& v : vehicles_)
         if (v->name() == fault.vehicle) target = v.get();

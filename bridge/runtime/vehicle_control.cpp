@@ -33,7 +33,7 @@ nlohmann::ordered_json VehicleRunner::cmd_faults(const nlohmann::json&) {
                     {"activations", e.activations},
                     {"frames_touched", e.frames_touched},
                     {"description", log_text(faults_->describe(e))},
-                    {"origin", log_text(e.spec.origin)}});
+                    {"origin", log_text(to_string(e.spec.origin))}});
   return {{"t_sim_s", simulation().state().time_s}, {"faults", list}};
 }
 

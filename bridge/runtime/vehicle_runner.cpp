@@ -1,7 +1,6 @@
 #include "vehicle_runner.h"
 
 #include <algorithm>
-#include <cstdlib>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -65,9 +64,8 @@ void VehicleRunner::build_faults() {
 void VehicleRunner::add_fault(const FaultSpec& fault, const std::string& file) {
   try {
     faults_->add(fault, 0.0);
-  } catch (const std::invalid_argument& e) {
-    const auto colon = fault.origin.rfind(':');
-    throw ConfigError(file, std::atoi(fault.origin.c_str() + colon + 1), "", std::string(e.what()).substr(fault.origin.size() + 2));
+  } catch (const FaultRefused& e) {
+    throw ConfigError(file, fault.origin.line, "", e.detail());
   }
 }
 

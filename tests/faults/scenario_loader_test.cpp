@@ -6,12 +6,13 @@
 
 #include "config/config_error.h"
 #include "fault_test_support.h"
+#include "faults/kinds/counter.h"
+#include "faults/kinds/drop.h"
 
 namespace lauv::test {
 namespace {
 
 using bridge::ConfigError;
-using bridge::FaultKind;
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const auto path = std::filesystem::temp_directory_path() / name;
@@ -44,9 +45,9 @@ TEST(ScenarioLoader, FieldsAreReadWithTheirUnits) {
   const auto s = bridge::load_scenario_file(source_path("config/scenarios/flaky-can-node.yaml"), fault_dbc());
   ASSERT_EQ(s.faults.size(), 4u);
   const auto& drop = s.faults[0];
-  EXPECT_EQ(drop.kind, FaultKind::kDrop);
+  EXPECT_STREQ(drop.kind->name, "drop");
   EXPECT_EQ(drop.target.device, "ahrs");
-  EXPECT_DOUBLE_EQ(drop.params.probability, 0.2);
+  EXPECT_DOUBLE_EQ(drop.params_as<bridge::kinds::DropParams>().probability, 0.2);
   EXPECT_DOUBLE_EQ(drop.trigger.at_s, 20.0);
   ASSERT_TRUE(drop.duration_s);
   EXPECT_DOUBLE_EQ(*drop.duration_s, 30.0);
@@ -56,7 +57,7 @@ TEST(ScenarioLoader, FieldsAreReadWithTheirUnits) {
   const auto& counter = s.faults[2];
   ASSERT_EQ(counter.target.can_ids.size(), 1u);
   EXPECT_EQ(counter.target.can_ids[0], 0x020u);  // AHRS_Euler from the DBC
-  EXPECT_EQ(counter.params.counter_mode, "freeze");
+  EXPECT_EQ(counter.params_as<bridge::kinds::CounterParams>().mode, bridge::kinds::CounterMode::kFreeze);
 }
 
 TEST(ScenarioLoader, UnknownKeyNamesTheLineAndSuggests) {

@@ -1,0 +1,43 @@
+// current: the water current changes to current_ned_m_s; the one before comes back when
+// the fault ends.
+#pragma once
+
+#include <cmath>
+
+#include "kind_tools.h"
+
+namespace lauv::bridge::kinds {
+
+struct CurrentParams final : FaultParams {
+  sim::Vector3 current_ned_m_s = sim::Vector3::Zero();
+  void declare(ParamSchema& s) override {
+    s.vector3("current_ned_m_s", &current_ned_m_s, -1e300, 1e300, "m/s", "north, east, down").check([this]() -> std::string {
+      const double speed = std::hypot(current_ned_m_s.x(), current_ned_m_s.y(), current_ned_m_s.z());
+      if (speed <= kMaxWaterCurrent_m_s) return "";
+      return fmt::format("a current of {} m/s is above {} m/s, not water the LAUV can be in", speed, kMaxWaterCurrent_m_s);
+    });
+  }
+  std::optional<FaultProblem> missing(const std::set<std::string>& given) const override {
+    if (given.count("current_ned_m_s")) return std::nullopt;
+    return FaultProblem{FaultProblem::At::kParams, "params.current_ned_m_s", "current needs current_ned_m_s [n, e, d]"};
+  }
+};
+
+class CurrentEffect final : public FaultEffect {
+ public:
+  explicit CurrentEffect(const CurrentParams& p) : p_(p) {}
+  void on_activate(FaultEntry&, FaultEngine&, const FaultActivation& a) override {
+    saved_ = a.physics.current_ned_m_s();
+    a.physics.set_current_ned_m_s(p_.current_ned_m_s);
+  }
+  void on_deactivate(FaultEntry&, FaultEngine& engine) override { engine.restore_current(saved_); }
+
+ private:
+  const CurrentParams& p_;
+  sim::Vector3 saved_ = sim::Vector3::Zero();
+};
+
+inline constexpr FaultKind kCurrentFault = fault_kind<CurrentParams, CurrentEffect>(
+    "current", "the water current changes (restored when cleared)", {});
+
+}  // namespace lauv::bridge::kinds
