@@ -67,8 +67,10 @@ add_library(lauv_bridge_runtime STATIC
   logging/world_logs.cpp
   faults/condition.cpp
   faults/scenario_loader.cpp
+  faults/fault_kind_table.cpp
   faults/fault_engine.cpp
   faults/fault_limits.cpp
+  faults/fault_physics.cpp
   faults/fault_effects_can.cpp
   faults/fault_effects_serial.cpp
   faults/fault_effects_device.cpp
