@@ -5,7 +5,6 @@
 
 #include <fmt/format.h>
 
-#include "candump.h"
 #include "config/config_error.h"
 #include "config/param_schema.h"
 #include "fault_kind.h"
