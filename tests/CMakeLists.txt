@@ -2,7 +2,7 @@ include(GoogleTest)
 
 add_library(lauv_test_support STATIC support/run_command.cpp support/child_process.cpp support/test_can_socket.cpp support/driver_protocols.cpp
   support/pty_driver.cpp support/truth_log.cpp support/bridge_facts.cpp support/serial_traffic_log.cpp
-  support/test_files.cpp support/loopback_tcp.cpp)
+  support/test_files.cpp support/loopback_tcp.cpp support/serial_bridge_run.cpp support/run_logs.cpp)
 target_include_directories(lauv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(lauv_test_support PUBLIC
   LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LAUV_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -190,7 +190,16 @@ set_tests_properties(e2e_can_error_storm PROPERTIES TIMEOUT 300 RESOURCE_LOCK re
 
 # Each serial twin through its pty, this process playing the on-board driver from the spec
 # (one lauv-hil per test, only that device enabled; gtest_discover_tests runs them in parallel).
-lauv_test(e2e_serial_devices_tests e2e/serial_devices_e2e_test.cpp)
+lauv_test(e2e_serial_devices_tests
+  e2e/serial_driver_checks.cpp
+  e2e/lucl_replies.cpp
+  e2e/nmea_replies.cpp
+  e2e/serial_devices_broom_e2e_test.cpp
+  e2e/serial_devices_scrtv4_e2e_test.cpp
+  e2e/serial_devices_keller_e2e_test.cpp
+  e2e/serial_devices_gx3_e2e_test.cpp
+  e2e/serial_devices_umodem_e2e_test.cpp
+  e2e/serial_devices_gps_e2e_test.cpp)
 add_dependencies(e2e_serial_devices_tests lauv-hil)
 
 # Fault injection: the scenario loader and the engine in virtual time.
@@ -206,7 +215,13 @@ set_tests_properties(e2e_faults PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_um
 
 # Fault injection on the serial links, end to end: lauv-hil's twins on ptys, this process the
 # drivers; link and device faults per window, the control socket live, fast-mode determinism.
-lauv_test(e2e_serial_fault_tests e2e/serial_fault_e2e_test.cpp)
+lauv_test(e2e_serial_fault_tests
+  e2e/serial_driver_checks.cpp
+  e2e/keller_driver_view.cpp
+  e2e/serial_fault_keller_e2e_test.cpp
+  e2e/serial_fault_gx3_e2e_test.cpp
+  e2e/serial_fault_control_e2e_test.cpp
+  e2e/serial_fault_determinism_e2e_test.cpp)
 add_dependencies(e2e_serial_fault_tests lauv-hil)
 
 # Bytes from outside and full disks through the user's path: non-UTF-8 on the serial lines

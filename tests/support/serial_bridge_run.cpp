@@ -1,0 +1,77 @@
+#include "serial_bridge_run.h"
+
+#include <signal.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "bridge_facts.h"
+#include "test_files.h"
+
+namespace lauv::test {
+
+std::vector<std::string> serial_run_argv(const std::string& dir, const std::vector<std::string>& devices,
+                                         const std::vector<std::string>& sets, const std::string& config) {
+  std::vector<std::string> argv = {binary_path("lauv-hil"), "run", "--config", config, "--log-dir",
+                                   dir + "/run", "--quiet", "--set", "devices_on=serial", "--set", "serial.tty_dir=" + dir + "/tty"};
+  for (const char* d : kSerialDevices)
+    if (std::find(devices.begin(), devices.end(), d) == devices.end()) {
+      argv.push_back("--set");
+      argv.push_back(fmt::format("serial.devices.{}.enabled=false", d));
+    }
+  for (const auto& s : sets) {
+    argv.push_back("--set");
+    argv.push_back(s);
+  }
+  return argv;
+}
+
+namespace {
+
+// config/lauv.yaml with the vehicle's initial position at depth_m, written into dir.
+std::string config_at_depth(const std::string& dir, double depth_m) {
+  std::string text = read_file(source_path("config/lauv.yaml"));
+  const std::string afloat = "position_ned_m: [0.0, 0.0, 0.0716]";
+  const auto at = text.find(afloat);
+  if (at == std::string::npos) throw std::runtime_error("config/lauv.yaml: no '" + afloat + "' to replace");
+  text.replace(at, afloat.size(), fmt::format("position_ned_m: [0.0, 0.0, {}]", depth_m));
+  const std::string config = dir + "/lauv.yaml";
+  write_file(config, text);
+  return config;
+}
+
+}  // namespace
+
+BridgeRun::BridgeRun(const std::string& folder, const SerialRunOptions& options) : dir_(fresh_test_dir(folder)) {
+  const std::string config = options.initial_depth_m ? config_at_depth(dir_, *options.initial_depth_m) : source_path("config/lauv.yaml");
+  std::vector<std::string> argv = serial_run_argv(dir_, options.devices, options.sets, config);
+  // The copy is read from another folder: the DBC by its path in the source tree.
+  if (options.initial_depth_m) argv.insert(argv.end(), {"--set", "can.dbc=" + source_path("can-defs/lauv.dbc")});
+  argv.push_back("--realtime");
+  if (!options.scenario_yaml.empty()) {
+    write_file(dir_ + "/scenario.yaml", options.scenario_yaml);
+    argv.push_back("--scenario");
+    argv.push_back(dir_ + "/scenario.yaml");
+  }
+  bridge_ = std::make_unique<ChildProcess>(argv, dir_ + "/bridge.out");
+}
+
+std::string BridgeRun::run_file(const std::string& file) const { return read_file(run_path(file)); }
+
+std::string BridgeRun::output() const { return read_file(dir_ + "/bridge.out"); }
+
+void BridgeRun::wait_past_boot(double boot_s) const {
+  ASSERT_TRUE(wait_for_sim_time(run_dir(), boot_s + 0.05)) << "the bridge never reached t = " << boot_s << " s\n" << output();
+}
+
+int BridgeRun::stop() { return bridge_->stop(SIGTERM); }
+
+TruthLog BridgeRun::stop_and_read_truth() {
+  EXPECT_EQ(stop(), 0) << output();
+  return TruthLog::load(run_path("truth.csv"));
+}
+
+}  // namespace lauv::test
