@@ -9,11 +9,8 @@
 // are on the wall is the benchmark's business (tools/rt-report).
 #include <gtest/gtest.h>
 
-#include <signal.h>
-
 #include <cmath>
 #include <cstdint>
-#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
@@ -23,12 +20,11 @@
 #include <fmt/format.h>
 
 #include "bridge_facts.h"
-#include "child_process.h"
 #include "config/bridge_config.h"
 #include "driver_protocols.h"
 #include "microstrain_3dm_gx3_twin.h"
 #include "pty_driver.h"
-#include "run_command.h"
+#include "serial_bridge_run.h"
 #include "serial_traffic_log.h"
 #include "test_paths.h"
 #include "truth_log.h"
@@ -37,34 +33,6 @@ namespace lauv::test {
 namespace {
 
 constexpr double kStep_s = 0.01;
-const char* const kDevices[] = {"broom", "scrtv4", "keller", "ahrs", "umodem", "gps"};
-
-class SerialRun {
- public:
-  explicit SerialRun(const std::string& device)
-      : dir_(::testing::TempDir() + "/lauv-e2e-arrival-" + device), tty_(dir_ + "/tty") {
-    run_command("rm -rf " + dir_ + " && mkdir -p " + dir_);
-    std::vector<std::string> argv = {binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"),
-                                     "--realtime", "--log-dir", dir_ + "/run", "--quiet",
-                                     "--set", "devices_on=serial", "--set", "serial.tty_dir=" + tty_};
-    for (const char* other : kDevices)
-      if (device != other) {
-        argv.push_back("--set");
-        argv.push_back(fmt::format("serial.devices.{}.enabled=false", other));
-      }
-    bridge_ = std::make_unique<ChildProcess>(argv, dir_ + "/bridge.out");
-  }
-  std::string tty(const std::string& name) const { return tty_ + "/" + name; }
-  std::string output() const { return read_file(dir_ + "/bridge.out"); }
-  std::string run_file(const std::string& name) const { return read_file(dir_ + "/run/" + name); }
-  std::string run_dir() const { return dir_ + "/run"; }
-  void stop() { EXPECT_EQ(bridge_->stop(SIGTERM), 0) << output(); }
-
- private:
-  std::string dir_, tty_;
-  std::unique_ptr<ChildProcess> bridge_;
-};
-
 bool on_step_grid(double t_s) {
   const double phase = std::fmod(t_s, kStep_s);
   return phase < 2e-6 || kStep_s - phase < 2e-6;
@@ -74,7 +42,7 @@ TEST(ArrivalTiming, Gx3PollIsAnsweredAtItsArrivalPlusTheDeviceLatencyAtAnyPhaseO
   const double latency_s = bridge::load_bridge_config(source_path("config/lauv.yaml"))
                                .devices.params<shim::Microstrain3dmGx3Params>("serial/ahrs")
                                .reply_latency_s;
-  SerialRun run("ahrs");
+  BridgeRun run("lauv-e2e-arrival-ahrs", {.devices = {"ahrs"}});
   const int fd = open_like_a_driver(run.tty("ahrs"), B115200, 10.0);
   ASSERT_GE(fd, 0) << run.output();
   // The device boots silent: poll until it answers (a fact, not a sleep).
@@ -96,11 +64,11 @@ TEST(ArrivalTiming, Gx3PollIsAnsweredAtItsArrivalPlusTheDeviceLatencyAtAnyPhaseO
     answered += read_exactly(fd, 79, 2.0).size() == 79 ? 1 : 0;
   }
   ::close(fd);
-  run.stop();
+  EXPECT_EQ(run.stop(), 0) << run.output();
   EXPECT_EQ(answered, kPolls);
 
   // Every poll in the traffic log, and the reply after it: reply start - arrival = latency.
-  const auto lines = load_serial_log(run.run_dir() + "/serial-ahrs.log");
+  const auto lines = load_serial_log(run.run_path("serial-ahrs.log"));
   int checked = 0, off_grid = 0;
   for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
     if (lines[i].from_device || lines[i].bytes != std::string(1, '\xCC') || !lines[i + 1].from_device) continue;
@@ -116,7 +84,7 @@ TEST(ArrivalTiming, Gx3PollIsAnsweredAtItsArrivalPlusTheDeviceLatencyAtAnyPhaseO
 TEST(ArrivalTiming, Scrtv4FinCommandMovesTheFinFromItsArrivalTimeInTheTruth) {
   const auto config = bridge::load_bridge_config(source_path("config/lauv.yaml"));
   const double slew_rad_s = config.simulation.vehicle.tail.slew_rate_rad_s;
-  SerialRun run("scrtv4");
+  BridgeRun run("lauv-e2e-arrival-scrtv4", {.devices = {"scrtv4"}});
   const int fd = open_like_a_driver(run.tty("scrtv4"), B115200, 10.0);
   ASSERT_GE(fd, 0) << run.output();
   // Booted once CHECK_FUSES is answered.
@@ -144,7 +112,7 @@ TEST(ArrivalTiming, Scrtv4FinCommandMovesTheFinFromItsArrivalTimeInTheTruth) {
   ASSERT_TRUE(wait_until([&] { return servo_sets() >= kCommands; })) << run.output();
   ASSERT_TRUE(wait_for_sim_time_to_advance(run.run_dir(), 0.2)) << run.output();
   ::close(fd);
-  run.stop();
+  EXPECT_EQ(run.stop(), 0) << run.output();
 
   // The commands' arrival (virtual) times, from the decoded log.
   std::vector<double> arrivals_s;
@@ -152,17 +120,9 @@ TEST(ArrivalTiming, Scrtv4FinCommandMovesTheFinFromItsArrivalTimeInTheTruth) {
   for (std::string line; std::getline(decoded, line);)
     if (line.find("SERVO_SET servo 0") != std::string::npos) arrivals_s.push_back(std::stod(line));
   ASSERT_EQ(arrivals_s.size(), static_cast<std::size_t>(kCommands));
-  // truth.csv: t_sim and fin0_rad (columns 0 and 16).
+  // truth.csv: t_sim and fin0_rad.
   std::vector<std::pair<double, double>> fin0;
-  std::istringstream truth(run.run_file("truth.csv"));
-  std::string row;
-  std::getline(truth, row);
-  while (std::getline(truth, row)) {
-    std::vector<std::string> cells;
-    std::istringstream cs(row);
-    for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
-    if (cells.size() >= 17) fin0.emplace_back(std::stod(cells[0]), std::stod(cells[16]));
-  }
+  for (const TruthRow& r : TruthLog::load(run.run_path("truth.csv")).rows()) fin0.emplace_back(r.t_sim_s, r.fin_rad[0]);
   int off_grid = 0;
   for (double t_a : arrivals_s) {
     std::size_t k = 0;

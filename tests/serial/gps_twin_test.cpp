@@ -39,7 +39,7 @@ struct Epoch {
 };
 
 // Groups the writes into epochs (writes sent at the same time).
-std::vector<Epoch> epochs_of(const RecordingByteSink& sink) {
+std::vector<Epoch> epochs_of(const RecordingSink& sink) {
   std::vector<Epoch> out;
   for (const auto& w : sink.writes) {
     if (out.empty() || std::abs(out.back().t_s - w.t_s) > 1e-9) out.push_back({w.t_s, {}});
@@ -49,9 +49,9 @@ std::vector<Epoch> epochs_of(const RecordingByteSink& sink) {
 }
 
 TEST(GpsTwin, SubmergedNoFixInTheSpecsForm) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 5);
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
   run(gps, world, sink, 0.0, 30.0);
   const auto epochs = epochs_of(sink);
@@ -72,9 +72,9 @@ TEST(GpsTwin, SubmergedNoFixInTheSpecsForm) {
 }
 
 TEST(GpsTwin, FixAtTheSurfaceAfterReacquisitionWithThePositionOfTheTruth) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(120.0, -80.0, 0.0);  // floating
-  RecordingByteSink sink;
+  RecordingSink sink;
   const sim::GpsParams sensor = noise_free_gps();
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, sensor, world.environment, 1, &sink);
   run(gps, world, sink, 0.0, 10.0);
@@ -101,9 +101,9 @@ TEST(GpsTwin, FixAtTheSurfaceAfterReacquisitionWithThePositionOfTheTruth) {
 }
 
 TEST(GpsTwin, DiveLosesTheFixAndResurfacingReacquires) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
   run(gps, world, sink, 0.0, 10.0);
   EXPECT_TRUE(gps.has_fix());
@@ -128,9 +128,9 @@ TEST(GpsTwin, DiveLosesTheFixAndResurfacingReacquires) {
 }
 
 TEST(GpsTwin, SentenceOrderAndPeriod) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::NmeaGpsParams params;
   shim::NmeaGpsTwin gps(params, lauv_4fin().sensors.gps, world.environment, 1, &sink);
   run(gps, world, sink, 0.0, 60.0);
@@ -162,8 +162,8 @@ TEST(GpsTwin, SentenceOrderAndPeriod) {
 }
 
 TEST(GpsTwin, UtcFromTheVirtualClockAndTheConfiguredEpoch) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::NmeaGpsParams params;
   params.utc_at_t0_s = 1797120000.0 + 86400.0 * 18 + 3600.0 + 0.5;  // 2026-12-31T01:00:00.5Z at t = 0
   shim::NmeaGpsTwin gps(params, lauv_4fin().sensors.gps, world.environment, 1, &sink);
@@ -176,7 +176,7 @@ TEST(GpsTwin, UtcFromTheVirtualClockAndTheConfiguredEpoch) {
   EXPECT_EQ(zda[1].text, nmea::sentence("GPZDA,010003.00,31,12,2026,00,00"));
 
   // Default: 2026-12-13T00:00:00Z at t = 0.
-  RecordingByteSink default_sink;
+  RecordingSink default_sink;
   shim::NmeaGpsTwin default_gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &default_sink);
   run(default_gps, world, default_sink, 0.0, 2.0);
   EXPECT_EQ(default_sink.with_address("GPZDA").at(0).text, nmea::sentence("GPZDA,000001.00,13,12,2026,00,00"));
@@ -195,10 +195,10 @@ TEST(GpsTwin, CourseAndSpeedFromVelocityOverGround) {
                         {sim::Vector3(1.5, 1.5 * std::sqrt(3.0), 0), "60.00", "5.832", "10.800"}};
   for (const auto& c : cases) {
     SCOPED_TRACE(c.course);
-    SerialWorld world;
+    SerialWorld world = nmea_world();
     world.truth.position_ned_m = sim::Vector3(0, 0, 0);
     world.truth.velocity_over_ground_ned_m_s = c.velocity;
-    RecordingByteSink sink;
+    RecordingSink sink;
     shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
     run(gps, world, sink, 0.0, 5.0);
     const auto vtg = sink.with_address("GPVTG");
@@ -217,9 +217,9 @@ TEST(GpsTwin, CourseAndSpeedFromVelocityOverGround) {
 }
 
 TEST(GpsTwin, AccuracyAndDopFieldsConsistentWithTheFix) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
-  RecordingByteSink sink;
+  RecordingSink sink;
   const sim::GpsParams sensor = lauv_4fin().sensors.gps;  // 1.5 m position noise per axis
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, sensor, world.environment, 1, &sink);
   run(gps, world, sink, 0.0, 200.0);
@@ -250,9 +250,9 @@ TEST(GpsTwin, AccuracyAndDopFieldsConsistentWithTheFix) {
 
 TEST(GpsTwin, DeterministicPerSeed) {
   auto run_once = [](std::uint64_t seed) {
-    SerialWorld world;
+    SerialWorld world = nmea_world();
     world.truth.position_ned_m = sim::Vector3(0, 0, 0);
-    RecordingByteSink sink;
+    RecordingSink sink;
     shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, seed, &sink);
     run(gps, world, sink, 0.0, 20.0);
     std::string all;
@@ -265,20 +265,20 @@ TEST(GpsTwin, DeterministicPerSeed) {
 
 TEST(GpsTwin, CaptureRequestsAreAcceptedAndNeverAnswered) {
   // Sections A and B: DUNE's nine PUBX,40 lines in one write, at activation and on restarts.
-  std::vector<CaptureRecord> requests;
+  std::vector<CaptureLine> requests;
   for (const auto& r : load_capture("gps"))
     if (r.from_driver) requests.push_back(r);
   ASSERT_EQ(requests.size(), 5u);
   std::sort(requests.begin(), requests.end(), [](const auto& a, const auto& b) { return a.t_rel_s < b.t_rel_s; });
   for (const auto& r : requests) {
-    EXPECT_EQ(lines_of(r.bytes).size(), 9u);
-    EXPECT_EQ(r.bytes.size(), 233u);
+    EXPECT_EQ(lines_of(r.text).size(), 9u);
+    EXPECT_EQ(r.text.size(), 233u);
   }
   for (bool bytewise : {false, true}) {
     SCOPED_TRACE(bytewise ? "one byte per call" : "whole writes");
-    SerialWorld world;
+    SerialWorld world = nmea_world();
     world.truth.position_ned_m = sim::Vector3(0, 0, 0);
-    RecordingByteSink sink, reference_sink;
+    RecordingSink sink, reference_sink;
     shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
     shim::NmeaGpsTwin reference(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1,
                                 &reference_sink);
@@ -287,9 +287,9 @@ TEST(GpsTwin, CaptureRequestsAreAcceptedAndNeverAnswered) {
       const double t = static_cast<double>(k) * 0.01;
       while (next < requests.size() && requests[next].t_rel_s < t + 0.01) {
         if (bytewise)
-          send_bytewise(gps, world, requests[next].bytes, t);
+          send_bytewise(gps, world, requests[next].text, t);
         else
-          send(gps, world, requests[next].bytes, t);
+          send(gps, world, requests[next].text, t);
         ++next;
       }
       shim::DeviceWorld w = world.view();
@@ -309,14 +309,14 @@ TEST(GpsTwin, CaptureRequestsAreAcceptedAndNeverAnswered) {
 }
 
 TEST(GpsTwin, RateCommandsHonouredOnlyWhenAskedFor) {
-  const std::string capture_block = load_capture("gps").at(0).bytes;  // 1s in the USART1 column
+  const std::string capture_block = load_capture("gps").at(0).text;  // 1s in the USART1 column
   std::string usb_block;  // the spec's start-up lines: 1s in the USB column
   for (const char* id : {"VTG", "ZDA", "00"}) usb_block += fmt::format("$PUBX,40,{},0,0,0,1,0,0\r\n", id);
   for (const char* id : {"GLL", "GSA", "GSV", "RMC", "GGA", "GLL"}) usb_block += fmt::format("$PUBX,40,{},0,0,0,0,0,0\r\n", id);
 
   auto run_with = [](const shim::NmeaGpsParams& params, const std::string& block) {
-    SerialWorld world;
-    RecordingByteSink sink;
+    SerialWorld world = nmea_world();
+    RecordingSink sink;
     shim::NmeaGpsTwin gps(params, lauv_4fin().sensors.gps, world.environment, 1, &sink);
     run(gps, world, sink, 0.0, 3.0);
     send(gps, world, block, 3.0);
@@ -329,8 +329,8 @@ TEST(GpsTwin, RateCommandsHonouredOnlyWhenAskedFor) {
   honour.rate_port = 3;  // USB
   {
     // Before any command a receiver with factory settings sends VTG only (of the three).
-    SerialWorld world;
-    RecordingByteSink sink;
+    SerialWorld world = nmea_world();
+    RecordingSink sink;
     shim::NmeaGpsTwin gps(honour, lauv_4fin().sensors.gps, world.environment, 1, &sink);
     run(gps, world, sink, 0.0, 3.0);
     EXPECT_EQ(sink.with_address("GPVTG").size(), 2u);
@@ -346,9 +346,9 @@ TEST(GpsTwin, RateCommandsHonouredOnlyWhenAskedFor) {
 }
 
 TEST(GpsTwin, PowerCycleIsAColdStart) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
   run(gps, world, sink, 0.0, 20.0);
   EXPECT_TRUE(gps.has_fix());
@@ -363,8 +363,8 @@ TEST(GpsTwin, PowerCycleIsAColdStart) {
 }
 
 TEST(GpsTwin, PortReopenAndBaudChangeDoNotDisturbTheStream) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
   run(gps, world, sink, 0.0, 5.0);
   gps.on_port_reopened(5.0);
@@ -381,9 +381,9 @@ namespace lauv::test::nmea_twins {
 namespace {
 
 TEST(GpsTwin, LineNoiseOnTheInputNeverChangesTheOutput) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
-  RecordingByteSink sink, reference_sink;
+  RecordingSink sink, reference_sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
   shim::NmeaGpsTwin reference(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &reference_sink);
   sim::Random noise(7);

@@ -73,7 +73,7 @@ TEST(GpsVectors, CoordinateFormatting) {
 // The spec's fix epoch, end to end: the vehicle floats at the origin (the vector's position),
 // heading 45 deg at 2 m/s, rising 1 cm/s; noise-free receiver with the vector's accuracy and DOPs.
 TEST(GpsVectors, EpochWithFixFromTheTwin) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.environment.origin_latitude_deg = kVectorLatitudeDeg;
   world.environment.origin_longitude_deg = kVectorLongitudeDeg;
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
@@ -91,7 +91,7 @@ TEST(GpsVectors, EpochWithFixFromTheTwin) {
   params.vdop_per_hdop = 1.40 / 0.95;
   params.tdop_per_hdop = 0.80 / 0.95;
   params.utc_at_t0_s = kVectorUtc - 5.0;  // the epoch at t = 5 s is 12:34:56
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::NmeaGpsTwin gps(params, sensor, world.environment, 1, &sink);
   run(gps, world, sink, 0.0, 5.5);
   const auto epoch = sink.between(5.0, 5.5);
@@ -105,11 +105,11 @@ TEST(GpsVectors, EpochWithFixFromTheTwin) {
 // The spec's no-fix epoch, end to end: submerged, a cold receiver 12 s after power-on that
 // does not know the time yet (the u-blox 1980-01-06 form).
 TEST(GpsVectors, EpochWithoutFixFromTheTwin) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 5);
   shim::NmeaGpsParams params;
   params.gps_epoch_time_before_first_fix = true;
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::NmeaGpsTwin gps(params, lauv_4fin().sensors.gps, world.environment, 1, &sink);
   run(gps, world, sink, 0.0, 12.5);
   const auto epoch = sink.between(12.0, 12.5);
@@ -127,8 +127,8 @@ TEST(GpsVectors, Pubx40CommandsWithAndWithoutChecksumAcceptedNeverAnswered) {
       "$PUBX,40,RMC,0,0,0,0,0,0*47", "$PUBX,40,GGA,0,0,0,0,0,0*5A", "$PUBX,40,GLL,0,0,0,0,0,0*5C"};
   for (bool checksum : {true, false}) {
     SCOPED_TRACE(checksum ? "with checksum" : "without checksum");
-    SerialWorld world;
-    RecordingByteSink sink, reference_sink;
+    SerialWorld world = nmea_world();
+    RecordingSink sink, reference_sink;
     shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
     shim::NmeaGpsTwin reference(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1,
                                 &reference_sink);
@@ -150,8 +150,8 @@ TEST(GpsVectors, Pubx40CommandsWithAndWithoutChecksumAcceptedNeverAnswered) {
 }
 
 TEST(GpsVectors, IgnoredLinesChangeNothing) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
   send(gps, world,
        "$GNVTG,45.00,T,,M,3.888,N,7.200,K,A*1C\r\n"      // wrong talker (and not for a receiver)

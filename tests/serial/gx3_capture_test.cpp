@@ -15,29 +15,29 @@ struct Replay {
 
 // Feeds one section's commands; `expect` says what each must get back.
 Replay replay(const std::vector<CaptureLine>& lines, char section, shim::Microstrain3dmGx3Twin& twin, SerialWorld& world,
-              ByteRecorder& sink, bool reopen_after_reset, double boot_time_s) {
+              RecordingSink& sink, bool reopen_after_reset, double boot_time_s) {
   Replay r;
   double reset_at = -1e9;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const CaptureLine& l = lines[i];
     if (l.section != section || !l.from_driver) continue;
-    world.truth.time_s = l.t_s;
-    const Bytes out = exchange(twin, world, sink, l.bytes, l.t_s, 0.005);
+    world.truth.time_s = l.t_rel_s;
+    const Bytes out = exchange(twin, world, sink, l.bytes, l.t_rel_s, 0.005);
     const std::uint8_t command = l.bytes[0];
     if (command == shim::gx3::kSoftReset) {
       EXPECT_TRUE(out.empty());
-      reset_at = l.t_s;
-      if (reopen_after_reset) twin.on_port_reopened(l.t_s + 0.0003);  // DUNE closes and reopens the port
+      reset_at = l.t_rel_s;
+      if (reopen_after_reset) twin.on_port_reopened(l.t_rel_s + 0.0003);  // DUNE closes and reopens the port
       ++r.silent;
       continue;
     }
-    if (l.t_s < reset_at + boot_time_s) {  // rebooting: nothing at all
-      EXPECT_TRUE(out.empty()) << l.t_s;
+    if (l.t_rel_s < reset_at + boot_time_s) {  // rebooting: nothing at all
+      EXPECT_TRUE(out.empty()) << l.t_rel_s;
       ++r.silent;
       continue;
     }
     ++r.replies;
-    EXPECT_EQ(out.size(), gx3_reply_bytes(command)) << l.t_s << " " << to_hex(l.bytes);
+    EXPECT_EQ(out.size(), gx3_reply_bytes(command)) << l.t_rel_s << " " << hex_of(l.bytes);
     EXPECT_TRUE(shim::gx3_checksum_ok(out.data(), out.size()));
     if (command == shim::gx3::kFirmwareVersion) {
       EXPECT_EQ(out, hex("E9 00 00 04 6A 01 57"));
@@ -70,19 +70,19 @@ Replay replay(const std::vector<CaptureLine>& lines, char section, shim::Microst
 }
 
 TEST(Gx3Capture, SectionAEveryE9IsAnsweredWhole) {
-  const auto lines = read_capture("ahrs");
+  const auto lines = load_capture("ahrs");
   SerialWorld world;
-  ByteRecorder sink;
+  RecordingSink sink;
   shim::Microstrain3dmGx3Twin twin({}, {}, world.environment, 1, &sink);
   const Replay r = replay(lines, 'A', twin, world, sink, true, 0.5);
   EXPECT_EQ(r.replies, 15u);
 }
 
 TEST(Gx3Capture, SectionsBAndCWithAnInstantReboot) {
-  const auto lines = read_capture("ahrs");
+  const auto lines = load_capture("ahrs");
   SerialWorld world;
   world.set_attitude(0.05, -0.03, 1.0);
-  ByteRecorder sink;
+  RecordingSink sink;
   shim::Microstrain3dmGx3Params instant;
   instant.boot_time_s = 0.0;
   shim::Microstrain3dmGx3Twin twin(instant, {}, world.environment, 1, &sink);
@@ -102,9 +102,9 @@ TEST(Gx3Capture, SectionsBAndCWithAnInstantReboot) {
 }
 
 TEST(Gx3Capture, SectionBWithTheDefaultBootTimeStaysSilentAfterTheReset) {
-  const auto lines = read_capture("ahrs");
+  const auto lines = load_capture("ahrs");
   SerialWorld world;
-  ByteRecorder sink;
+  RecordingSink sink;
   shim::Microstrain3dmGx3Twin twin({}, {}, world.environment, 1, &sink);  // 0.5 s reboot
   const Replay b = replay(lines, 'B', twin, world, sink, true, 0.5);
   EXPECT_EQ(b.replies, 13u);  // E9 and the twelve EEPROM exchanges

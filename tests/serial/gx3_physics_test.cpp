@@ -16,7 +16,7 @@ const Bytes kCC = hex("CC");
 
 struct Gx3 {
   SerialWorld world;
-  ByteRecorder sink;
+  RecordingSink sink;
   shim::Microstrain3dmGx3Twin twin;
   Gx3(shim::Microstrain3dmGx3Params params, sim::AhrsParams sensor, const sim::EnvironmentParams& env,
       std::uint64_t seed = 3)

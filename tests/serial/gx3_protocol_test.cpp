@@ -30,7 +30,7 @@ const Bytes kFrame2 = hex(
 
 struct Gx3Bench {
   SerialWorld world;
-  ByteRecorder sink;
+  RecordingSink sink;
   shim::Microstrain3dmGx3Twin twin;
   explicit Gx3Bench(shim::Microstrain3dmGx3Params params = {}, sim::AhrsParams sensor = {})
       : twin(params, sensor, world.environment, 3, &sink) {}
@@ -115,7 +115,7 @@ TEST(Gx3Twin, EveryCommandVectorByteForByte) {
 
 TEST(Gx3Twin, RepliesAtOnceAfterTheLatencyAndNeverUnsolicited) {
   Gx3Bench g;
-  ByteRecorder& sink = g.sink;
+  RecordingSink& sink = g.sink;
   run(g.twin, g.world, sink, 0.0, 10.0);
   EXPECT_TRUE(sink.writes.empty()) << "polled mode: nothing without a command";
   const auto w = exchange_writes(g.twin, g.world, sink, kCC, 10.0, 0.1);
@@ -173,7 +173,7 @@ TEST(Gx3Twin, SoftResetThenPortReopenSilentWhileBootingEepromKept) {
 
 TEST(Gx3Twin, BytesAfterTheResetInTheSameWriteAreLost) {
   Gx3Bench g;
-  EXPECT_TRUE(g.send(cat(kSoftReset, kE9), 1.0).empty());
+  EXPECT_TRUE(g.send(concat({kSoftReset, kE9}), 1.0).empty());
   EXPECT_EQ(g.send(kE9, 2.0).size(), 7u);
 }
 
@@ -226,8 +226,8 @@ TEST(Gx3Twin, CommandsInAnyFragmentation) {
   // DUNE's whole start-up in one write: replies in order, each of its exact length.
   Bytes burst = kE9;
   for (std::uint16_t a = 0x0400; a <= 0x040A; a = static_cast<std::uint16_t>(a + 2))
-    burst = cat(burst, shim::gx3_read_eeprom_request(a));
-  burst = cat(burst, kCC);
+    burst = concat({burst, shim::gx3_read_eeprom_request(a)});
+  burst = concat({burst, kCC});
   const Bytes out = g.send(burst, 2.0);
   ASSERT_EQ(out.size(), 7u + 6u * 5u + 79u);
   EXPECT_EQ(Bytes(out.begin(), out.begin() + 7), hex("E9 00 00 04 6A 01 57"));
@@ -278,7 +278,7 @@ TEST(Gx3Twin, NeverAPartialOrMalformedReplyWhateverComesIn) {
   std::size_t frames = 0;
   for (const auto& write : g.sink.writes) {  // one whole frame per write
     ASSERT_FALSE(write.bytes.empty());
-    ASSERT_EQ(write.bytes.size(), gx3_reply_bytes(write.bytes[0])) << to_hex(write.bytes);
+    ASSERT_EQ(write.bytes.size(), gx3_reply_bytes(write.bytes[0])) << hex_of(write.bytes);
     ASSERT_TRUE(shim::gx3_checksum_ok(write.bytes.data(), write.bytes.size()));
     ++frames;
   }

@@ -33,33 +33,33 @@ std::vector<CaptureLine> requests_in(const std::vector<CaptureLine>& lines, char
 // The line the stand-in device sent right after `request` (when there is one).
 const CaptureLine* stand_in_reply(const std::vector<CaptureLine>& lines, const CaptureLine& request) {
   for (std::size_t i = 0; i + 1 < lines.size(); ++i)
-    if (lines[i].from_driver && lines[i].t_s == request.t_s && lines[i].bytes == request.bytes)
+    if (lines[i].from_driver && lines[i].t_rel_s == request.t_rel_s && lines[i].bytes == request.bytes)
       return lines[i + 1].from_driver ? nullptr : &lines[i + 1];
   return nullptr;
 }
 
 TEST(KellerCapture, SectionAEveryActivationF48IsAnswered) {
-  const auto lines = read_capture("keller");
+  const auto lines = load_capture("keller");
   const auto a = requests_in(lines, 'A');
   ASSERT_EQ(a.size(), 7u);
   SerialWorld world = capture_world();
-  ByteRecorder sink;
+  RecordingSink sink;
   shim::KellerTwin twin({}, {}, world.environment, 1, &sink);
   bool first = true;
   for (const auto& r : a) {
     ASSERT_EQ(r.bytes, kF48);
-    EXPECT_EQ(exchange(twin, world, sink, r.bytes, r.t_s), cat(kF48, shim::keller_f48_reply(250, !first))) << r.t_s;
+    EXPECT_EQ(exchange(twin, world, sink, r.bytes, r.t_rel_s), concat({kF48, shim::keller_f48_reply(250, !first)})) << r.t_rel_s;
     first = false;
   }
 }
 
 TEST(KellerCapture, SectionsBAndCEveryRequestGetsTheSpecifiedReply) {
-  const auto lines = read_capture("keller");
+  const auto lines = load_capture("keller");
   const auto b = requests_in(lines, 'B'), c = requests_in(lines, 'C');
   ASSERT_GE(b.size(), 20u);
   ASSERT_GE(c.size(), 20u);
   SerialWorld world = capture_world();
-  ByteRecorder sink;
+  RecordingSink sink;
   shim::KellerTwin twin({}, {}, world.environment, 1, &sink);  // noise-free cell
   bool initialised = false, zeroed = false;
   std::size_t same_as_stand_in = 0, compared = 0;
@@ -77,9 +77,9 @@ TEST(KellerCapture, SectionsBAndCEveryRequestGetsTheSpecifiedReply) {
     const double depth_m = section == 'B' ? 0.0 : 2.0;
     world.truth.position_ned_m.z() = depth_m;
     for (const auto& r : section == 'B' ? b : c) {
-      const Bytes wire = exchange(twin, world, sink, r.bytes, r.t_s, 0.02);
-      const Bytes want = cat(r.bytes, expected_reply(r.bytes, depth_m));
-      EXPECT_EQ(wire, want) << section << " " << r.t_s << ": " << to_hex(r.bytes);
+      const Bytes wire = exchange(twin, world, sink, r.bytes, r.t_rel_s, 0.02);
+      const Bytes want = concat({r.bytes, expected_reply(r.bytes, depth_m)});
+      EXPECT_EQ(wire, want) << section << " " << r.t_rel_s << ": " << hex_of(r.bytes);
       EXPECT_TRUE(dune_accepts(wire, r.bytes));
       // The stand-in is not authoritative, but where the spec agrees the bytes are the same.
       if (const CaptureLine* theirs = stand_in_reply(lines, r); theirs && section == 'B') {
@@ -99,17 +99,17 @@ TEST(KellerCapture, SectionsBAndCEveryRequestGetsTheSpecifiedReply) {
 
 TEST(KellerCapture, TenHzCycleKeepsUpAtTheCaptureTiming) {
   // Section C's timing: two exchanges per 0.1 s; each reply starts within 50 ms of its request.
-  const auto lines = read_capture("keller");
+  const auto lines = load_capture("keller");
   SerialWorld world = capture_world();
-  ByteRecorder sink;
+  RecordingSink sink;
   shim::KellerTwin twin({}, {}, world.environment, 1, &sink);
   exchange(twin, world, sink, kF48, 59.0);
   exchange(twin, world, sink, kF69, 59.1);
   for (const auto& r : requests_in(lines, 'C')) {
-    const auto writes = exchange_writes(twin, world, sink, r.bytes, r.t_s, 0.02);
+    const auto writes = exchange_writes(twin, world, sink, r.bytes, r.t_rel_s, 0.02);
     ASSERT_EQ(writes.size(), 2u);
-    EXPECT_DOUBLE_EQ(writes[0].t_s, r.t_s);  // echo at once
-    EXPECT_LE(writes[1].t_s - r.t_s, 0.05);
+    EXPECT_DOUBLE_EQ(writes[0].t_s, r.t_rel_s);  // echo at once
+    EXPECT_LE(writes[1].t_s - r.t_rel_s, 0.05);
     EXPECT_EQ(writes[1].bytes.size(), 9u);
   }
 }

@@ -53,14 +53,14 @@ inline ::testing::AssertionResult dune_accepts(const Bytes& wire, const Bytes& r
   std::size_t at = 0;
   if (echo) {
     if (wire.size() < request.size() || !std::equal(request.begin(), request.end(), wire.begin()))
-      return ::testing::AssertionFailure() << "echo mismatch: " << to_hex(wire);
+      return ::testing::AssertionFailure() << "echo mismatch: " << hex_of(wire);
     at = request.size();
   }
   const auto reply = dune_parse_keller_reply(wire, at, address);
-  if (!reply) return ::testing::AssertionFailure() << "reply never completes: " << to_hex(wire);
-  if (!reply->crc_ok) return ::testing::AssertionFailure() << "CRC error: " << to_hex(wire);
+  if (!reply) return ::testing::AssertionFailure() << "reply never completes: " << hex_of(wire);
+  if (!reply->crc_ok) return ::testing::AssertionFailure() << "CRC error: " << hex_of(wire);
   if (at + reply->length != wire.size())
-    return ::testing::AssertionFailure() << "extra bytes after the reply: " << to_hex(wire);
+    return ::testing::AssertionFailure() << "extra bytes after the reply: " << hex_of(wire);
   return ::testing::AssertionSuccess();
 }
 

@@ -21,7 +21,7 @@ const Bytes kF95Zero = hex("FA 5F 00 01 68");
 
 struct Keller {
   SerialWorld world;
-  ByteRecorder sink;
+  RecordingSink sink;
   shim::KellerTwin twin;
   double t = 1.0;
   explicit Keller(shim::KellerParams params = {}, sim::DepthSensorParams sensor = {}, std::uint64_t seed = 7)
@@ -33,7 +33,7 @@ struct Keller {
   Bytes read(const Bytes& request) {
     t += 0.1;
     const Bytes wire = exchange(twin, world, sink, request, t);
-    EXPECT_TRUE(dune_accepts(wire, request)) << to_hex(wire);
+    EXPECT_TRUE(dune_accepts(wire, request)) << hex_of(wire);
     const auto reply = dune_parse_keller_reply(wire, request.size());
     return reply ? reply->data : Bytes{};
   }

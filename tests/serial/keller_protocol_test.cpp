@@ -24,7 +24,7 @@ constexpr double kDunePaPerMetre = 1025.0 * 9.80665;
 
 struct KellerBench {
   SerialWorld world;
-  ByteRecorder sink;
+  RecordingSink sink;
   shim::KellerTwin twin;
   explicit KellerBench(shim::KellerParams params = {}, sim::DepthSensorParams sensor = {}, double surface_degC = 15.5)
       : world(with_temperature(surface_degC)), twin(params, sensor, world.environment, 7, &sink) {}
@@ -100,10 +100,10 @@ TEST(KellerFrames, ReplyBuildersGiveTheSpecVectors) {
 TEST(KellerDuneParser, ReproducesTheSpecsNegativeChecks) {
   // The replica of DUNE's parser the other tests judge the twin with.
   const Bytes good = hex("FA 49 3F 00 00 00 00 53 5B");
-  ASSERT_TRUE(dune_accepts(cat(kF73P1, good), kF73P1));
+  ASSERT_TRUE(dune_accepts(concat({kF73P1, good}), kF73P1));
   EXPECT_FLOAT_EQ(be_float(good, 2), 0.5f);
   EXPECT_NEAR(dune_depth_m(0.5f), 4.9742, 1e-4);
-  EXPECT_FALSE(dune_accepts(cat(kF73P1, hex("FA 49 3F 81 B2 2D 00 18 CF")), kF73P1));  // CRC error
+  EXPECT_FALSE(dune_accepts(concat({kF73P1, hex("FA 49 3F 81 B2 2D 00 18 CF")}), kF73P1));  // CRC error
   EXPECT_FALSE(dune_parse_keller_reply(hex("FA 5F 01 68")).has_value());               // F95 without its data: timeout
   EXPECT_FALSE(dune_accepts(good, kF73P1));                                            // no echo while Echo = 1
 }
@@ -111,27 +111,27 @@ TEST(KellerDuneParser, ReproducesTheSpecsNegativeChecks) {
 TEST(KellerTwin, EverySpecVectorExchangeByteForByte) {
   KellerBench k;  // noise-free cell at the surface, water at 15.5 degC
   // Before the first F48: exception 32 (DUNE then re-runs F48 + F69).
-  EXPECT_EQ(k.send(kF73P1, 0.5), cat(kF73P1, hex("FA C9 20 79 06")));
-  EXPECT_EQ(k.send(kF48, 1.0), cat(kF48, hex("FA 30 05 14 0A 14 0A 00 19 8A")));
+  EXPECT_EQ(k.send(kF73P1, 0.5), concat({kF73P1, hex("FA C9 20 79 06")}));
+  EXPECT_EQ(k.send(kF48, 1.0), concat({kF48, hex("FA 30 05 14 0A 14 0A 00 19 8A")}));
   EXPECT_TRUE(k.twin.initialised());
-  EXPECT_EQ(k.send(kF48, 1.1), cat(kF48, hex("FA 30 05 14 0A 14 0A 01 D9 4B")));
-  EXPECT_EQ(k.send(kF69, 1.2), cat(kF69, hex("FA 45 00 01 E2 40 1E C1")));
+  EXPECT_EQ(k.send(kF48, 1.1), concat({kF48, hex("FA 30 05 14 0A 14 0A 01 D9 4B")}));
+  EXPECT_EQ(k.send(kF69, 1.2), concat({kF69, hex("FA 45 00 01 E2 40 1E C1")}));
   // Unzeroed absolute sensor at the surface: the air's 1.01325 bar, i.e. 10.080 m for DUNE.
-  EXPECT_EQ(k.send(kF73P1, 1.3), cat(kF73P1, hex("FA 49 3F 81 B2 2D 00 18 CE")));
-  EXPECT_EQ(k.send(kF73Tob1, 1.31), cat(kF73Tob1, hex("FA 49 41 78 00 00 00 F9 6B")));
+  EXPECT_EQ(k.send(kF73P1, 1.3), concat({kF73P1, hex("FA 49 3F 81 B2 2D 00 18 CE")}));
+  EXPECT_EQ(k.send(kF73Tob1, 1.31), concat({kF73Tob1, hex("FA 49 41 78 00 00 00 F9 6B")}));
   // 2.0112 bar absolute (20.008 m for DUNE before zeroing).
   k.world.truth.position_ned_m.z() = (2.0112e5 - 101325.0) / kDunePaPerMetre;
-  EXPECT_EQ(k.send(kF73P1, 1.4), cat(kF73P1, hex("FA 49 40 00 B7 80 00 7F 9F")));
+  EXPECT_EQ(k.send(kF73P1, 1.4), concat({kF73P1, hex("FA 49 40 00 B7 80 00 7F 9F")}));
   // At the surface again: F95 CMD 0, then P1 reads 0.0.
   k.world.truth.position_ned_m.z() = 0.0;
-  EXPECT_EQ(k.send(kF95Zero, 1.5), cat(kF95Zero, hex("FA 5F 00 01 68")));
-  EXPECT_EQ(k.send(kF73P1, 1.6), cat(kF73P1, hex("FA 49 00 00 00 00 00 56 4F")));
+  EXPECT_EQ(k.send(kF95Zero, 1.5), concat({kF95Zero, hex("FA 5F 00 01 68")}));
+  EXPECT_EQ(k.send(kF73P1, 1.6), concat({kF73P1, hex("FA 49 00 00 00 00 00 56 4F")}));
   // 0.5 bar of water: 4.9742 m.
   k.world.truth.position_ned_m.z() = 0.5e5 / kDunePaPerMetre;
-  EXPECT_EQ(k.send(kF73P1, 1.7), cat(kF73P1, hex("FA 49 3F 00 00 00 00 53 5B")));
+  EXPECT_EQ(k.send(kF73P1, 1.7), concat({kF73P1, hex("FA 49 3F 00 00 00 00 53 5B")}));
   // Exception 2: a channel the device does not have.
   const Bytes ch6 = shim::keller_request(250, 73, {6});
-  EXPECT_EQ(k.send(ch6, 1.8), cat(ch6, hex("FA C9 02 60 86")));
+  EXPECT_EQ(k.send(ch6, 1.8), concat({ch6, hex("FA C9 02 60 86")}));
 }
 
 TEST(KellerTwin, EchoFirstAtOnceThenTheReplyAfterTheLatency) {
@@ -184,12 +184,12 @@ TEST(KellerTwin, OneByteAtATimeAcrossSteps) {
 
 TEST(KellerTwin, ManyRequestsInOneWriteAreAnsweredInOrder) {
   KellerBench k;
-  const Bytes burst = cat(cat(cat(kF48, kF69), kF73P1), kF73Tob1);
+  const Bytes burst = concat({concat({concat({kF48, kF69}), kF73P1}), kF73Tob1});
   const Bytes wire = k.send(burst, 1.0);
-  const Bytes replies = cat(cat(cat(shim::keller_f48_reply(250, false), shim::keller_f69_reply(250, 123456)),
-                                shim::keller_f73_reply(250, 1.01325f)),
-                            shim::keller_f73_reply(250, 15.5f));
-  EXPECT_EQ(wire, cat(burst, replies));
+  const Bytes replies = concat({concat({concat({shim::keller_f48_reply(250, false), shim::keller_f69_reply(250, 123456)}),
+                                shim::keller_f73_reply(250, 1.01325f)}),
+                            shim::keller_f73_reply(250, 15.5f)});
+  EXPECT_EQ(wire, concat({burst, replies}));
   EXPECT_EQ(k.twin.counters().requests, 4u);
 }
 
@@ -212,16 +212,16 @@ TEST(KellerTwin, ResynchronisesAfterGarbage) {
   KellerBench k;
   k.start(1.0);
   // Noise, a stale half frame and a good request in one write: exactly one reply.
-  const Bytes noisy = cat(hex("00 13 37 FA FA 49"), kF73P1);
+  const Bytes noisy = concat({hex("00 13 37 FA FA 49"), kF73P1});
   const Bytes wire = k.send(noisy, 2.0);
-  EXPECT_EQ(wire, cat(noisy, shim::keller_f73_reply(250, 1.01325f)));
+  EXPECT_EQ(wire, concat({noisy, shim::keller_f73_reply(250, 1.01325f)}));
   EXPECT_GE(k.twin.counters().discarded_bytes, 6u);
   // A stale partial frame from an earlier write is overtaken by the next full request.
   const Bytes half = hex("FA 49");
   auto w = k.world.view();
   k.twin.receive(half.data(), half.size(), 3.0, w);
-  EXPECT_EQ(k.send(kF73Tob1, 3.0), cat(cat(half, kF73Tob1), shim::keller_f73_reply(250, 15.5f)));
-  EXPECT_EQ(k.send(kF73P1, 3.1), cat(kF73P1, shim::keller_f73_reply(250, 1.01325f)));
+  EXPECT_EQ(k.send(kF73Tob1, 3.0), concat({concat({half, kF73Tob1}), shim::keller_f73_reply(250, 15.5f)}));
+  EXPECT_EQ(k.send(kF73P1, 3.1), concat({kF73P1, shim::keller_f73_reply(250, 1.01325f)}));
 }
 
 TEST(KellerTwin, ABigBurstOfNoiseIsDroppedQuickly) {
@@ -248,8 +248,8 @@ TEST(KellerTwin, AnswersItsOwnAddressAnd250Only) {
   p.bus_address = 42;
   KellerBench k(p);
   const Bytes own = shim::keller_request(42, 48);
-  EXPECT_EQ(k.send(own, 1.0), cat(own, shim::keller_f48_reply(42, false)));
-  EXPECT_EQ(k.send(kF48, 1.1), cat(kF48, shim::keller_f48_reply(250, true)));  // reply byte 0 is 250
+  EXPECT_EQ(k.send(own, 1.0), concat({own, shim::keller_f48_reply(42, false)}));
+  EXPECT_EQ(k.send(kF48, 1.1), concat({kF48, shim::keller_f48_reply(250, true)}));  // reply byte 0 is 250
   const Bytes other = shim::keller_request(7, 73, {1});
   EXPECT_EQ(k.send(other, 1.2), other);  // someone else's frame: echo only
   EXPECT_EQ(k.twin.counters().bad_requests, 0u);
@@ -260,7 +260,7 @@ TEST(KellerTwin, ExceptionsForWrongLengthUnknownFunctionAndParameters) {
   k.start(1.0);
   // F73 with two data bytes: wrong message length (3).
   const Bytes long73 = shim::keller_request(250, 73, {1, 0});
-  EXPECT_EQ(k.send(long73, 2.0), cat(long73, shim::keller_exception_reply(250, 73, shim::KellerException::kWrongLength)));
+  EXPECT_EQ(k.send(long73, 2.0), concat({long73, shim::keller_exception_reply(250, 73, shim::KellerException::kWrongLength)}));
   // F48 with a data byte: wrong length too, answered once the line is quiet.
   const Bytes long48 = shim::keller_request(250, 48, {0});
   const auto w48 = exchange_writes(k.twin, k.world, k.sink, long48, 3.0, 0.1);
@@ -270,15 +270,15 @@ TEST(KellerTwin, ExceptionsForWrongLengthUnknownFunctionAndParameters) {
   // A function the device does not implement (F30, read coefficient): code 1.
   const Bytes f30 = shim::keller_request(250, 30, {64});
   EXPECT_EQ(exchange(k.twin, k.world, k.sink, f30, 4.0, 0.1),
-            cat(f30, shim::keller_exception_reply(250, 30, shim::KellerException::kNotImplemented)));
+            concat({f30, shim::keller_exception_reply(250, 30, shim::KellerException::kNotImplemented)}));
   // F95 with an unknown command: code 2; the zero is untouched.
   const Bytes f95 = shim::keller_request(250, 95, {4});
-  EXPECT_EQ(k.send(f95, 5.0), cat(f95, shim::keller_exception_reply(250, 95, shim::KellerException::kInvalidParameter)));
+  EXPECT_EQ(k.send(f95, 5.0), concat({f95, shim::keller_exception_reply(250, 95, shim::KellerException::kInvalidParameter)}));
   EXPECT_EQ(k.twin.p1_zero_Pa(), 0.0);
   EXPECT_EQ(k.twin.counters().bad_requests, 4u);
   EXPECT_TRUE(k.sink.has_event("exception"));
   // Every exception frame has the length DUNE expects.
-  EXPECT_TRUE(dune_accepts(cat(f95, shim::keller_exception_reply(250, 95, shim::KellerException::kInvalidParameter)), f95));
+  EXPECT_TRUE(dune_accepts(concat({f95, shim::keller_exception_reply(250, 95, shim::KellerException::kInvalidParameter)}), f95));
 }
 
 TEST(KellerTwin, PowerCycleNeedsF48AgainAndStartsAtStatZero) {
@@ -291,10 +291,10 @@ TEST(KellerTwin, PowerCycleNeedsF48AgainAndStartsAtStatZero) {
   // Silent while it boots (the echo is the transceiver's and still comes back).
   EXPECT_EQ(k.send(kF73P1, 2.05), kF73P1);
   // Then exception 32 until F48, which DUNE answers with F48 + F69.
-  EXPECT_EQ(k.send(kF73P1, 2.5), cat(kF73P1, hex("FA C9 20 79 06")));
-  EXPECT_EQ(k.send(kF69, 2.6), cat(kF69, shim::keller_exception_reply(250, 69, shim::KellerException::kNotInitialised)));
-  EXPECT_EQ(k.send(kF48, 2.7), cat(kF48, hex("FA 30 05 14 0A 14 0A 00 19 8A")));  // STAT 0: first since power-on
-  EXPECT_EQ(k.send(kF69, 2.8), cat(kF69, hex("FA 45 00 01 E2 40 1E C1")));
+  EXPECT_EQ(k.send(kF73P1, 2.5), concat({kF73P1, hex("FA C9 20 79 06")}));
+  EXPECT_EQ(k.send(kF69, 2.6), concat({kF69, shim::keller_exception_reply(250, 69, shim::KellerException::kNotInitialised)}));
+  EXPECT_EQ(k.send(kF48, 2.7), concat({kF48, hex("FA 30 05 14 0A 14 0A 00 19 8A")}));  // STAT 0: first since power-on
+  EXPECT_EQ(k.send(kF69, 2.8), concat({kF69, hex("FA 45 00 01 E2 40 1E C1")}));
 }
 
 TEST(KellerTwin, PortReopenKeepsTheDeviceStateAndDropsBytesInFlight) {
@@ -312,7 +312,7 @@ TEST(KellerTwin, PortReopenKeepsTheDeviceStateAndDropsBytesInFlight) {
   run(k.twin, k.world, k.sink, 3.0, 3.1);
   EXPECT_TRUE(k.sink.writes.empty());
   // Still initialised: F48 says STAT 1, F73 answers.
-  EXPECT_EQ(k.send(kF48, 4.0), cat(kF48, shim::keller_f48_reply(250, true)));
+  EXPECT_EQ(k.send(kF48, 4.0), concat({kF48, shim::keller_f48_reply(250, true)}));
   EXPECT_TRUE(dune_accepts(k.send(kF73P1, 4.1), kF73P1));
 }
 
@@ -332,7 +332,7 @@ TEST(KellerTwin, BridgeOrderReceiveThenAdvanceTheNextStep) {
   auto w = k.world.view();
   k.twin.receive(kF48.data(), kF48.size(), 1.0, w);
   run(k.twin, k.world, k.sink, 1.01, 1.02);
-  EXPECT_EQ(k.sink.all(), cat(kF48, shim::keller_f48_reply(250, false)));
+  EXPECT_EQ(k.sink.all(), concat({kF48, shim::keller_f48_reply(250, false)}));
 }
 
 TEST(KellerTwin, NeverAMalformedReplyWhateverComesIn) {
@@ -383,14 +383,14 @@ namespace {
 
 TEST(KellerTwin, ErrorReplyFaultAnswersEveryRequestWithTheException) {
   KellerBench k;
-  EXPECT_EQ(k.send(kF48, 1.0), cat(kF48, hex("FA 30 05 14 0A 14 0A 00 19 8A")));
+  EXPECT_EQ(k.send(kF48, 1.0), concat({kF48, hex("FA 30 05 14 0A 14 0A 00 19 8A")}));
   ASSERT_TRUE(k.twin.set_error_reply(-1));  // the usual one: code 2, DUNE drops the sample
-  EXPECT_EQ(k.send(kF73P1, 1.1), cat(kF73P1, hex("FA C9 02 60 86")));  // keller.md's vector
+  EXPECT_EQ(k.send(kF73P1, 1.1), concat({kF73P1, hex("FA C9 02 60 86")}));  // keller.md's vector
   ASSERT_TRUE(k.twin.set_error_reply(32));
-  EXPECT_EQ(k.send(kF73P1, 1.2), cat(kF73P1, hex("FA C9 20 79 06")));
+  EXPECT_EQ(k.send(kF73P1, 1.2), concat({kF73P1, hex("FA C9 20 79 06")}));
   EXPECT_FALSE(k.twin.set_error_reply(200));
   ASSERT_TRUE(k.twin.set_error_reply(std::nullopt));
-  EXPECT_EQ(k.send(kF73Tob1, 1.3), cat(kF73Tob1, hex("FA 49 41 78 00 00 00 F9 6B")));
+  EXPECT_EQ(k.send(kF73Tob1, 1.3), concat({kF73Tob1, hex("FA 49 41 78 00 00 00 F9 6B")}));
 }
 
 }  // namespace

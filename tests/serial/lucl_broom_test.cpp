@@ -11,9 +11,9 @@ namespace lauv::test::lucl_test {
 namespace {
 
 struct Broom {
-  explicit Broom(shim::BroomParams p = {}, double t0_s = 1.0) : params(p), twin(params, &events), bench(twin, t0_s) {}
+  explicit Broom(shim::BroomParams p = {}, double t0_s = 1.0) : params(p), twin(params, &events), bench(twin, lucl_world(), t0_s) {}
   shim::BroomParams params;
-  RecordingByteSink events;
+  RecordingSink events;
   shim::BroomTwin twin;
   Bench bench;
   // The only frame a request got back.
@@ -337,7 +337,7 @@ bool all_lost_sync(const Exchange& e, std::size_t n) {
 
 TEST(BroomCapture, SectionA_ProbesAndVersionRequests) {
   Broom b({}, 0.0);
-  const auto ex = replay(b, load_capture(capture_path("broom")), 'A');
+  const auto ex = replay(b, load_capture("broom"), 'A');
   ASSERT_EQ(ex.size(), 13u);
   for (const auto& e : ex) {
     if (e.request.bytes[0] == 0x00) {
@@ -351,7 +351,7 @@ TEST(BroomCapture, SectionA_ProbesAndVersionRequests) {
 
 TEST(BroomCapture, SectionB_StartupHandshake) {
   Broom b({}, 0.0);
-  const auto ex = replay(b, load_capture(capture_path("broom")), 'B');
+  const auto ex = replay(b, load_capture("broom"), 'B');
   ASSERT_EQ(ex.size(), 26u);
   int probes = 0, versions = 0, reads = 0, writes = 0, actuates = 0, states = 0;
   for (const auto& e : ex) {
@@ -397,7 +397,7 @@ TEST(BroomCapture, SectionB_StartupHandshake) {
 
 TEST(BroomCapture, SectionC_SteadyThrustAt1000Rpm) {
   Broom b({}, 0.0);
-  const auto lines = load_capture(capture_path("broom"));
+  const auto lines = load_capture("broom");
   replay(b, lines, 'B');
   std::vector<double> actual;
   const auto ex = replay(b, lines, 'C', &actual);

@@ -110,9 +110,9 @@ TEST(LuclParser, TwoFramesBackToBack) {
 
 struct BroomBench {
   shim::BroomParams params;
-  RecordingByteSink events;
+  RecordingSink events;
   shim::BroomTwin twin{params, &events};
-  Bench bench{twin};
+  Bench bench{twin, lucl_world()};
 };
 
 shim::Scrtv4Params quiet_scrtv4_params() {
@@ -124,9 +124,9 @@ shim::Scrtv4Params quiet_scrtv4_params() {
 
 struct ScrtBench {
   shim::Scrtv4Params params = quiet_scrtv4_params();
-  RecordingByteSink events;
+  RecordingSink events;
   shim::Scrtv4Twin twin{params, 7, &events};
-  Bench bench{twin};
+  Bench bench{twin, lucl_world()};
 };
 
 TEST(LuclDevice, EveryStrayByteGetsALostSyncReport) {

@@ -23,9 +23,9 @@ shim::Scrtv4Params quiet_params() {
 
 struct Scrt {
   explicit Scrt(shim::Scrtv4Params p = quiet_params(), double t0_s = 1.0)
-      : params(p), twin(params, 42, &events), bench(twin, t0_s) {}
+      : params(p), twin(params, 42, &events), bench(twin, lucl_world(), t0_s) {}
   shim::Scrtv4Params params;
-  RecordingByteSink events;
+  RecordingSink events;
   shim::Scrtv4Twin twin;
   Bench bench;
   std::vector<CheckedFrame> frames_since(std::size_t mark) const {
@@ -362,7 +362,7 @@ Replay replay(Scrt& s, const std::vector<CaptureLine>& lines, char section, doub
 
 TEST(Scrtv4Capture, SectionB_StartupHandshake) {
   Scrt s(quiet_params(), 0.0);
-  const auto lines = load_capture(capture_path("scrtv4"));
+  const auto lines = load_capture("scrtv4");
   const Replay r = replay(s, lines, 'B', 2.0);
   ASSERT_EQ(r.request_t.size(), 4u);
   const auto frames = s.frames_since(0);
@@ -390,7 +390,7 @@ TEST(Scrtv4Capture, SectionB_StartupHandshake) {
 
 TEST(Scrtv4Capture, SectionC_FinCommandsDuringAPlan) {
   Scrt s(quiet_params(), 0.0);
-  const auto lines = load_capture(capture_path("scrtv4"));
+  const auto lines = load_capture("scrtv4");
   replay(s, lines, 'B', 1.0);
   const std::size_t mark = s.bench.sink.writes.size();
   const Replay r = replay(s, lines, 'C', 0.3);
@@ -417,7 +417,7 @@ TEST(Scrtv4Capture, SectionC_FinCommandsDuringAPlan) {
 
 TEST(Scrtv4Capture, SectionB_ByteAtATime) {
   Scrt whole(quiet_params(), 0.0), split(quiet_params(), 0.0);
-  const auto lines = load_capture(capture_path("scrtv4"));
+  const auto lines = load_capture("scrtv4");
   Bytes all;
   for (const auto& l : lines)
     if (l.section == 'B' && l.from_driver) all = concat({all, l.bytes});

@@ -11,14 +11,14 @@ namespace {
 
 // Replays the driver's records of the given sections into the twin, as the bridge would:
 // each record is delivered in the step its capture time falls in.
-void replay(shim::MicroModemTwin& modem, SerialWorld& world, RecordingByteSink& sink,
-            const std::vector<CaptureRecord>& records, double t_end, double dt = 0.01) {
+void replay(shim::MicroModemTwin& modem, SerialWorld& world, RecordingSink& sink,
+            const std::vector<CaptureLine>& records, double t_end, double dt = 0.01) {
   std::size_t next = 0;
   const long steps = std::lround(t_end / dt);
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
     while (next < records.size() && records[next].t_rel_s < t + dt) {
-      send(modem, world, records[next].bytes, t);
+      send(modem, world, records[next].text, t);
       ++next;
     }
     world.truth.time_s = t;
@@ -27,8 +27,8 @@ void replay(shim::MicroModemTwin& modem, SerialWorld& world, RecordingByteSink& 
   }
 }
 
-std::vector<CaptureRecord> driver_records(char section) {
-  std::vector<CaptureRecord> out;
+std::vector<CaptureLine> driver_records(char section) {
+  std::vector<CaptureLine> out;
   for (const auto& r : load_capture("umodem"))
     if (r.section == section && r.from_driver) out.push_back(r);
   return out;
@@ -51,15 +51,15 @@ TEST(UmodemCapture, FileHasTheExpectedSections) {
 
 TEST(UmodemCapture, SectionB_StartupHandshakeEveryCfgEchoedWithin4s) {
   const auto requests = driver_records('B');
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
   replay(modem, world, sink, requests, 25.0);
   const auto echoes = sink.with_address("CACFG");
   ASSERT_EQ(echoes.size(), requests.size());
   const char* names[] = {"SRC", "NRV", "CTO", "TAT", "XST"};  // DUNE's order
   for (std::size_t i = 0; i < requests.size(); ++i) {
-    const std::string request = lines_of(requests[i].bytes).at(0);
+    const std::string request = lines_of(requests[i].text).at(0);
     SCOPED_TRACE(request);
     EXPECT_NE(request.find(names[i]), std::string::npos);
     EXPECT_EQ(echoes[i].text, expected_cfg_echo(request));
@@ -70,8 +70,8 @@ TEST(UmodemCapture, SectionB_StartupHandshakeEveryCfgEchoedWithin4s) {
   const auto all = load_capture("umodem");
   std::size_t matched = 0;
   for (const auto& r : all)
-    if (r.section == 'B' && !r.from_driver && r.bytes.rfind("$CACFG", 0) == 0) {
-      EXPECT_EQ(r.bytes, echoes.at(matched).text);
+    if (r.section == 'B' && !r.from_driver && r.text.rfind("$CACFG", 0) == 0) {
+      EXPECT_EQ(r.text, echoes.at(matched).text);
       ++matched;
     }
   EXPECT_EQ(matched, 5u);
@@ -89,8 +89,8 @@ TEST(UmodemCapture, SectionB_StartupHandshakeEveryCfgEchoedWithin4s) {
 
 TEST(UmodemCapture, SectionA_RepeatedSrcEachAnswered) {
   const auto requests = driver_records('A');
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
   replay(modem, world, sink, requests, 45.0);
   const auto echoes = sink.with_address("CACFG");
@@ -104,12 +104,12 @@ TEST(UmodemCapture, SectionA_RepeatedSrcEachAnswered) {
 
 TEST(UmodemCapture, SectionD_NarrowBandPingsGetSnpntAtOnceAndSnttaAfterTheWindow) {
   const auto requests = driver_records('D');
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 2);
   // Beacons at the ranges the stand-in reported (0.0755 s, 0.0935 s at 1500 m/s), on the
   // channels the driver asks for: 27 kHz = world beacon 1, 28 kHz = world beacon 2.
   world.environment.lbl_beacons = {{1, sim::Vector3(113.25, 0, 2)}, {2, sim::Vector3(0, -140.25, 2)}};
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemParams params;
   params.timing_noise_s = 0.0;
   shim::MicroModemTwin modem(params, 1, &sink);
@@ -119,7 +119,7 @@ TEST(UmodemCapture, SectionD_NarrowBandPingsGetSnpntAtOnceAndSnttaAfterTheWindow
   ASSERT_EQ(pnt.size(), requests.size());
   ASSERT_EQ(tta.size(), requests.size());
   for (std::size_t i = 0; i < requests.size(); ++i) {
-    SCOPED_TRACE(requests[i].bytes);
+    SCOPED_TRACE(requests[i].text);
     // The capture's $SNPNT (...*73) is the spec's echo form.
     EXPECT_EQ(pnt[i].text, "$SNPNT,26000,5,5,2000,27000,28000,0,0,1*73\r\n");
     EXPECT_LT(pnt[i].t_s - requests[i].t_rel_s, 0.1);
@@ -137,11 +137,11 @@ TEST(UmodemCapture, SectionD_NarrowBandPingsGetSnpntAtOnceAndSnttaAfterTheWindow
 }
 
 TEST(UmodemCapture, WholeFileBytewiseGivesTheSameReplies) {
-  std::vector<CaptureRecord> requests;
+  std::vector<CaptureLine> requests;
   for (const auto& r : load_capture("umodem"))
     if (r.from_driver && r.section == 'B') requests.push_back(r);
-  SerialWorld world;
-  RecordingByteSink whole_sink, bytewise_sink;
+  SerialWorld world = nmea_world();
+  RecordingSink whole_sink, bytewise_sink;
   shim::MicroModemTwin whole(shim::MicroModemParams{}, 1, &whole_sink);
   shim::MicroModemTwin bytewise(shim::MicroModemParams{}, 1, &bytewise_sink);
   replay(whole, world, whole_sink, requests, 20.0);
@@ -149,7 +149,7 @@ TEST(UmodemCapture, WholeFileBytewiseGivesTheSameReplies) {
   std::size_t next = 0;
   for (long k = 0; k < 2000; ++k) {
     const double t = static_cast<double>(k) * 0.01;
-    while (next < requests.size() && requests[next].t_rel_s < t + 0.01) send_bytewise(bytewise, world, requests[next++].bytes, t);
+    while (next < requests.size() && requests[next].t_rel_s < t + 0.01) send_bytewise(bytewise, world, requests[next++].text, t);
     shim::DeviceWorld w = world.view();
     bytewise.advance(t, 0.01, w, bytewise_sink);
   }

@@ -31,13 +31,13 @@ TEST(UmodemLbl, ModemPingReplyAtTwoWayTravelTimePlusTurnaround) {
   for (double range_m : {15.0, 300.0, 1234.5, 1900.0}) {
     for (double c : {1500.0, 1480.0}) {
       SCOPED_TRACE(fmt::format("range {} m, c {} m/s", range_m, c));
-      SerialWorld world;
+      SerialWorld world = nmea_world();
       world.environment.sound_speed_m_s = c;
       world.truth.position_ned_m = sim::Vector3(10, 20, 5);
       // A slant range: beacon on the seabed, off in a diagonal direction.
       const sim::Vector3 direction = sim::Vector3(3, -4, 12).normalized();
       world.environment.lbl_beacons = {{4, world.truth.position_ned_m + range_m * direction}};
-      RecordingByteSink sink;
+      RecordingSink sink;
       shim::MicroModemParams params = exact_params();
       params.beacon_modem_address[4] = 6;
       params.modem_turnaround_s = 0.035;
@@ -65,12 +65,12 @@ TEST(UmodemLbl, ModemPingReplyAtTwoWayTravelTimePlusTurnaround) {
 }
 
 TEST(UmodemLbl, NarrowBandTravelTimesAreSlantRangesFromTheTransducer) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(100, -50, 3);
   world.truth.euler.psi_rad = std::numbers::pi / 2;  // heading east
   world.truth.body_to_earth = sim::rotation_from_euler(world.truth.euler);
   world.environment.lbl_beacons = lauv_4fin().environment.lbl_beacons;  // the shipped two, on the seabed
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemParams params = exact_params();
   params.transducer_x_m = 1.0;  // 1 m forward of the CB, i.e. 1 m east here
   shim::MicroModemTwin modem(params, 3, &sink);
@@ -97,10 +97,10 @@ TEST(UmodemLbl, NarrowBandTravelTimesAreSlantRangesFromTheTransducer) {
 
 TEST(UmodemLbl, MovingVehicleHearsTheReplyWhereItIsWhenItArrives) {
   // Closing on a beacon at 2 m/s: the reply's way back is shorter than the way out.
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
   world.environment.lbl_beacons = {{0, sim::Vector3(1000, 0, 0)}};
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 3, &sink);
   run(modem, world, sink, 0.0, 1.0);
   const double v = 2.0, c = 1500.0, tat = 0.020;
@@ -121,13 +121,13 @@ TEST(UmodemLbl, MovingVehicleHearsTheReplyWhereItIsWhenItArrives) {
 }
 
 TEST(UmodemLbl, OutOfReachOrTooLateForTheWindowLeavesTheFieldEmpty) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
   // 1600 m: in acoustic reach (2000 m) but the reply needs 2.15 s > the 2 s listening timeout.
   // 2500 m: beyond reach. 1400 m: fine.
   world.environment.lbl_beacons = {{0, sim::Vector3(1600, 0, 0)}, {1, sim::Vector3(0, 2500, 0)},
                                    {2, sim::Vector3(0, -1400, 0)}};
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 3, &sink);
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, "$CCPNT,26000,5,5,2000,25000,27000,28000,0,1\r\n", 1.0);
@@ -142,9 +142,9 @@ TEST(UmodemLbl, OutOfReachOrTooLateForTheWindowLeavesTheFieldEmpty) {
 }
 
 TEST(UmodemLbl, WrongQueryFrequencyOrUnknownChannelGetsNoReply) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.environment.lbl_beacons = {{0, sim::Vector3(100, 0, 5)}};
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 3, &sink);
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, "$CCPNT,24000,5,5,2000,25000,0,0,0,1\r\n", 1.0);  // transponders listen at 26 kHz
@@ -158,10 +158,10 @@ TEST(UmodemLbl, WrongQueryFrequencyOrUnknownChannelGetsNoReply) {
 }
 
 TEST(UmodemLbl, ConfiguredTatIsWhatTheModemSubtracts) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.environment.lbl_beacons = {{0, sim::Vector3(300, 0, 5)}};
   world.truth.position_ned_m = sim::Vector3(0, 0, 5);
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 3, &sink);  // transponders really wait 20 ms
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, nmea::sentence("CCCFG,TAT,30"), 1.0);  // the host believes 30 ms
@@ -177,10 +177,10 @@ TEST(UmodemLbl, ConfiguredTatIsWhatTheModemSubtracts) {
 
 // Runs n narrow-band pings of two beacons; returns the SNTTA lines.
 std::vector<Written> ping_many(const shim::MicroModemParams& params, std::uint64_t seed, int n) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.truth.position_ned_m = sim::Vector3(0, 0, 5);
   world.environment.lbl_beacons = {{0, sim::Vector3(450, 0, 5)}, {1, sim::Vector3(0, 675, 5)}};
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemTwin modem(params, seed, &sink);
   run(modem, world, sink, 0.0, 1.0, 0.05);
   for (int i = 0; i < n; ++i) {
@@ -254,8 +254,8 @@ TEST(UmodemLbl, TimingNoiseHasTheConfiguredSpread) {
 }
 
 TEST(UmodemLbl, HeartbeatEveryPeriodFromBoot) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
   run(modem, world, sink, 0.0, 100.0);
   const auto rev = sink.with_address("CAREV");
@@ -271,8 +271,8 @@ TEST(UmodemLbl, HeartbeatEveryPeriodFromBoot) {
 }
 
 TEST(UmodemLbl, CommandsWhileBootingAreNotAnsweredAndResetBootsAgain) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
   send(modem, world, "$CCCFG,SRC,1*31\r\n", 0.2);
   run(modem, world, sink, 0.0, 2.0);
@@ -294,8 +294,8 @@ TEST(UmodemLbl, CommandsWhileBootingAreNotAnsweredAndResetBootsAgain) {
 }
 
 TEST(UmodemLbl, NvramSurvivesAPowerCycle) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, "$CCCFG,SRC,5\r\n", 1.0);
@@ -305,8 +305,8 @@ TEST(UmodemLbl, NvramSurvivesAPowerCycle) {
 }
 
 TEST(UmodemLbl, ConfigQueryClockAndUnknownCommands) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
   run(modem, world, sink, 0.0, 1.0);
   sink.clear();
@@ -335,9 +335,9 @@ TEST(UmodemLbl, ConfigQueryClockAndUnknownCommands) {
 }
 
 TEST(UmodemLbl, ChecksummedAndUncheckedCommandsBothAccepted) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.environment.lbl_beacons = {{0, sim::Vector3(150, 0, 5)}};
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
   run(modem, world, sink, 0.0, 1.0);
   const std::string body = "CCPNT,26000,5,5,2000,25000,0,0,0,1";
@@ -352,9 +352,9 @@ TEST(UmodemLbl, ChecksummedAndUncheckedCommandsBothAccepted) {
 }
 
 TEST(UmodemLbl, LineNoiseNeverBreaksTheTwinOrItsOutput) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.environment.lbl_beacons = {{0, sim::Vector3(450, 0, 5)}, {1, sim::Vector3(0, 675, 5)}};
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
   sim::Random noise(42);
   run(modem, world, sink, 0.0, 1.0);
@@ -376,9 +376,9 @@ TEST(UmodemLbl, LineNoiseNeverBreaksTheTwinOrItsOutput) {
 }
 
 TEST(UmodemLbl, MiniPacketAfterAPingWaitsForTheAcousticChannel) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   world.environment.lbl_beacons = {{0, sim::Vector3(450, 0, 5)}};
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, "$CCPNT,26000,5,5,2000,25000,0,0,0,1\r\n", 1.0);
@@ -423,8 +423,8 @@ TEST(UmodemLbl, ParamsDeclaredOnceWithDefaultsInRange) {
 }
 
 TEST(UmodemLbl, RevZeroStopsTheHeartbeat) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, "$CCCFG,REV,0\r\n", 1.0);

@@ -96,8 +96,8 @@ class TwoVehicles {
   Track a_track{sim::Vector3(0, 0, 5)};
   Track b_track{sim::Vector3(600, 0, 5)};
   int b_address = 2;
-  SerialWorld a_world, b_world;
-  RecordingByteSink a_sink, b_sink;
+  SerialWorld a_world = nmea_world(), b_world = nmea_world();
+  RecordingSink a_sink, b_sink;
   shim::MicroModemTwin a, b;
   std::vector<shim::PingDelivery> delivered;
 };
@@ -324,8 +324,8 @@ struct DecodedLines : shim::DecodedSink {
 };
 
 TEST(UmodemPeerPing, PingedModemSaysCampaOnlyBootedAndAddressed) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   DecodedLines decoded;
   shim::MicroModemTwin modem(modem_params(2), 1, &sink);
   modem.set_decoded_sink(&decoded);

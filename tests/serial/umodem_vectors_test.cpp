@@ -22,7 +22,7 @@ shim::MicroModemParams exact_params() {
 // Vehicle at (0, 0, 5); benthos1 (id 0, 25 kHz) 450 m north, benthos2 (id 1, 27 kHz) 675 m east,
 // manta-rugged (id 2, modem address 3) 300 m south.
 // What the modem wrote apart from its $CAREV heartbeats.
-std::vector<Written> replies(const RecordingByteSink& sink) {
+std::vector<Written> replies(const RecordingSink& sink) {
   std::vector<Written> out;
   for (const auto& w : sink.writes)
     if (w.text.rfind("$CAREV,", 0) != 0) out.push_back(w);
@@ -37,8 +37,8 @@ void place_beacons(SerialWorld& world) {
 }
 
 TEST(UmodemVectors, ConfigurationEchoes_1_2_3) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
   run(modem, world, sink, 0.0, 1.0);
   sink.clear();
@@ -68,9 +68,9 @@ TEST(UmodemVectors, ConfigurationEchoes_1_2_3) {
 }
 
 TEST(UmodemVectors, NarrowBandPing_4_5_6_7) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   place_beacons(world);
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemParams params = exact_params();
   // Puts the first ping at 10:15:30.25 on the modem clock, as in vector 6.
   params.utc_at_t0_s = kMidnight + 10 * 3600 + 15 * 60 + 30.25 - 100.0;
@@ -102,9 +102,9 @@ TEST(UmodemVectors, NarrowBandPing_4_5_6_7) {
 }
 
 TEST(UmodemVectors, ModemPing_8_9) {
-  SerialWorld world;
+  SerialWorld world = nmea_world();
   place_beacons(world);
-  RecordingByteSink sink;
+  RecordingSink sink;
   shim::MicroModemParams params = exact_params();
   params.beacon_modem_address[2] = 3;  // manta-rugged
   shim::MicroModemTwin modem(params, 1, &sink);
@@ -121,8 +121,8 @@ TEST(UmodemVectors, ModemPing_8_9) {
 }
 
 TEST(UmodemVectors, Heartbeat_10) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemParams params = exact_params();
   // First AUV heartbeat: boot (0.5 s) + one period (5 s) = 5.5 s, at 10:15:00 on the modem clock.
   params.utc_at_t0_s = kMidnight + 10 * 3600 + 15 * 60 - 5.5;
@@ -137,8 +137,8 @@ TEST(UmodemVectors, Heartbeat_10) {
 }
 
 TEST(UmodemVectors, RangeReportMiniPacket_11_12) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
   run(modem, world, sink, 0.0, 20.0);
   sink.clear();
@@ -155,8 +155,8 @@ TEST(UmodemVectors, RangeReportMiniPacket_11_12) {
 }
 
 TEST(UmodemVectors, AcousticAbortAndItsAcknowledgement_13_14) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
   run(modem, world, sink, 0.0, 30.0);
   sink.clear();
@@ -196,8 +196,8 @@ TEST(UmodemVectors, FullPositionReport_15) {
   EXPECT_EQ(b[19], 80);
   EXPECT_EQ(b[20], 90);
 
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
   run(modem, world, sink, 0.0, 40.0);
   sink.clear();
@@ -215,8 +215,8 @@ TEST(UmodemVectors, FullPositionReport_15) {
 }
 
 TEST(UmodemVectors, BadChecksumAnsweredWithCaerr_16_17) {
-  SerialWorld world;
-  RecordingByteSink sink;
+  SerialWorld world = nmea_world();
+  RecordingSink sink;
   shim::MicroModemParams params = exact_params();
   params.utc_at_t0_s = kMidnight + 10 * 3600 + 15 * 60 + 1 - 50.0;  // 10:15:01 at t = 50
   shim::MicroModemTwin modem(params, 1, &sink);
