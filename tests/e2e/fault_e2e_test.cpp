@@ -25,6 +25,8 @@
 #include "dbc.h"
 #include "e2e.h"
 #include "run_command.h"
+#include "pty_driver.h"
+#include "run_logs.h"
 #include "test_can_socket.h"
 #include "test_paths.h"
 #include "test_files.h"
@@ -37,12 +39,6 @@ const can::Database& dbc() {
   return db;
 }
 
-double wall_now_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-e2e-faults-" + name); }
 
 using lauv::test::write_file;
@@ -51,24 +47,6 @@ struct Seen {
   double t_wall_s;
   can::CanFrame frame;
 };
-
-// fault name -> [t_wall on, t_wall off] from the bridge's events log.
-std::map<std::string, std::pair<double, double>> fault_windows(const std::string& events_path) {
-  std::map<std::string, std::pair<double, double>> out;
-  std::ifstream in(events_path);
-  for (std::string line; std::getline(in, line);) {
-    const auto j = nlohmann::json::parse(line);
-    const std::string kind = j["event"];
-    if (kind != "fault_on" && kind != "fault_off") continue;
-    const std::string detail = j["detail"];
-    const auto colon = detail.find(':');
-    const std::string name = detail.substr(colon + 1, detail.find(' ') - colon - 1);
-    auto& w = out.try_emplace(name, 1e300, 1e300).first->second;
-    if (kind == "fault_on" && w.first > 1e299) w.first = j["t_wall"].get<double>();
-    if (kind == "fault_off") w.second = j["t_wall"].get<double>();
-  }
-  return out;
-}
 
 std::vector<Seen> of_id(const std::vector<Seen>& all, std::uint32_t id, double from_s, double to_s) {
   std::vector<Seen> out;
@@ -100,29 +78,28 @@ faults:
   - {name: scu-reboot, kind: reboot, target: {device: servo_controller}, trigger: {at_s: 19}}
 )";
 
-TEST(FaultEndToEnd, EveryBusFaultKindShowsOnTheWire) {
-  const std::string dir = fresh_dir("wire");
-  write_file(dir + "/wire.yaml", kWireScenario);
-  TestCanSocket bus("vcan0");
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0", "--log-dir",
-                       dir + "/run", "--quiet", "--duration", "21.5", "--scenario", dir + "/wire.yaml"},
-                      dir + "/bridge.out");
-  std::vector<Seen> seen;
-  const double give_up_s = wall_now_s() + 40.0;
-  while (bridge.running() && wall_now_s() < give_up_s) {
-    if (auto f = bus.receive(0.05)) seen.push_back({bus.last_stamp_s() > 0 ? bus.last_stamp_s() : wall_now_s(), *f});
+// The frames seen on the wire during the run of kWireScenario, and the faults' windows.
+struct Wire {
+  const std::vector<Seen>& seen;
+  const std::map<std::string, FaultWindow>& w;
+  std::vector<Seen> inside(const std::string& fault, std::uint32_t id) const {
+    const FaultWindow& on_off = w.at(fault);
+    return of_id(seen, id, on_off.on_wall_s + 0.05, on_off.last_off_wall_s - 0.05);
   }
-  ASSERT_EQ(bridge.wait(5.0), 0) << read_file(dir + "/bridge.out");
-  const auto w = fault_windows(dir + "/run/events.jsonl");
-  ASSERT_EQ(w.size(), 14u) << read_file(dir + "/run/events.jsonl");
-  auto inside = [&](const std::string& fault, std::uint32_t id) {
-    const auto& [on, off] = w.at(fault);
-    return of_id(seen, id, on + 0.05, off - 0.05);
-  };
-  auto span = [&](const std::string& fault) { return w.at(fault).second - w.at(fault).first - 0.1; };
-  const double before_s = w.at("euler-drop").first;  // healthy traffic before the first fault
-  auto healthy = [&](std::uint32_t id) { return of_id(seen, id, before_s - 1.5, before_s - 0.03); };
+  double span(const std::string& fault) const { return w.at(fault).last_off_wall_s - w.at(fault).on_wall_s - 0.1; }
+  // Healthy traffic before the first fault.
+  std::vector<Seen> healthy(std::uint32_t id) const {
+    const double before_s = w.at("euler-drop").on_wall_s;
+    return of_id(seen, id, before_s - 1.5, before_s - 0.03);
+  }
+};
 
+// What the faults on single messages did: drop, reorder, delay, duplicate, corrupt.
+void expect_the_message_faults(const Wire& wire) {
+  const auto& w = wire.w;
+  const auto inside = [&](const std::string& fault, std::uint32_t id) { return wire.inside(fault, id); };
+  const auto span = [&](const std::string& fault) { return wire.span(fault); };
+  const auto healthy = [&](std::uint32_t id) { return wire.healthy(id); };
   // drop 0.5: AHRS_Euler (50 Hz) arrives about half the time.
   const double euler_ratio = static_cast<double>(inside("euler-drop", 0x020).size()) / (span("euler-drop") / 0.02);
   EXPECT_NEAR(euler_ratio, 0.5, 0.15);
@@ -148,7 +125,7 @@ TEST(FaultEndToEnd, EveryBusFaultKindShowsOnTheWire) {
   };
   const auto depth_delayed = inside("depth-jitter", 0x050);
   ASSERT_GT(depth_delayed.size(), 20u);
-  EXPECT_GE(depth_delayed.front().t_wall_s - w.at("depth-jitter").first, 0.25);
+  EXPECT_GE(depth_delayed.front().t_wall_s - w.at("depth-jitter").on_wall_s, 0.25);
   EXPECT_GE(out_of_order(depth_delayed), 3);
   EXPECT_EQ(out_of_order(healthy(0x050)), 0);
   // duplicate: every MCU status twice, byte for byte.
@@ -165,6 +142,15 @@ TEST(FaultEndToEnd, EveryBusFaultKindShowsOnTheWire) {
   EXPECT_EQ(bad_before, 0);
   // corrupt dlc: AHRS_Rates comes with 6 bytes.
   for (const auto& s : inside("rates-dlc", 0x021)) EXPECT_EQ(s.frame.len, 6);
+}
+
+// Inject and flood, then what the faults on nodes and the bus did: silence, dropout, counter,
+// bias, bus off, reboot.
+void expect_the_node_and_bus_faults(const Wire& wire) {
+  const auto& seen = wire.seen;
+  const auto& w = wire.w;
+  const auto inside = [&](const std::string& fault, std::uint32_t id) { return wire.inside(fault, id); };
+  const auto healthy = [&](std::uint32_t id) { return wire.healthy(id); };
   // inject once, flood at 200 Hz for 1 s.
   const auto hello = of_id(seen, 0x123, 0, 1e300);
   ASSERT_EQ(hello.size(), 1u);
@@ -175,7 +161,7 @@ TEST(FaultEndToEnd, EveryBusFaultKindShowsOnTheWire) {
   // silence: nothing from the GPS node; dropout: no DEPTH_Data, but its heartbeat goes on.
   for (std::uint32_t id : {0x070u, 0x071u, 0x706u}) EXPECT_TRUE(inside("gps-silent", id).empty()) << id;
   EXPECT_TRUE(inside("depth-dropout", 0x050).empty());
-  EXPECT_GE(of_id(seen, 0x704, w.at("depth-dropout").first, w.at("depth-dropout").second).size(), 1u);
+  EXPECT_GE(of_id(seen, 0x704, w.at("depth-dropout").on_wall_s, w.at("depth-dropout").last_off_wall_s).size(), 1u);
   // counter freeze: one AHRS_Rates counter value all along (the receiver sees repeats).
   const auto rates = inside("rates-counter", 0x021);
   ASSERT_GT(rates.size(), 50u);
@@ -189,17 +175,37 @@ TEST(FaultEndToEnd, EveryBusFaultKindShowsOnTheWire) {
                   std::numbers::pi,
               30.0, 2.0);
   // bus off: not one frame from the bridge.
-  EXPECT_EQ(of_id(seen, 0x020, w.at("bus-off").first + 0.03, w.at("bus-off").second - 0.03).size(), 0u);
+  EXPECT_EQ(of_id(seen, 0x020, w.at("bus-off").on_wall_s + 0.03, w.at("bus-off").last_off_wall_s - 0.03).size(), 0u);
   int any_in_bus_off = 0;
-  for (const auto& s : seen) any_in_bus_off += s.t_wall_s > w.at("bus-off").first + 0.03 && s.t_wall_s < w.at("bus-off").second - 0.03;
+  for (const auto& s : seen) any_in_bus_off += s.t_wall_s > w.at("bus-off").on_wall_s + 0.03 && s.t_wall_s < w.at("bus-off").last_off_wall_s - 0.03;
   EXPECT_EQ(any_in_bus_off, 0);
-  EXPECT_GT(of_id(seen, 0x020, w.at("bus-off").second + 0.1, w.at("bus-off").second + 1.0).size(), 30u);  // and back
+  EXPECT_GT(of_id(seen, 0x020, w.at("bus-off").last_off_wall_s + 0.1, w.at("bus-off").last_off_wall_s + 1.0).size(), 30u);  // and back
   // reboot: the servo controller's uptime starts again and its status pauses for the boot phase.
-  const double reboot_s = w.at("scu-reboot").first;
+  const double reboot_s = w.at("scu-reboot").on_wall_s;
   const auto hb_after = of_id(seen, 0x702, reboot_s, reboot_s + 2.5);
   ASSERT_FALSE(hb_after.empty());
   EXPECT_LE(decode(hb_after.front().frame, "SCU_Heartbeat", "Uptime"), 1.0);
   EXPECT_TRUE(of_id(seen, 0x040, reboot_s + 0.05, reboot_s + 0.9).empty());
+}
+
+TEST(FaultEndToEnd, EveryBusFaultKindShowsOnTheWire) {
+  const std::string dir = fresh_dir("wire");
+  write_file(dir + "/wire.yaml", kWireScenario);
+  TestCanSocket bus("vcan0");
+  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0", "--log-dir",
+                       dir + "/run", "--quiet", "--duration", "21.5", "--scenario", dir + "/wire.yaml"},
+                      dir + "/bridge.out");
+  std::vector<Seen> seen;
+  const double give_up_s = wall_now_s() + 40.0;
+  while (bridge.running() && wall_now_s() < give_up_s) {
+    if (auto f = bus.receive(0.05)) seen.push_back({bus.last_stamp_s() > 0 ? bus.last_stamp_s() : wall_now_s(), *f});
+  }
+  ASSERT_EQ(bridge.wait(5.0), 0) << read_file(dir + "/bridge.out");
+  const auto w = fault_windows(dir + "/run/events.jsonl");
+  ASSERT_EQ(w.size(), 14u) << read_file(dir + "/run/events.jsonl");
+  const Wire wire{seen, w};
+  ASSERT_NO_FATAL_FAILURE(expect_the_message_faults(wire));
+  ASSERT_NO_FATAL_FAILURE(expect_the_node_and_bus_faults(wire));
 
   // faults.log marks what the faults did, in candump syntax first.
   const std::string marks = read_file(dir + "/run/faults.log");
@@ -366,12 +372,12 @@ TEST(FaultEndToEnd, DeviceAndPhysicsFaultsShowInWhatTheDevicesReport) {
   ASSERT_EQ(bridge.wait(5.0), 0) << read_file(dir + "/bridge.out");
   const auto w = fault_windows(dir + "/run/events.jsonl");
   auto last_in = [&](const std::string& fault, std::uint32_t id) {
-    const auto frames = of_id(seen, id, w.at(fault).first + 0.05, w.at(fault).second - 0.05);
+    const auto frames = of_id(seen, id, w.at(fault).on_wall_s + 0.05, w.at(fault).last_off_wall_s - 0.05);
     EXPECT_FALSE(frames.empty()) << fault;
     return frames.empty() ? can::CanFrame{} : frames.back().frame;
   };
   auto last_before = [&](const std::string& fault, std::uint32_t id) {
-    const auto frames = of_id(seen, id, 0, w.at(fault).first - 0.05);
+    const auto frames = of_id(seen, id, 0, w.at(fault).on_wall_s - 0.05);
     EXPECT_FALSE(frames.empty()) << fault;
     return frames.empty() ? can::CanFrame{} : frames.back().frame;
   };
@@ -388,13 +394,13 @@ TEST(FaultEndToEnd, DeviceAndPhysicsFaultsShowInWhatTheDevicesReport) {
   EXPECT_GT(decode(last_in("depth-drift", 0x050), "DEPTH_Data", "Depth") - decode(last_before("depth-drift", 0x050), "DEPTH_Data", "Depth"),
             3.0);
   // Frozen: the AHRS repeats one attitude (every signal but the counter and CRC) while it lasts.
-  const auto frozen = of_id(seen, 0x020, w.at("ahrs-frozen").first + 0.05, w.at("ahrs-frozen").second - 0.05);
+  const auto frozen = of_id(seen, 0x020, w.at("ahrs-frozen").on_wall_s + 0.05, w.at("ahrs-frozen").last_off_wall_s - 0.05);
   ASSERT_GT(frozen.size(), 50u);
   for (const auto& s : frozen)
     for (const char* signal : {"Roll", "Pitch", "Yaw"})
       EXPECT_EQ(decode(s.frame, "AHRS_Euler", signal), decode(frozen.front().frame, "AHRS_Euler", signal)) << signal;
   // Leak: 200 N of water sinks the vehicle the depth sensor reports.
-  const auto depth_end = of_id(seen, 0x050, w.at("leak").first + 3.5, 1e300);
+  const auto depth_end = of_id(seen, 0x050, w.at("leak").on_wall_s + 3.5, 1e300);
   ASSERT_FALSE(depth_end.empty());
   EXPECT_GT(decode(depth_end.back().frame, "DEPTH_Data", "Depth") - decode(last_before("leak", 0x050), "DEPTH_Data", "Depth"), 0.3);
 }

@@ -15,7 +15,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -24,9 +23,10 @@
 #include <nlohmann/json.hpp>
 
 #include "config/bridge_config.h"
-#include "micromodem_twin.h"
 #include "child_process.h"
+#include "micromodem_twin.h"
 #include "run_command.h"
+#include "run_logs.h"
 #include "test_paths.h"
 #include "truth_log.h"
 
@@ -61,14 +61,6 @@ std::vector<std::string> split_words(const char* text) {
   return words;
 }
 
-std::vector<nlohmann::json> read_json_lines(const std::string& path) {
-  std::vector<nlohmann::json> lines;
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) lines.push_back(nlohmann::json::parse(line));
-  return lines;
-}
-
 // Position of a point fixed on the body (offset from the CB, body axes) in NED.
 std::array<double, 3> body_point_ned(const TruthRow& r, const sim::Vector3& offset_m) {
   const double deg = std::numbers::pi / 180.0;
@@ -99,6 +91,79 @@ struct Stats {
   double std_dev() const { return n > 1 ? std::sqrt(std::max(0.0, sum_sq / double(n) - mean() * mean())) : 0.0; }
 };
 
+// What the vehicle really did (truth.csv): the steady state in the last kSteadyWindow_s of the
+// mission, and every fin moved.
+void expect_the_dive_and_the_heading_held(const TruthLog& truth, double mission_start_wall_s, double mission_end_wall_s) {
+  const auto window = truth.between_wall(mission_end_wall_s - kSteadyWindow_s, mission_end_wall_s - 0.2);
+  ASSERT_GT(window.size(), 1000u) << "truth.csv should hold ~100 rows per second of the window";
+  Stats depth_error, heading_error;
+  double min_rpm = 1e9;
+  for (const auto& r : window) {
+    depth_error.add(r.depth_m - kDepthRef_m);
+    heading_error.add(wrap_deg(r.heading_deg - kHeadingRef_deg));
+    min_rpm = std::min(min_rpm, r.rpm);
+  }
+  EXPECT_LE(depth_error.max_abs, kDepthTolerance_m) << "mean depth error " << depth_error.mean();
+  EXPECT_LE(heading_error.max_abs, kHeadingTolerance_deg) << "mean heading error " << heading_error.mean();
+  EXPECT_GT(min_rpm, 0.0);
+
+  const auto mission = truth.between_wall(mission_start_wall_s, mission_end_wall_s);
+  for (std::size_t fin = 0; fin < 4; ++fin) {
+    double lo = 1e9, hi = -1e9;
+    for (const auto& r : mission) lo = std::min(lo, r.fin_rad[fin]), hi = std::max(hi, r.fin_rad[fin]);
+    EXPECT_GT(hi - lo, 0.5 * std::numbers::pi / 180.0) << "fin " << fin << " never moved";
+  }
+  std::printf("steady state (last %.0f s, truth): depth error mean %+.4f m, max |%.4f| m; heading error mean %+.3f deg, "
+              "max |%.3f| deg; min rpm %.0f\n",
+              kSteadyWindow_s, depth_error.mean(), depth_error.max_abs, heading_error.mean(), heading_error.max_abs, min_rpm);
+}
+
+// LBL: every range against the true geometry.
+void expect_the_ranges_of_the_geometry(const std::vector<nlohmann::json>& ranges, const nlohmann::json& summary, const TruthLog& truth,
+                                       const bridge::BridgeConfig& config) {
+  const auto& env = config.simulation.environment;
+  const auto& modem = config.devices.params<shim::MicroModemParams>("serial/umodem");
+  const double sound_speed_m_s = env.sound_speed_m_s;
+  const double range_sigma_m = sound_speed_m_s * modem.timing_noise_s / 2.0;  // one-way = round trip / 2
+  const sim::Vector3 transducer_m(modem.transducer_x_m, modem.transducer_y_m, modem.transducer_z_m);
+  // Expected pings: one every 3 s from the start (3.5 s would still pass), both transponders
+  // answering each.
+  const std::size_t min_ranges = 2 * static_cast<std::size_t>((kMissionDuration_s - 10.0) / 3.5);
+  EXPECT_GE(ranges.size(), min_ranges) << summary.dump(2);
+  Stats at_ping_error, two_leg_error;
+  for (const auto& range : ranges) {
+    const double t_ping_s = range["t_wall_ping"], travel_time_s = range["travel_time_s"], range_m = range["range_m"];
+    const int reply_hz = range["reply_hz"];
+    const sim::LblBeacon* beacon = nullptr;
+    for (const auto& b : env.lbl_beacons)
+      if (b.id >= 0 && b.id < shim::kMicroModemBeaconSlots &&
+          std::lround(modem.beacon_reply_hz[static_cast<std::size_t>(b.id)]) == reply_hz)
+        beacon = &b;
+    ASSERT_NE(beacon, nullptr) << "no beacon answers " << reply_hz << " Hz";
+    const TruthRow& at_query = truth.nearest_wall(t_ping_s);
+    const double round_trip_s = 2.0 * travel_time_s + modem.transponder_turnaround_s;
+    const TruthRow& at_arrival = truth.nearest_wall(t_ping_s + round_trip_s);
+    const double speed_m_s = std::hypot(at_query.u_m_s, at_query.v_m_s, at_query.w_m_s);
+    const double expected_m = distance_m(body_point_ned(at_query, transducer_m), beacon->position_ned_m);
+    // The modem reports the mean of the outbound and the return leg.
+    const double two_leg_m = 0.5 * (expected_m + distance_m(body_point_ned(at_arrival, transducer_m), beacon->position_ned_m));
+    const double noise_m = kRangeSigmas * range_sigma_m + 0.5 * kTravelTimeQuantum_s * sound_speed_m_s;
+    // Against the truth at the ping: the vehicle moves while the sound travels.
+    EXPECT_NEAR(range_m, expected_m, noise_m + speed_m_s * (round_trip_s + kPingTimeSlop_s))
+        << "beacon " << beacon->id << " pinged at " << std::fixed << t_ping_s;
+    // Against the mean of the outbound and return legs (what a modem measures): noise only.
+    EXPECT_NEAR(range_m, two_leg_m, noise_m + speed_m_s * kPingTimeSlop_s)
+        << "beacon " << beacon->id << " pinged at " << std::fixed << t_ping_s;
+    at_ping_error.add(range_m - expected_m);
+    two_leg_error.add(range_m - two_leg_m);
+  }
+
+  std::printf("LBL: %zu ranges; sigma %.4f m; error vs truth at the ping mean %+.4f m, std %.4f m, max |%.4f| m; "
+              "vs the two-leg geometry mean %+.4f m, std %.4f m, rms %.4f m, max |%.4f| m\n",
+              ranges.size(), range_sigma_m, at_ping_error.mean(), at_ping_error.std_dev(), at_ping_error.max_abs,
+              two_leg_error.mean(), two_leg_error.std_dev(), two_leg_error.rms(), two_leg_error.max_abs);
+}
+
 TEST(SerialClosedLoop, DivesToThreeMetresAndHoldsHeadingThroughTheSerialTwins) {
   const std::string dir = ::testing::TempDir() + "/lauv-e2e-serial-closed-loop";
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
@@ -111,11 +176,7 @@ TEST(SerialClosedLoop, DivesToThreeMetresAndHoldsHeadingThroughTheSerialTwins) {
   for (const auto& s : sets) overrides.push_back(bridge::parse_override(s));
   const bridge::BridgeConfig config = bridge::load_bridge_config(config_file, overrides);
   const auto& env = config.simulation.environment;
-  const auto& modem = config.devices.params<shim::MicroModemParams>("serial/umodem");
-  const double sound_speed_m_s = env.sound_speed_m_s;
-  const double range_sigma_m = sound_speed_m_s * modem.timing_noise_s / 2.0;  // one-way = round trip / 2
   const double declination_deg = std::atan2(env.magnetic_field_ned_T.y(), env.magnetic_field_ned_T.x()) * 180.0 / std::numbers::pi;
-  const sim::Vector3 transducer_m(modem.transducer_x_m, modem.transducer_y_m, modem.transducer_z_m);
   ASSERT_GE(env.lbl_beacons.size(), 2u);
 
   std::vector<std::string> bridge_argv = {binary_path("lauv-hil"), "run", "--config", config_file, "--realtime", "--quiet",
@@ -154,66 +215,8 @@ TEST(SerialClosedLoop, DivesToThreeMetresAndHoldsHeadingThroughTheSerialTwins) {
   // --- what the vehicle really did ------------------------------------------------------------
   const TruthLog truth = TruthLog::load(run + "/truth.csv");
   ASSERT_FALSE(truth.empty());
-  const auto window = truth.between_wall(mission_end_wall_s - kSteadyWindow_s, mission_end_wall_s - 0.2);
-  ASSERT_GT(window.size(), 1000u) << "truth.csv should hold ~100 rows per second of the window";
-  Stats depth_error, heading_error;
-  double min_rpm = 1e9;
-  for (const auto& r : window) {
-    depth_error.add(r.depth_m - kDepthRef_m);
-    heading_error.add(wrap_deg(r.heading_deg - kHeadingRef_deg));
-    min_rpm = std::min(min_rpm, r.rpm);
-  }
-  EXPECT_LE(depth_error.max_abs, kDepthTolerance_m) << "mean depth error " << depth_error.mean();
-  EXPECT_LE(heading_error.max_abs, kHeadingTolerance_deg) << "mean heading error " << heading_error.mean();
-  EXPECT_GT(min_rpm, 0.0);
-
-  const auto mission = truth.between_wall(mission_start_wall_s, mission_end_wall_s);
-  for (std::size_t fin = 0; fin < 4; ++fin) {
-    double lo = 1e9, hi = -1e9;
-    for (const auto& r : mission) lo = std::min(lo, r.fin_rad[fin]), hi = std::max(hi, r.fin_rad[fin]);
-    EXPECT_GT(hi - lo, 0.5 * std::numbers::pi / 180.0) << "fin " << fin << " never moved";
-  }
-
-  // --- LBL: every range against the true geometry ---------------------------------------------
-  // Expected pings: one every 3 s from the start (3.5 s would still pass), both transponders
-  // answering each.
-  const std::size_t min_ranges = 2 * static_cast<std::size_t>((kMissionDuration_s - 10.0) / 3.5);
-  EXPECT_GE(ranges.size(), min_ranges) << summary.dump(2);
-  Stats at_ping_error, two_leg_error;
-  for (const auto& range : ranges) {
-    const double t_ping_s = range["t_wall_ping"], travel_time_s = range["travel_time_s"], range_m = range["range_m"];
-    const int reply_hz = range["reply_hz"];
-    const sim::LblBeacon* beacon = nullptr;
-    for (const auto& b : env.lbl_beacons)
-      if (b.id >= 0 && b.id < shim::kMicroModemBeaconSlots &&
-          std::lround(modem.beacon_reply_hz[static_cast<std::size_t>(b.id)]) == reply_hz)
-        beacon = &b;
-    ASSERT_NE(beacon, nullptr) << "no beacon answers " << reply_hz << " Hz";
-    const TruthRow& at_query = truth.nearest_wall(t_ping_s);
-    const double round_trip_s = 2.0 * travel_time_s + modem.transponder_turnaround_s;
-    const TruthRow& at_arrival = truth.nearest_wall(t_ping_s + round_trip_s);
-    const double speed_m_s = std::hypot(at_query.u_m_s, at_query.v_m_s, at_query.w_m_s);
-    const double expected_m = distance_m(body_point_ned(at_query, transducer_m), beacon->position_ned_m);
-    // The modem reports the mean of the outbound and the return leg.
-    const double two_leg_m = 0.5 * (expected_m + distance_m(body_point_ned(at_arrival, transducer_m), beacon->position_ned_m));
-    const double noise_m = kRangeSigmas * range_sigma_m + 0.5 * kTravelTimeQuantum_s * sound_speed_m_s;
-    // Against the truth at the ping: the vehicle moves while the sound travels.
-    EXPECT_NEAR(range_m, expected_m, noise_m + speed_m_s * (round_trip_s + kPingTimeSlop_s))
-        << "beacon " << beacon->id << " pinged at " << std::fixed << t_ping_s;
-    // Against the mean of the outbound and return legs (what a modem measures): noise only.
-    EXPECT_NEAR(range_m, two_leg_m, noise_m + speed_m_s * kPingTimeSlop_s)
-        << "beacon " << beacon->id << " pinged at " << std::fixed << t_ping_s;
-    at_ping_error.add(range_m - expected_m);
-    two_leg_error.add(range_m - two_leg_m);
-  }
-
-  std::printf("steady state (last %.0f s, truth): depth error mean %+.4f m, max |%.4f| m; heading error mean %+.3f deg, "
-              "max |%.3f| deg; min rpm %.0f\n",
-              kSteadyWindow_s, depth_error.mean(), depth_error.max_abs, heading_error.mean(), heading_error.max_abs, min_rpm);
-  std::printf("LBL: %zu ranges; sigma %.4f m; error vs truth at the ping mean %+.4f m, std %.4f m, max |%.4f| m; "
-              "vs the two-leg geometry mean %+.4f m, std %.4f m, rms %.4f m, max |%.4f| m\n",
-              ranges.size(), range_sigma_m, at_ping_error.mean(), at_ping_error.std_dev(), at_ping_error.max_abs,
-              two_leg_error.mean(), two_leg_error.std_dev(), two_leg_error.rms(), two_leg_error.max_abs);
+  ASSERT_NO_FATAL_FAILURE(expect_the_dive_and_the_heading_held(truth, mission_start_wall_s, mission_end_wall_s));
+  ASSERT_NO_FATAL_FAILURE(expect_the_ranges_of_the_geometry(ranges, summary, truth, config));
   std::printf("on-board summary: %s\n", summary.dump().c_str());
 }
 

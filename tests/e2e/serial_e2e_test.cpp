@@ -68,30 +68,9 @@ std::string read_bytes(int fd, std::size_t n) {
   return read_until(fd, [n](const std::string& s) { return s.size() >= n; });
 }
 
-TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
-  const std::string dir = ::testing::TempDir() + "/lauv-e2e-serial";
-  run_command("rm -rf " + dir + " && mkdir -p " + dir);
-  const std::string tty = dir + "/tty";
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--set",
-                       "devices_on=serial", "--set", "serial.tty_dir=" + tty, "--log-dir", dir + "/run", "--quiet"},
-                      dir + "/bridge.out");
-
-  // GPS (57600 on the vehicle): the NMEA cycle every second, $GPVTG, $GPZDA, $PUBX,00.
-  const int gps = open_like_a_driver(tty + "/gps", B57600);
-  ASSERT_GE(gps, 0) << read_file(dir + "/bridge.out");
-  // One whole cycle, from a $GPVTG to the $PUBX,00 after it.
-  const std::string nmea = read_until(gps, [](const std::string& s) {
-    const auto vtg = s.find("$GPVTG,");
-    const auto pubx = vtg == std::string::npos ? vtg : s.find("$PUBX,00,", vtg);
-    return pubx != std::string::npos && s.find("\r\n", pubx) != std::string::npos;
-  });
-  EXPECT_NE(nmea.find("$GPVTG,"), std::string::npos) << nmea;
-  EXPECT_NE(nmea.find("$GPZDA,"), std::string::npos) << nmea;
-  EXPECT_NE(nmea.find("$PUBX,00,"), std::string::npos) << nmea;
-  EXPECT_LT(nmea.find("$GPVTG,"), nmea.find("$GPZDA,"));
-
-  // BROOM: the driver's baud probe (zero bytes) gets a 0x2A-framed answer; the driver closes
-  // and reopens the port (as DUNE does after the probe) and the link goes on.
+// BROOM: the driver's baud probe (zero bytes) gets a 0x2A-framed answer; the driver closes
+// and reopens the port (as DUNE does after the probe) and the link goes on.
+void probe_then_actuate_the_broom(const std::string& tty) {
   int broom = open_like_a_driver(tty + "/broom", B115200);
   ASSERT_GE(broom, 0);
   const std::uint8_t zeros[4] = {0, 0, 0, 0};
@@ -111,10 +90,12 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   EXPECT_EQ(static_cast<std::uint8_t>(actuate_reply[1]), 0x07);
   EXPECT_EQ(static_cast<std::uint8_t>(actuate_reply[2]), 0x02);
   ::close(broom);
-  ::close(gps);
+}
 
-  // Keller at 9600 baud with local echo: F48 `FA 30 04 43` comes back, then the 10-byte reply,
-  // paced at the baud rate (14 bytes take 14.6 ms).
+// Keller at 9600 baud with local echo: F48 `FA 30 04 43` comes back, then the 10-byte reply,
+// paced at the baud rate (14 bytes take 14.6 ms). 3DM-GX3 at 115200: a CC poll gets exactly
+// the 79-byte reply, never a partial one.
+void poll_the_keller_and_the_ahrs(const std::string& tty) {
   const int keller = open_like_a_driver(tty + "/keller", B9600);
   ASSERT_GE(keller, 0);
   const std::uint8_t f48[] = {0xFA, 0x30, 0x04, 0x43};
@@ -138,8 +119,10 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   ASSERT_FALSE(gx3_reply.empty());
   EXPECT_EQ(static_cast<std::uint8_t>(gx3_reply[0]), 0xCC);
   ::close(ahrs);
+}
 
-  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+// The run's logs: summary.json's counts, the traffic and decoded logs, events.jsonl.
+void expect_the_run_logs(const std::string& dir, const std::string& nmea) {
   const auto summary = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
   EXPECT_GE(summary["serial"]["broom"]["requests"].get<int>(), 1);
   // At least what the test read from the GPS (a whole epoch, ~180 bytes; the run may have sent more).
@@ -184,6 +167,37 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   const std::string events = read_file(dir + "/run/events.jsonl");
   EXPECT_NE(events.find("port_opened"), std::string::npos);
   EXPECT_NE(events.find("port_closed"), std::string::npos);
+}
+
+TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
+  const std::string dir = ::testing::TempDir() + "/lauv-e2e-serial";
+  run_command("rm -rf " + dir + " && mkdir -p " + dir);
+  const std::string tty = dir + "/tty";
+  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--set",
+                       "devices_on=serial", "--set", "serial.tty_dir=" + tty, "--log-dir", dir + "/run", "--quiet"},
+                      dir + "/bridge.out");
+
+  // GPS (57600 on the vehicle): the NMEA cycle every second, $GPVTG, $GPZDA, $PUBX,00.
+  const int gps = open_like_a_driver(tty + "/gps", B57600);
+  ASSERT_GE(gps, 0) << read_file(dir + "/bridge.out");
+  // One whole cycle, from a $GPVTG to the $PUBX,00 after it.
+  const std::string nmea = read_until(gps, [](const std::string& s) {
+    const auto vtg = s.find("$GPVTG,");
+    const auto pubx = vtg == std::string::npos ? vtg : s.find("$PUBX,00,", vtg);
+    return pubx != std::string::npos && s.find("\r\n", pubx) != std::string::npos;
+  });
+  EXPECT_NE(nmea.find("$GPVTG,"), std::string::npos) << nmea;
+  EXPECT_NE(nmea.find("$GPZDA,"), std::string::npos) << nmea;
+  EXPECT_NE(nmea.find("$PUBX,00,"), std::string::npos) << nmea;
+  EXPECT_LT(nmea.find("$GPVTG,"), nmea.find("$GPZDA,"));
+
+  // BROOM: the driver's baud probe (zero bytes) gets a 0x2A-framed answer; the driver closes
+  // and reopens the port (as DUNE does after the probe) and the link goes on.
+  ASSERT_NO_FATAL_FAILURE(probe_then_actuate_the_broom(tty));
+  ::close(gps);
+  ASSERT_NO_FATAL_FAILURE(poll_the_keller_and_the_ahrs(tty));
+  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  ASSERT_NO_FATAL_FAILURE(expect_the_run_logs(dir, nmea));
 }
 
 // A driver that writes the moment it has opened the port (as DUNE's drivers do) gets its reply.
