@@ -122,7 +122,8 @@ TEST(ArrivalTiming, Scrtv4FinCommandMovesTheFinFromItsArrivalTimeInTheTruth) {
   ASSERT_EQ(arrivals_s.size(), static_cast<std::size_t>(kCommands));
   // truth.csv: t_sim and fin0_rad.
   std::vector<std::pair<double, double>> fin0;
-  for (const TruthRow& r : TruthLog::load(run.run_path("truth.csv")).rows()) fin0.emplace_back(r.t_sim_s, r.fin_rad[0]);
+  const TruthLog truth = TruthLog::load(run.run_path("truth.csv"));
+  for (const TruthRow& r : truth.rows()) fin0.emplace_back(r.t_sim_s, r.fin_rad[0]);
   int off_grid = 0;
   for (double t_a : arrivals_s) {
     std::size_t k = 0;

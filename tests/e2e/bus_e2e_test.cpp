@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bridge_facts.h"
+#include "candump_log.h"
 #include "child_process.h"
 #include "dbc.h"
 #include "e2e.h"
@@ -130,26 +131,11 @@ std::optional<can::CanFrame> status_where(TestCanSocket& bus, const std::functio
   return std::nullopt;
 }
 
-// Parses a candump -l log into (time, id) pairs.
-std::vector<std::pair<double, std::uint32_t>> read_candump(const std::string& path) {
-  std::vector<std::pair<double, std::uint32_t>> out;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    double t = 0;
-    char iface[32];
-    char frame[64];
-    if (std::sscanf(line.c_str(), "(%lf) %31s %63s", &t, iface, frame) != 3) continue;
-    out.emplace_back(t, static_cast<std::uint32_t>(std::stoul(std::string(frame).substr(0, std::string(frame).find('#')), nullptr, 16)));
-  }
-  return out;
-}
-
 // Frames with this ID in the run's can.log: what the bridge has taken in so far (it never
 // sends an OBC ID itself).
 std::size_t frames_logged(const Bridge& bridge, std::uint32_t id) {
-  const auto lines = read_candump(bridge.run_dir() + "/can.log");
-  return static_cast<std::size_t>(std::count_if(lines.begin(), lines.end(), [&](const auto& l) { return l.second == id; }));
+  const auto lines = read_candump_log(bridge.run_dir() + "/can.log");
+  return static_cast<std::size_t>(std::count_if(lines.begin(), lines.end(), [&](const CandumpLine& l) { return l.id == id; }));
 }
 
 TEST(BusEndToEnd, EveryPeriodicMessageAtItsDbcCycleTime) {
@@ -165,7 +151,7 @@ TEST(BusEndToEnd, EveryPeriodicMessageAtItsDbcCycleTime) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   bridge.stop_and_summary();
   std::map<std::uint32_t, std::vector<double>> times;
-  for (const auto& [t, id] : read_candump(capture)) times[id].push_back(t);
+  for (const CandumpLine& l : read_candump_log(capture)) times[l.id].push_back(l.t_s);
   int checked = 0;
   for (const auto& m : dbc().messages()) {
     if (!m.cycle_time_ms || m.transmitter == "OBC") continue;

@@ -22,10 +22,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_facts.h"
 #include "child_process.h"
 #include "loopback_tcp.h"
 #include "pty_driver.h"
 #include "run_command.h"
+#include "run_logs.h"
 #include "test_paths.h"
 #include "test_files.h"
 
@@ -35,41 +37,6 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-inputs-" + name + "-" + std::to_string(::getpid())); }
-
-// Every line of events.jsonl parsed (a test failure names the line that is not JSON).
-std::vector<nlohmann::json> read_events(const std::string& path) {
-  std::vector<nlohmann::json> events;
-  std::istringstream in(read_file(path));
-  int number = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++number;
-    try {
-      events.push_back(nlohmann::json::parse(line));
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << path << ":" << number << " is not JSON: " << e.what() << "\n" << line;
-    }
-  }
-  return events;
-}
-
-nlohmann::json read_json(const std::string& path) {
-  try {
-    return nlohmann::json::parse(read_file(path));
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << path << " is not JSON: " << e.what();
-    return {};
-  }
-}
-
-// Waits until the file holds `text` (the daemon logs a fact) or timeout_s passes.
-bool wait_for_text(const std::string& path, const std::string& text, double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < end) {
-    if (read_file(path).find(text) != std::string::npos) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
-}
 
 std::string lauv_hil() { return binary_path("lauv-hil"); }
 
@@ -102,7 +69,7 @@ TEST(InputsEndToEnd, NonUtf8BytesFromTheDriversAreEscapedInEveryLog) {
   ASSERT_TRUE(summary.is_object()) << read_file(dir + "/run/summary.json");
   EXPECT_EQ(summary["serial"]["micromodem"]["bad_requests"], 1) << summary.dump(2);
   EXPECT_EQ(summary["log_write_errors"], nlohmann::json::array());
-  const auto events = read_events(dir + "/run/events.jsonl");
+  const auto events = read_json_lines(dir + "/run/events.jsonl");
   ASSERT_FALSE(events.empty());
   EXPECT_EQ(events.back()["event"], "stop");
   EXPECT_NE(read_file(dir + "/run/serial-umodem.decoded.log").find("rejected $CC\\xFF: malformed"), std::string::npos);
@@ -123,7 +90,7 @@ TEST(InputsEndToEnd, NonUtf8FaultNameInAScenario) {
   EXPECT_EQ(summary["faults"][0]["name"], "d\\xE9rive");
   EXPECT_EQ(summary["faults"][0]["activations"], 1);
   bool activated = false;
-  for (const auto& e : read_events(dir + "/run/events.jsonl"))
+  for (const auto& e : read_json_lines(dir + "/run/events.jsonl"))
     activated |= e["event"] == "fault_on" || e.value("detail", "").find("d\\xE9rive") != std::string::npos;
   EXPECT_TRUE(activated);
 }
@@ -144,7 +111,7 @@ TEST(InputsEndToEnd, ALogThatCannotBeWrittenFailsTheRunNamingIt) {
   const nlohmann::json summary = read_json(dir + "/run/summary.json");
   EXPECT_EQ(summary["log_write_errors"], nlohmann::json::array({message}));
   int write_error_events = 0;
-  for (const auto& e : read_events(dir + "/run/events.jsonl"))
+  for (const auto& e : read_json_lines(dir + "/run/events.jsonl"))
     if (e["event"] == "log_write_error") {
       ++write_error_events;
       EXPECT_EQ(e["detail"], message);
@@ -177,7 +144,7 @@ TEST(InputsEndToEnd, LinesBeyondTheLogQueueCapAreDroppedAndCounted) {
   EXPECT_GT(rows, 0);
   EXPECT_EQ(rows + dropped[truth].get<std::int64_t>(), summary["steps"].get<std::int64_t>()) << summary.dump(2);
   bool event = false;
-  for (const auto& e : read_events(dir + "/run/events.jsonl")) event |= e["event"] == "log_lines_dropped";
+  for (const auto& e : read_json_lines(dir + "/run/events.jsonl")) event |= e["event"] == "log_lines_dropped";
   EXPECT_TRUE(event || dropped.contains(dir + "/run/events.jsonl")) << "the drop is neither an event nor counted for events.jsonl";
 }
 
@@ -228,7 +195,7 @@ TEST(InputsEndToEnd, EventsAtTimeZeroCarryTheWallTime) {
       source_path("config/lauv-serial.yaml"), dir, dir));
   const double after = wall_now_s();
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto events = read_events(dir + "/run/events.jsonl");
+  const auto events = read_json_lines(dir + "/run/events.jsonl");
   ASSERT_FALSE(events.empty());
   int at_zero = 0;
   for (const auto& e : events) {

@@ -15,7 +15,6 @@ std::vector<nlohmann::json> read_json_lines(const std::string& path) {
   int number = 0;
   for (std::string line; std::getline(in, line);) {
     ++number;
-    if (line.empty()) continue;
     try {
       lines.push_back(nlohmann::json::parse(line));
     } catch (const std::exception& e) {

@@ -17,8 +17,8 @@
 
 namespace lauv::test {
 
-// Every line of a JSON-lines file (events.jsonl) parsed; a line that is not JSON is a test
-// failure naming the file and line, and is left out.
+// Every line of a JSON-lines file (events.jsonl) parsed; a line that is not JSON (an empty one
+// included) is a test failure naming the file and line, and is left out.
 std::vector<nlohmann::json> read_json_lines(const std::string& path);
 // A JSON file (summary.json, timing.json); not JSON (or missing): a test failure and null.
 nlohmann::json read_json(const std::string& path);
