@@ -1,5 +1,5 @@
 // A run's can.log (candump -l: "(seconds.micros) IFACE ID#DATA [T|R]") read back by the tests,
-// until can-defs has the one candump parser every reader links (issue 21, item 5).
+// until can-defs has the one candump parser every reader links.
 #pragma once
 
 #include <cstdint>
