@@ -18,12 +18,11 @@
 #include "microstrain_3dm_gx3_twin.h"
 #include "nmea_gps_twin.h"
 #include "scrtv4_twin.h"
+#include "serial_bench.h"
 #include "vehicle_fixture.h"
 
 namespace lauv::test {
 namespace {
-
-using Bytes = std::vector<std::uint8_t>;
 
 struct Line {
   double t_s;
@@ -49,19 +48,6 @@ class Recorder : public shim::DecodedSink, public shim::ByteSink, public shim::E
   Bytes bytes;
 };
 
-Bytes hex(const std::string& text) {
-  Bytes out;
-  for (std::size_t i = 0; i + 1 < text.size();) {
-    if (text[i] == ' ') {
-      ++i;
-      continue;
-    }
-    out.push_back(static_cast<std::uint8_t>(std::stoul(text.substr(i, 2), nullptr, 16)));
-    i += 2;
-  }
-  return out;
-}
-
 Bytes ascii(const std::string& text) { return Bytes(text.begin(), text.end()); }
 
 // The number printed right after `key` in a decoded line (NaN if the key is missing).
@@ -71,20 +57,8 @@ double number_after(const std::string& text, const std::string& key) {
   return std::strtod(text.c_str() + at + key.size(), nullptr);
 }
 
-struct World {
-  sim::VehicleState truth;
-  sim::ActuatorState actuators;
-  sim::ActuatorSetpoints setpoints;
-  sim::EnvironmentParams environment = lauv_4fin().environment;
-  World() {
-    actuators.fin_angles_rad.assign(4, 0.0);
-    setpoints.fin_angles_rad.assign(4, 0.0);
-  }
-  shim::DeviceWorld view() { return {truth, actuators, setpoints, environment}; }
-};
-
 // Feeds bytes at t_s and runs the twin one 10 ms step.
-void exchange(shim::SerialTwin& twin, World& world, Recorder& rec, const Bytes& bytes, double t_s) {
+void exchange(shim::SerialTwin& twin, SerialWorld& world, Recorder& rec, const Bytes& bytes, double t_s) {
   shim::DeviceWorld w = world.view();
   if (!bytes.empty()) twin.receive(bytes.data(), bytes.size(), t_s, w);
   twin.advance(t_s, 0.01, w, rec);
@@ -92,7 +66,7 @@ void exchange(shim::SerialTwin& twin, World& world, Recorder& rec, const Bytes& 
 
 TEST(DecodedLines, NoSinkNoLinesAndSameBytes) {
   // Decoding must not change what the twin sends.
-  World world;
+  SerialWorld world;
   Recorder with, without;
   shim::BroomTwin a(shim::BroomParams{}, &with), b(shim::BroomParams{}, &without);
   a.set_decoded_sink(&with);
@@ -107,7 +81,7 @@ TEST(DecodedLines, NoSinkNoLinesAndSameBytes) {
 }
 
 TEST(DecodedLines, Broom) {
-  World world;
+  SerialWorld world;
   Recorder rec;
   shim::BroomTwin twin(shim::BroomParams{}, &rec);
   twin.set_decoded_sink(&rec);
@@ -141,7 +115,7 @@ TEST(DecodedLines, Broom) {
 }
 
 TEST(DecodedLines, Scrtv4) {
-  World world;
+  SerialWorld world;
   Recorder rec;
   shim::Scrtv4Twin twin(shim::Scrtv4Params{}, 1, &rec);
   twin.set_decoded_sink(&rec);
@@ -168,7 +142,7 @@ TEST(DecodedLines, Scrtv4) {
 }
 
 TEST(DecodedLines, Keller) {
-  World world;
+  SerialWorld world;
   world.truth.position_ned_m = sim::Vector3(0, 0, 5);
   Recorder rec;
   shim::KellerTwin twin(shim::KellerParams{}, lauv_4fin().sensors.depth, world.environment, 7, &rec);
@@ -202,7 +176,7 @@ TEST(DecodedLines, Keller) {
 }
 
 TEST(DecodedLines, Gx3) {
-  World world;
+  SerialWorld world;
   Recorder rec;
   shim::Microstrain3dmGx3Twin twin(shim::Microstrain3dmGx3Params{}, lauv_4fin().sensors.ahrs, world.environment, 3, &rec);
   twin.set_decoded_sink(&rec);
@@ -229,7 +203,7 @@ TEST(DecodedLines, Gx3) {
 }
 
 TEST(DecodedLines, MicroModem) {
-  World world;
+  SerialWorld world;
   world.environment.lbl_beacons = {{0, sim::Vector3(300, 0, 0)}};
   Recorder rec;
   shim::MicroModemTwin twin(shim::MicroModemParams{}, 5, &rec);
@@ -259,7 +233,7 @@ TEST(DecodedLines, MicroModem) {
 }
 
 TEST(DecodedLines, Gps) {
-  World world;
+  SerialWorld world;
   Recorder rec;
   shim::NmeaGpsTwin twin(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 9, &rec);
   twin.set_decoded_sink(&rec);
