@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "candump_log.h"
 #include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"
@@ -31,21 +32,7 @@ struct LoggedFrame {
 
 std::vector<LoggedFrame> read_can_log(const std::string& path) {
   std::vector<LoggedFrame> frames;
-  std::istringstream in(read_file(path));
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    std::string stamp, iface, frame, flag;
-    if (!(fields >> stamp >> iface >> frame)) continue;
-    fields >> flag;
-    const auto hash = frame.find('#');
-    LoggedFrame f;
-    f.stamp_s = std::stod(stamp.substr(1, stamp.size() - 2));
-    f.id = static_cast<unsigned>(std::stoul(frame.substr(0, hash), nullptr, 16));
-    f.data = frame.substr(hash + 1);
-    f.flag = flag;
-    frames.push_back(f);
-  }
+  for (const CandumpLine& l : read_candump_log(path)) frames.push_back(LoggedFrame{l.t_s, l.id, l.data_hex, l.flag});
   return frames;
 }
 

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "candump_log.h"
 #include "child_process.h"
 #include "dbc.h"
 #include "run_command.h"
@@ -122,12 +123,9 @@ TEST(WorldEndToEnd, AContactShowsInBothVehiclesAhrsFrames) {
     // The largest forward deceleration the accelerometer reported.
     double min_accel_x = 0.0;
     int frames = 0;
-    std::istringstream in(read_file(dir + "/run/" + vehicle + "/can.log"));
-    for (std::string stamp, iface, frame, flag; in >> stamp >> iface >> frame >> flag;) {
-      if (frame.rfind("022#", 0) != 0) continue;  // AHRS_Accel (34)
-      std::uint8_t data[8] = {};
-      for (std::size_t i = 0; i < 8 && 4 + 2 * i + 1 < frame.size(); ++i) data[i] = static_cast<std::uint8_t>(std::stoul(frame.substr(4 + 2 * i, 2), nullptr, 16));
-      min_accel_x = std::min(min_accel_x, can::decode(accel_x, data));
+    for (const CandumpLine& l : read_candump_log(dir + "/run/" + vehicle + "/can.log")) {
+      if (l.id != 0x022 || l.frame.extended) continue;  // AHRS_Accel (34)
+      min_accel_x = std::min(min_accel_x, can::decode(accel_x, l.frame.data.data()));
       ++frames;
     }
     EXPECT_GE(frames, 90) << vehicle;  // 50 Hz for 3 s, less the boot

@@ -1,9 +1,9 @@
 #include "candump_log.h"
 
-#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
+#include "candump.h"
 #include "test_files.h"
 
 namespace lauv::test {
@@ -12,19 +12,17 @@ std::vector<CandumpLine> read_candump_log(const std::string& path) {
   std::vector<CandumpLine> out;
   std::istringstream in(read_file(path));
   for (std::string line; std::getline(in, line);) {
-    std::istringstream fields(line);
-    std::string stamp, frame;
+    can::CandumpLine parsed;
+    std::string error;
+    const can::CandumpLineKind kind = can::parse_candump_line(line, parsed, error);
+    if (kind != can::CandumpLineKind::kFrame && kind != can::CandumpLineKind::kErrorFrame) continue;
     CandumpLine l;
-    if (!(fields >> stamp >> l.interface >> frame) || stamp.size() < 3 || stamp.front() != '(' || stamp.back() != ')') continue;
-    const auto hash = frame.find('#');
-    if (hash == std::string::npos || hash == 0) continue;
-    char* end = nullptr;
-    l.t_s = std::strtod(stamp.c_str() + 1, &end);
-    if (end != stamp.c_str() + stamp.size() - 1) continue;
-    l.id = static_cast<std::uint32_t>(std::strtoul(frame.substr(0, hash).c_str(), &end, 16));
-    if (*end != '\0') continue;
-    l.data_hex = frame.substr(hash + 1);
-    fields >> l.flag;
+    l.t_s = std::strtod(std::string(parsed.timestamp).c_str(), nullptr);
+    l.interface = std::string(parsed.iface);
+    l.id = parsed.frame.id;
+    l.frame = parsed.frame;
+    l.data_hex = std::string(parsed.frame_text.substr(parsed.frame_text.find('#') + 1));
+    if (parsed.direction != 0) l.flag = std::string(1, parsed.direction);
     out.push_back(std::move(l));
   }
   return out;

@@ -1,10 +1,12 @@
-// A run's can.log (candump -l: "(seconds.micros) IFACE ID#DATA [T|R]") read back by the tests,
-// until can-defs has the one candump parser every reader links.
+// A run's can.log (candump -l: "(seconds.micros) IFACE ID#DATA [T|R]") read back by the tests
+// through can-defs' candump parser, with the stamp as seconds.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "can_frame.h"
 
 namespace lauv::test {
 
@@ -14,9 +16,10 @@ struct CandumpLine {
   std::uint32_t id = 0;
   std::string data_hex;  // after the '#', as written
   std::string flag;      // "T", "R" or "" (plain candump)
+  can::CanFrame frame;   // the frame itself (id, length, bytes)
 };
 
-// Every line of the form above, in file order; other lines are skipped.
+// Every frame line (error frames included), in file order; other lines are skipped.
 std::vector<CandumpLine> read_candump_log(const std::string& path);
 
 }  // namespace lauv::test
