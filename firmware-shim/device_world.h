@@ -1,7 +1,7 @@
-// What a device twin may see and touch: the vehicle's truth (to sample), the actuators'
-// actual state (to report) and their set-points (to command), and in a world of several
-// vehicles the other vehicles' acoustic modems. Handed to the twins by the bridge every
-// step; twins keep no pointer to it.
+// What a device twin may see: the vehicle's truth (to sample), the actuators' actual state
+// (to report) and the set-points in force, and in a world of several vehicles the other
+// vehicles' acoustic modems. Read-only: a twin's set-point changes are outputs
+// (TwinOutput::set_setpoints). Handed to the twins by the bridge; twins keep no pointer to it.
 #pragma once
 
 #include <span>
@@ -24,7 +24,7 @@ struct AcousticPeer {
 struct DeviceWorld {
   const sim::VehicleState& truth;
   const sim::ActuatorState& actuators;
-  sim::ActuatorSetpoints& setpoints;
+  const sim::ActuatorSetpoints& setpoints;
   const sim::EnvironmentParams& environment;
   std::span<const AcousticPeer> acoustic_peers{};
 };

@@ -24,12 +24,14 @@ struct FaultRunInfo;
 
 inline constexpr double kNothingDue_s = std::numeric_limits<double>::infinity();
 
-// What the twins see and touch, owned by the runner: the latest physics state as one device
-// sees it (through the faults), and the set-points they command.
+// What the twins see, owned by the runner: the latest physics state as one device sees it
+// (through the faults), and the set-points they command (their changes come back as outputs).
 class DeviceWorldSource {
  public:
   virtual ~DeviceWorldSource() = default;
   virtual shim::DeviceWorld world_for(const std::string& device) = 0;
+  // Where the twins' set-point changes go: the vehicle's set-points, from each change's time on.
+  virtual shim::TwinOutput& setpoint_output() = 0;
   // A twin took input at t_s (virtual): whatever it did to the set-points holds from t_s on.
   virtual void input_taken(double t_s) = 0;
   // Called by a runtime after its handler did something that may move the earliest deadline.

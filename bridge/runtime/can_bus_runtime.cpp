@@ -41,8 +41,10 @@ void CanBusRuntime::build_twins(const BridgeConfig& config) {
   for (const DeviceEntry* device : wired_devices(config))
     if (device->bus == DeviceBus::kCan)
       twins_.push_back(device->make_can(dbc_, config, device->seed_for(config.simulation.seed), &context_.events));
-  for (auto& twin : twins_)
+  for (auto& twin : twins_) {
+    twin->set_setpoint_output(&context_.world.setpoint_output());
     for (std::uint32_t id : twin->subscribed_ids()) routes_[id].push_back(twin.get());
+  }
 
   // The on-board computer's block of 16 IDs, from the IDs it transmits in the DBC.
   bool any = false;
@@ -141,7 +143,7 @@ void CanBusRuntime::close() {
 void CanBusRuntime::power_on(double step_s) {
   for (auto& twin : twins_) {
     shim::DeviceWorld w = context_.world.world_for(can_device_id(*twin));
-    twin->advance(0.0, step_s, w, *this);
+    twin->run_due(0.0, step_s, w, *this);
   }
 }
 
@@ -160,9 +162,9 @@ void CanBusRuntime::on_frame(const ReceivedCanFrame& rx) {
     if (f.t_s <= t_arrival_s + 1e-12) {
       route_command(f.frame, t_arrival_s, std::max(t_arrival_s, t_physics_s));
     } else {
-      TimedFrame held{f.t_s, sequence_++, f.frame};
+      TimedFrame held{f.t_s, f.frame};
       held.t_arrival_s = t_arrival_s;
-      delayed_ingress_.push(held);
+      delayed_ingress_.push(held.t_s, held);
     }
   }
 }
@@ -204,10 +206,14 @@ void CanBusRuntime::route_command(const can::CanFrame& frame, double t_arrival_s
 
 void CanBusRuntime::begin_step(double) { link_->begin_step(); }
 
+// The physics published the truth of t_s: each twin whose timers fall before the next step
+// runs them now, sampling this truth (the sampling moment of a frame due in [t_s, t_s + dt_s)).
 void CanBusRuntime::after_step(double t_s, double dt_s) {
+  const double t_until_s = t_s + dt_s;
   for (auto& twin : twins_) {
+    // Every device's view every step, due or not: a noise fault draws once per view.
     shim::DeviceWorld w = context_.world.world_for(can_device_id(*twin));
-    twin->advance(t_s, dt_s, w, *this);
+    if (twin->next_deadline_s() < t_until_s) twin->run_due(t_s, t_until_s, w, *this);
   }
   faulted_scratch_.clear();
   context_.faults->can_injections(t_s, t_s + dt_s, faulted_scratch_);
@@ -219,21 +225,22 @@ void CanBusRuntime::after_step(double t_s, double dt_s) {
       ++bus_.injections_clamped;
       continue;
     }
-    TimedFrame injected{f.t_s, sequence_++, f.frame, true};
+    TimedFrame injected{f.t_s, f.frame, true};
     injected.fault_id = f.fault_id;
     injected.fault_action = f.action;
     queue_egress(injected);
   }
 }
 
-void CanBusRuntime::send(const can::CanFrame& frame, double t_send_s) { queue_egress({t_send_s, sequence_++, frame}); }
+void CanBusRuntime::send(const can::CanFrame& frame, double t_send_s) { queue_egress({t_send_s, frame}); }
 
 void CanBusRuntime::queue_egress(TimedFrame f) {
   if (egress_.size() >= kMaxQueuedFrames) {
     ++bus_.tx_queue_overflow;
     return;
   }
-  egress_.push(std::move(f));
+  const double t_s = f.t_s;
+  egress_.push(t_s, std::move(f));
 }
 
 void CanBusRuntime::set_replay(std::shared_ptr<ReplaySchedule> schedule) {
@@ -242,10 +249,9 @@ void CanBusRuntime::set_replay(std::shared_ptr<ReplaySchedule> schedule) {
 }
 
 double CanBusRuntime::next_deadline_s() const {
-  double t = kNothingDue_s;
-  if (!egress_.empty()) t = egress_.top().t_s;
+  double t = egress_.next_time_s();
   if (replay_) t = std::min(t, replay_->next_time_s());
-  if (!delayed_ingress_.empty()) t = std::min(t, delayed_ingress_.top().t_s);
+  t = std::min(t, delayed_ingress_.next_time_s());
   return t;
 }
 
@@ -254,9 +260,8 @@ bool CanBusRuntime::run_due(double t_s) {
   log_unconfirmed(false);
   // Commands a delay fault held: they act at their release time (never before the physics).
   const double t_physics_s = context_.world.world_for("").truth.time_s;
-  while (!delayed_ingress_.empty() && delayed_ingress_.top().t_s <= t_s + 1e-9) {
-    const TimedFrame f = delayed_ingress_.top();
-    delayed_ingress_.pop();
+  while (delayed_ingress_.next_time_s() <= t_s + 1e-9) {
+    const TimedFrame f = delayed_ingress_.pop().second;
     route_command(f.frame, f.t_arrival_s, std::max(f.t_s, t_physics_s));
     did = true;
   }
@@ -265,9 +270,8 @@ bool CanBusRuntime::run_due(double t_s) {
   // At most twice what the bus carries in a step per call: a backlog goes out over the next
   // wakes (due at once), with the loop's other work in between.
   const std::size_t max_frames = 2 * std::max<std::size_t>(max_injected_per_step_, 32);
-  while (!egress_.empty() && egress_.top().t_s <= t_s && outgoing_.size() < max_frames) {
-    const TimedFrame f = egress_.top();
-    egress_.pop();
+  while (egress_.next_time_s() <= t_s && outgoing_.size() < max_frames) {
+    const TimedFrame f = egress_.pop().second;
     if (f.faults_applied) {
       outgoing_.push_back(f);
       continue;
@@ -276,7 +280,7 @@ bool CanBusRuntime::run_due(double t_s) {
     faulted_scratch_.clear();
     context_.faults->can_out(f.frame, f.t_s, clock.realtime() ? send_wall_s : kFastModeEpoch_s + f.t_s, faulted_scratch_);
     for (const auto& o : faulted_scratch_) {
-      TimedFrame g{o.t_s, sequence_++, o.frame, true};
+      TimedFrame g{o.t_s, o.frame, true};
       g.fault_id = o.fault_id;
       g.fault_action = o.action;
       if (o.t_s <= f.t_s) {
@@ -289,13 +293,15 @@ bool CanBusRuntime::run_due(double t_s) {
   // Recorded frames: as they were (no faults: those act on twins), in the same batch. A
   // replayed actuator node's status moves the simulated actuator from the frame's time on.
   while (replay_ && replay_->next_time_s() <= t_s && outgoing_.size() < max_frames) {
-    TimedFrame f{replay_->next_time_s(), sequence_++, replay_->next_frame(), true};
+    TimedFrame f{replay_->next_time_s(), replay_->next_frame(), true};
     f.replayed = true;
     replay_->pop();
-    shim::DeviceWorld w = context_.world.world_for("");
-    if (replayed_actuators_->apply(f.frame, w.setpoints)) {
+    sim::ActuatorSetpoints setpoints = context_.world.world_for("").setpoints;
+    if (replayed_actuators_->apply(f.frame, setpoints)) {
       ++replay_counters_.actuator_updates;
-      context_.world.input_taken(std::max(f.t_s, t_physics_s));
+      const double t_effect_s = std::max(f.t_s, t_physics_s);
+      context_.world.setpoint_output().set_setpoints({setpoints.propeller_rpm, setpoints.fin_angles_rad}, t_effect_s);
+      context_.world.input_taken(t_effect_s);
     }
     outgoing_.push_back(f);
   }
@@ -455,6 +461,7 @@ void CanBusRuntime::devices_json(nlohmann::ordered_json& list) const {
                     {"state", t->state() == shim::NodeState::kOperational ? "operational"
                               : t->state() == shim::NodeState::kBooting   ? "booting"
                                                                           : "error"},
+                    {"health", shim::to_string(t->health())},
                     {"link", fmt::format("{} {}", link_->interface(), link_->up() ? "up" : "down")},
                     {"name", t->name()},
                     {"node", t->node()},

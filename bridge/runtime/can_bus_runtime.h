@@ -10,7 +10,6 @@
 #include <deque>
 #include <memory>
 #include <optional>
-#include <queue>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -18,6 +17,7 @@
 #include "can_twin.h"
 #include "config/bridge_config.h"
 #include "dbc.h"
+#include "timed_queue.h"
 #include "faults/fault_engine.h"
 #include "runtime/bus_runtime.h"
 #include "runtime/replay_schedule.h"
@@ -55,7 +55,7 @@ struct ReplayCounters {
   std::uint64_t actuator_updates = 0;  // replayed status frames that moved the simulated actuators
 };
 
-class CanBusRuntime : public BusRuntime, public shim::FrameSink {
+class CanBusRuntime : public BusRuntime, public shim::TwinOutput {
  public:
   CanBusRuntime(boost::asio::io_context& io, const BridgeConfig& config, const can::Database& dbc, RuntimeContext& context,
                 FaultMarkLog& fault_marks);
@@ -80,7 +80,7 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
     log_unconfirmed(true);
   }
 
-  void send(const can::CanFrame& frame, double t_send_s) override;  // FrameSink, for the twins
+  void send(const can::CanFrame& frame, double t_send_s) override;  // TwinOutput, for the twins
   // The twins' power-on frames (heartbeats) before the first step.
   void power_on(double step_s);
   std::size_t twin_count() const { return twins_.size(); }
@@ -102,14 +102,12 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
  private:
   struct TimedFrame {
     double t_s;
-    std::uint64_t sequence;
     can::CanFrame frame;
     bool faults_applied = false;  // already through the fault engine (delayed, injected)
     double t_arrival_s = 0.0;     // received commands: when they arrived (virtual)
     int fault_id = 0;
     const char* fault_action = nullptr;  // marked in faults.log when it is sent
     bool replayed = false;               // from the replay schedule
-    bool operator>(const TimedFrame& o) const { return t_s != o.t_s ? t_s > o.t_s : sequence > o.sequence; }
   };
   void build_twins(const BridgeConfig& config);
   std::vector<can_filter> receive_filters() const;
@@ -139,8 +137,8 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   std::vector<std::unique_ptr<shim::CanDeviceTwin>> twins_;
   std::unordered_map<std::uint32_t, std::vector<shim::CanDeviceTwin*>> routes_;
   std::uint32_t obc_block_first_ = 0, obc_block_last_ = 0;
-  std::priority_queue<TimedFrame, std::vector<TimedFrame>, std::greater<>> egress_;
-  std::priority_queue<TimedFrame, std::vector<TimedFrame>, std::greater<>> delayed_ingress_;  // by a delay fault
+  shim::TimedQueue<TimedFrame> egress_;
+  shim::TimedQueue<TimedFrame> delayed_ingress_;  // by a delay fault
   std::vector<FaultedFrame> faulted_scratch_;
   std::vector<TimedFrame> outgoing_;
   std::vector<can::CanFrame> outgoing_frames_;
@@ -153,7 +151,6 @@ class CanBusRuntime : public BusRuntime, public shim::FrameSink {
   };
   std::deque<WaitingFrame> retry_waiting_;
   std::size_t max_injected_per_step_ = 1;  // the bus's capacity per step, in the shortest frames
-  std::uint64_t sequence_ = 0;
   bool first_command_seen_ = false;
   double read_now_s_ = 0.0;  // virtual now, read when a stamp seemed later than the last reading
   std::deque<AwaitingEcho> awaiting_echo_;  // sent, in send order, their copies not yet back

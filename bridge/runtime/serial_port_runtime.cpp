@@ -15,7 +15,8 @@ SerialPortRuntime::SerialPortRuntime(std::string device_id, std::unique_ptr<shim
                                      const std::string& decoded_log_path)
     : id_(std::move(device_id)), twin_(std::move(twin)), link_(std::move(link)), configured_baud_(baud > 0 ? baud : twin_->default_baud()),
       pacer_(configured_baud_), log_(traffic_log_path), context_(context) {
-  // Decoded event lines (issue 4): the twin reports what it understood and answered.
+  twin_->set_setpoint_output(&context_.world.setpoint_output());
+  // Decoded event lines: the twin reports what it understood and answered.
   if (!decoded_log_path.empty()) {
     decoded_log_ = std::make_unique<SerialDecodedLog>(decoded_log_path);
     decoded_log_->set_wall_clock([this] { return context_.clock.wall_now_s(); });
@@ -148,14 +149,13 @@ void SerialPortRuntime::take_received(double t_s) {
 void SerialPortRuntime::after_step(double t_s, double dt_s) {
   horizon_s_ = t_s + dt_s;
   // Chunks a delay fault held whose time comes before the next step join the line's queue.
-  while (!delayed_egress_.empty() && delayed_egress_.begin()->first < horizon_s_) {
-    const auto first = delayed_egress_.begin();
-    delayed_egress_bytes_ -= first->second.size();
-    pacer_.push(first->second.data(), first->second.size(), first->first);
-    delayed_egress_.erase(first);
-  }
+  delayed_egress_.pop_before(horizon_s_, [this](double t_held_s, const std::vector<std::uint8_t>& bytes) {
+    delayed_egress_bytes_ -= bytes.size();
+    pacer_.push(bytes.data(), bytes.size(), t_held_s);
+  });
+  // The device's view every step, due or not: a noise fault draws once per view.
   shim::DeviceWorld world = context_.world.world_for(id_);
-  twin_->advance(t_s, dt_s, world, *this);
+  if (twin_->next_deadline_s() < horizon_s_) twin_->advance(t_s, dt_s, world, *this);
   if (FaultEngine* faults = context_.faults) {
     fault_scratch_.clear();
     faults->serial_injections(id_, t_s, t_s + dt_s, true, fault_scratch_);
@@ -216,7 +216,7 @@ void SerialPortRuntime::hold_for_driver(ByteChunk chunk) {
     return;
   }
   delayed_egress_bytes_ += chunk.bytes.size();
-  delayed_egress_.emplace(chunk.t_s, std::move(chunk.bytes));
+  delayed_egress_.push(chunk.t_s, std::move(chunk.bytes));
 }
 
 void SerialPortRuntime::write(const std::uint8_t* data, std::size_t n, double t_send_s) {
@@ -279,10 +279,11 @@ void SerialPortRuntime::add_totals(StatusTotals& totals) const {
 
 void SerialPortRuntime::devices_json(nlohmann::ordered_json& list) const {
   const auto& c = twin_->counters();
-  // Serial twins have no health state machine of their own: answering once a request was valid.
+  // health: the one state machine of every twin; state: the bus's own word (answering once a request was valid).
   list.push_back({{"id", id_},
                   {"bus", "serial"},
                   {"state", c.requests > 0 ? "answering" : "waiting"},
+                  {"health", shim::to_string(twin_->health())},
                   {"link", link_->describe()},
                   {"name", twin_->name()},
                   {"requests", c.requests},

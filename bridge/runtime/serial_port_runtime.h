@@ -15,6 +15,7 @@
 #include "time/clock.h"
 #include "logging/serial_traffic_log.h"
 #include "serial_twin.h"
+#include "timed_queue.h"
 #include "transport/byte_pacer.h"
 #include "transport/serial_link.h"
 
@@ -31,7 +32,7 @@ struct SerialPortCounters {
   std::size_t tx_queue_max_bytes = 0;
 };
 
-class SerialPortRuntime : public BusRuntime, public shim::ByteSink {
+class SerialPortRuntime : public BusRuntime, public shim::TwinOutput {
  public:
   // decoded_log_path: the twin's decoded event lines (empty: none).
   // device_id: the twin's registry id (serial/ahrs), for the faults and the world.
@@ -76,7 +77,7 @@ class SerialPortRuntime : public BusRuntime, public shim::ByteSink {
   // the unit tests; the link's handler calls it on arrival).
   void take_received(double t_s);
 
-  void write(const std::uint8_t* data, std::size_t n, double t_send_s) override;  // ByteSink
+  void write(const std::uint8_t* data, std::size_t n, double t_send_s) override;  // TwinOutput
   void write_line_echo(const std::uint8_t* data, std::size_t n, double t_send_s) override { pacer_.push(data, n, t_send_s); }
   // Bytes received from the driver, as the link hands them over (public for the unit tests).
   void on_received(const std::uint8_t* data, std::size_t n, double t_s);
@@ -107,7 +108,7 @@ class SerialPortRuntime : public BusRuntime, public shim::ByteSink {
   bool in_overrun_ = false;
   SerialPortCounters counters_;
   double horizon_s_ = 0.0;  // the end of the step being emitted: later chunks wait in delayed_egress_
-  std::multimap<double, std::vector<std::uint8_t>> delayed_egress_;
+  shim::TimedQueue<std::vector<std::uint8_t>> delayed_egress_;
   std::size_t delayed_egress_bytes_ = 0;
   std::vector<ByteChunk> fault_scratch_;
   std::vector<ByteChunk> delayed_ingress_;  // driver bytes a delay fault holds back

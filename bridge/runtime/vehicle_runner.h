@@ -93,6 +93,7 @@ class VehicleRunner : public DeviceWorldSource {
 
   // DeviceWorldSource, for the runtimes.
   shim::DeviceWorld world_for(const std::string& device) override;
+  shim::TwinOutput& setpoint_output() override { return setpoint_output_; }
   void input_taken(double t_s) override;
   void deadlines_changed() override { deadlines_changed_(); }
 
@@ -125,6 +126,16 @@ class VehicleRunner : public DeviceWorldSource {
   can::Database dbc_;
   sim::ActuatorSetpoints setpoints_;  // the latest, as the twins commanded them
   SetpointTimeline setpoint_timeline_;
+  // The twins' set-point changes: applied at once (the next twin sees them), on the timeline at their times.
+  struct SetpointOutput : shim::TwinOutput {
+    VehicleRunner& vehicle;
+    explicit SetpointOutput(VehicleRunner& v) : vehicle(v) {}
+    void set_setpoints(const shim::SetpointChange& change, double t_s) override {
+      shim::apply(change, vehicle.setpoints_);
+      vehicle.setpoint_timeline_.record(t_s, vehicle.setpoints_);
+    }
+  };
+  SetpointOutput setpoint_output_{*this};
   std::vector<shim::AcousticPeer> peers_;
   std::unique_ptr<RunLogs> logs_;
   std::unique_ptr<EventRateLimiter> device_events_;  // the twins' and links' events, rate-limited

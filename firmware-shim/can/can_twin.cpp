@@ -9,12 +9,11 @@ namespace lauv::shim {
 
 CanDeviceTwin::CanDeviceTwin(std::string name, std::string node, const can::Database& dbc,
                              const DeviceCommonParams& common, std::uint64_t seed, EventSink* events)
-    : name_(std::move(name)),
+    : DeviceTwin(std::move(name), events),
       node_(std::move(node)),
       dbc_(dbc),
       common_(common),
       random_(seed),
-      events_(events),
       heartbeat_{&dbc.message(node_ + "_Heartbeat"), common.heartbeat_period_s, common.heartbeat_period_s} {
   if (const can::NodeDef* n = dbc.find_node(node_); n != nullptr && n->node_number) node_number_ = *n->node_number;
   // Subscribe to every message of the on-board computer that names this node as a receiver.
@@ -32,7 +31,7 @@ CanDeviceTwin::CanDeviceTwin(std::string name, std::string node, const can::Data
 void CanDeviceTwin::add_periodic(const std::string& message_name, std::optional<double> period_s) {
   const can::MessageDef& m = dbc_.message(message_name);
   double period = period_s.value_or(m.cycle_time_ms ? *m.cycle_time_ms / 1000.0 : 0.0);
-  if (period <= 0.0) throw std::invalid_argument(fmt::format("{}: {} has no GenMsgCycleTime in {}", name_, message_name, dbc_.source()));
+  if (period <= 0.0) throw std::invalid_argument(fmt::format("{}: {} has no GenMsgCycleTime in {}", name(), message_name, dbc_.source()));
   periodic_.push_back(Periodic{&m, period, period});
   periodic_.back().next_nominal_s = power_on_s_ + common_.boot_time_s + period;
 }
@@ -52,15 +51,20 @@ void CanDeviceTwin::reset(double t_s) {
   log_event(t_s, "boot", fmt::format("booting for {:.3f} s", common_.boot_time_s));
 }
 
-void CanDeviceTwin::log_event(double t_s, const std::string& kind, const std::string& detail) {
-  if (events_ != nullptr) events_->event(t_s, name_, kind, detail);
+DeviceHealth CanDeviceTwin::health() const {
+  switch (state_) {
+    case NodeState::kBooting: return DeviceHealth::kBooting;
+    case NodeState::kOperational: return DeviceHealth::kNormal;
+    case NodeState::kError: return DeviceHealth::kError;
+  }
+  return DeviceHealth::kFailure;
 }
 
 double CanDeviceTwin::jitter_s() {
   return common_.timer_jitter_s > 0.0 ? (2.0 * random_.uniform() - 1.0) * common_.timer_jitter_s : 0.0;
 }
 
-void CanDeviceTwin::receive(const can::CanFrame& frame, double t_s, DeviceWorld& world) {
+void CanDeviceTwin::receive(const can::CanFrame& frame, double t_s, const DeviceWorld& world) {
   const can::MessageDef* m = dbc_.find_message(frame.id, frame.extended);
   if (m == nullptr) return;  // the bridge only routes known IDs
   const can::E2eVerdict verdict = receivers_[frame.id].check(*m, frame);
@@ -107,7 +111,7 @@ void CanDeviceTwin::handle_node_command(const can::CanFrame& frame, double t_s) 
   }
 }
 
-void CanDeviceTwin::emit_due(Periodic& p, double t_end_s, DeviceWorld& world, FrameSink& out, bool data) {
+void CanDeviceTwin::emit_due(Periodic& p, double t_end_s, const DeviceWorld& world, TwinOutput& out, bool data) {
   while (p.next_nominal_s < t_end_s - 1e-12) {
     const double t_send = std::max(0.0, p.next_nominal_s + jitter_s());
     can::CanFrame frame = can::make_frame(*p.message);
@@ -124,22 +128,29 @@ void CanDeviceTwin::emit_due(Periodic& p, double t_end_s, DeviceWorld& world, Fr
   }
 }
 
-void CanDeviceTwin::send_event_frame(const can::MessageDef& message, can::CanFrame& frame, double t_send_s, FrameSink& out) {
+void CanDeviceTwin::send_event_frame(const can::MessageDef& message, can::CanFrame& frame, double t_send_s, TwinOutput& out) {
   can::seal(message, frame, event_counters_[message.id]++);
   out.send(frame, t_send_s);
   ++counters_.frames_out;
 }
 
-void CanDeviceTwin::advance(double t_s, double dt_s, DeviceWorld& world, FrameSink& out) {
+double CanDeviceTwin::next_deadline_s() const {
+  double t = heartbeat_.next_nominal_s;
+  if (state_ == NodeState::kBooting) return std::min(t, power_on_s_ + common_.boot_time_s);
+  if (!operational()) return t;
+  for (const auto& p : periodic_) t = std::min(t, p.next_nominal_s);
+  return std::min(t, own_deadline_s());
+}
+
+void CanDeviceTwin::run_due(double t_s, double t_until_s, const DeviceWorld& world, TwinOutput& out) {
   if (state_ == NodeState::kBooting && t_s >= power_on_s_ + common_.boot_time_s - 1e-12) {
     state_ = NodeState::kOperational;
     log_event(t_s, "operational", "");
   }
-  const double t_end = t_s + dt_s;
-  emit_due(heartbeat_, t_end, world, out, false);
+  emit_due(heartbeat_, t_until_s, world, out, false);
   if (!operational()) return;
-  on_advance(t_s, dt_s, world, out);
-  for (auto& p : periodic_) emit_due(p, t_end, world, out, true);
+  on_due(t_s, t_until_s, world, out);
+  for (auto& p : periodic_) emit_due(p, t_until_s, world, out, true);
 }
 
 }  // namespace lauv::shim

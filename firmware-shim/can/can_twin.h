@@ -11,26 +11,13 @@
 
 #include "can_frame.h"
 #include "dbc.h"
+#include "device_twin.h"
 #include "device_world.h"
 #include "e2e.h"
 #include "param_spec.h"
 #include "random.h"
 
 namespace lauv::shim {
-
-// Where twins put their frames: t_send_s is the virtual time the frame leaves the device.
-class FrameSink {
- public:
-  virtual ~FrameSink() = default;
-  virtual void send(const can::CanFrame& frame, double t_send_s) = 0;
-};
-
-// Things worth a line in the events log (boot, watchdog, clamps, bad frames).
-class EventSink {
- public:
-  virtual ~EventSink() = default;
-  virtual void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) = 0;
-};
 
 enum class NodeState : std::uint8_t { kBooting = 0, kOperational = 1, kError = 2 };
 
@@ -45,11 +32,8 @@ struct TwinCounters {
   std::uint64_t bad_frames() const { return wrong_length + bad_crc + stale; }
 };
 
-class CanDeviceTwin {
+class CanDeviceTwin : public DeviceTwin {
  public:
-  virtual ~CanDeviceTwin() = default;
-
-  const std::string& name() const { return name_; }
   const std::string& node() const { return node_; }
   NodeState state() const { return state_; }
   const TwinCounters& counters() const { return counters_; }
@@ -57,9 +41,12 @@ class CanDeviceTwin {
   const std::vector<std::uint32_t>& subscribed_ids() const { return subscribed_ids_; }
 
   // A frame addressed to this device, at virtual time t_s (the step it takes effect in).
-  void receive(const can::CanFrame& frame, double t_s, DeviceWorld& world);
-  // After the physics reached t_s: react (watchdogs) and emit the frames due in [t_s, t_s + dt_s).
-  void advance(double t_s, double dt_s, DeviceWorld& world, FrameSink& out);
+  void receive(const can::CanFrame& frame, double t_s, const DeviceWorld& world);
+  DeviceHealth health() const override;
+  double next_deadline_s() const override;
+  // The timers due before t_until_s (next_deadline_s() < t_until_s), sampling the truth the
+  // physics published at t_s: watchdogs react, the frames due go out at their own times.
+  void run_due(double t_s, double t_until_s, const DeviceWorld& world, TwinOutput& out);
   // Power cycle: boot phase again.
   void reset(double t_s);
 
@@ -78,14 +65,15 @@ class CanDeviceTwin {
   void add_periodic(const std::string& message_name, std::optional<double> period_s = std::nullopt);
 
   // Hooks for the device: commands (fresh and intact), filling a periodic frame, own timing.
-  virtual void on_command(const can::MessageDef& message, const can::CanFrame& frame, double t_s, DeviceWorld& world) = 0;
-  virtual void fill_periodic(const Periodic& periodic, double t_send_s, DeviceWorld& world, can::CanFrame& frame) = 0;
-  virtual void on_advance(double /*t_s*/, double /*dt_s*/, DeviceWorld& /*world*/, FrameSink& /*out*/) {}
+  virtual void on_command(const can::MessageDef& message, const can::CanFrame& frame, double t_s, const DeviceWorld& world) = 0;
+  virtual void fill_periodic(const Periodic& periodic, double t_send_s, const DeviceWorld& world, can::CanFrame& frame) = 0;
+  virtual void on_due(double /*t_s*/, double /*t_until_s*/, const DeviceWorld& /*world*/, TwinOutput& /*out*/) {}
+  // The device's own timers beyond the periodic frames (a watchdog, held replies).
+  virtual double own_deadline_s() const { return kNoDeadline_s; }
   virtual void on_reset(double /*t_s*/) {}
 
   // Seals (counter + CRC) and sends an event-driven frame.
-  void send_event_frame(const can::MessageDef& message, can::CanFrame& frame, double t_send_s, FrameSink& out);
-  void log_event(double t_s, const std::string& kind, const std::string& detail);
+  void send_event_frame(const can::MessageDef& message, can::CanFrame& frame, double t_send_s, TwinOutput& out);
 
   const can::Database& dbc() const { return dbc_; }
   sim::Random& random() { return random_; }
@@ -93,15 +81,13 @@ class CanDeviceTwin {
 
  private:
   void handle_node_command(const can::CanFrame& frame, double t_s);
-  void emit_due(Periodic& p, double t_end_s, DeviceWorld& world, FrameSink& out, bool data);
+  void emit_due(Periodic& p, double t_end_s, const DeviceWorld& world, TwinOutput& out, bool data);
   double jitter_s();
 
-  std::string name_;
   std::string node_;
   const can::Database& dbc_;
   DeviceCommonParams common_;
   sim::Random random_;
-  EventSink* events_;
   int node_number_ = -1;
   NodeState state_ = NodeState::kBooting;
   double power_on_s_ = 0.0;

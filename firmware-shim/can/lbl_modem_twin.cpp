@@ -12,7 +12,7 @@ LblModemTwin::LblModemTwin(const can::Database& dbc, const LblModemParams& param
       request_(dbc.message("OBC_LblPingReq")),
       range_(dbc.message("LBL_Range")) {}
 
-void LblModemTwin::on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, DeviceWorld& world) {
+void LblModemTwin::on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, const DeviceWorld& world) {
   if (&m != &request_) return;
   const auto mask = static_cast<unsigned>(can::decode(m.signal("BeaconMask"), frame.data.data()));
   for (const auto& beacon : world.environment.lbl_beacons) {
@@ -31,22 +31,22 @@ void LblModemTwin::on_command(const can::MessageDef& m, const can::CanFrame& fra
       quality = 60;
       log_event(t_s, "lbl_outlier", fmt::format("beacon {}", beacon.id));
     }
-    pending_.push_back({t_s + travel_s, beacon.id, travel_s, quality});
+    pending_.push(t_s + travel_s, {beacon.id, travel_s, quality});
   }
 }
 
-void LblModemTwin::on_advance(double t_s, double dt_s, DeviceWorld&, FrameSink& out) {
-  const double t_end = t_s + dt_s;
-  std::sort(pending_.begin(), pending_.end(), [](const auto& a, const auto& b) { return a.t_reply_s < b.t_reply_s; });
-  auto it = pending_.begin();
-  for (; it != pending_.end() && it->t_reply_s < t_end; ++it) {
+double LblModemTwin::own_deadline_s() const { return pending_.next_time_s(); }
+
+// A reply due before t_until_s goes out at its time, or at t_s when that came later (the
+// truth of the step it was computed in).
+void LblModemTwin::on_due(double t_s, double t_until_s, const DeviceWorld&, TwinOutput& out) {
+  pending_.pop_before(t_until_s, [&](double t_reply_s, const PendingReply& reply) {
     can::CanFrame frame = can::make_frame(range_);
-    can::encode(range_.signal("BeaconId"), it->beacon_id, frame.data.data());
-    can::encode(range_.signal("TravelTime"), it->travel_time_s, frame.data.data());
-    can::encode(range_.signal("Quality"), it->quality_percent, frame.data.data());
-    send_event_frame(range_, frame, std::max(t_s, it->t_reply_s), out);
-  }
-  pending_.erase(pending_.begin(), it);
+    can::encode(range_.signal("BeaconId"), reply.beacon_id, frame.data.data());
+    can::encode(range_.signal("TravelTime"), reply.travel_time_s, frame.data.data());
+    can::encode(range_.signal("Quality"), reply.quality_percent, frame.data.data());
+    send_event_frame(range_, frame, std::max(t_s, t_reply_s), out);
+  });
 }
 
 }  // namespace lauv::shim

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "can_twin.h"
+#include "timed_queue.h"
 
 namespace lauv::shim {
 
@@ -35,21 +36,21 @@ class LblModemTwin : public CanDeviceTwin {
   LblModemTwin(const can::Database& dbc, const LblModemParams& params, std::uint64_t seed, EventSink* events);
 
  protected:
-  void on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, DeviceWorld& world) override;
-  void fill_periodic(const Periodic&, double, DeviceWorld&, can::CanFrame&) override {}
-  void on_advance(double t_s, double dt_s, DeviceWorld& world, FrameSink& out) override;
+  void on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, const DeviceWorld& world) override;
+  void fill_periodic(const Periodic&, double, const DeviceWorld&, can::CanFrame&) override {}
+  void on_due(double t_s, double t_until_s, const DeviceWorld& world, TwinOutput& out) override;
+  double own_deadline_s() const override;
   void on_reset(double) override { pending_.clear(); }
 
  private:
   struct PendingReply {
-    double t_reply_s;
     int beacon_id;
     double travel_time_s;
     int quality_percent;
   };
   LblModemParams params_;
   const can::MessageDef &request_, &range_;
-  std::vector<PendingReply> pending_;
+  TimedQueue<PendingReply> pending_;  // by reply time
 };
 
 }  // namespace lauv::shim

@@ -26,7 +26,7 @@ void MotorControllerTwin::on_reset(double) {
   watchdog_tripped_ = true;
 }
 
-void MotorControllerTwin::on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, DeviceWorld& world) {
+void MotorControllerTwin::on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, const DeviceWorld&) {
   if (&m != &command_) return;
   const double wanted = can::decode(m.signal("RpmSetpoint"), frame.data.data());
   enabled_ = can::decode(m.signal("Enable"), frame.data.data()) > 0.5;
@@ -38,18 +38,18 @@ void MotorControllerTwin::on_command(const can::MessageDef& m, const can::CanFra
   last_command_s_ = t_s;
   if (watchdog_tripped_) log_event(t_s, "watchdog_cleared", "thruster commands arriving");
   watchdog_tripped_ = false;
-  world.setpoints.propeller_rpm = enabled_ ? commanded_rpm_ : 0.0;
+  command_setpoints(SetpointChange::rpm(enabled_ ? commanded_rpm_ : 0.0), t_s);
 }
 
-void MotorControllerTwin::on_advance(double t_s, double, DeviceWorld& world, FrameSink&) {
+void MotorControllerTwin::on_due(double t_s, double, const DeviceWorld&, TwinOutput&) {
   if (!watchdog_tripped_ && t_s - last_command_s_ > params_.watchdog_timeout_s) {
     watchdog_tripped_ = true;
     log_event(t_s, "watchdog", fmt::format("no thruster command for {:.3f} s: motor to zero", t_s - last_command_s_));
   }
-  if (watchdog_tripped_) world.setpoints.propeller_rpm = 0.0;  // the motor model ramps it down
+  if (watchdog_tripped_) command_setpoints(SetpointChange::rpm(0.0), t_s);  // the motor model ramps it down
 }
 
-void MotorControllerTwin::fill_periodic(const Periodic&, double, DeviceWorld& world, can::CanFrame& frame) {
+void MotorControllerTwin::fill_periodic(const Periodic&, double, const DeviceWorld& world, can::CanFrame& frame) {
   const double rpm = world.actuators.propeller_rpm;
   const double current_A = params_.idle_current_A + params_.current_per_rpm2_A * rpm * rpm;
   const double voltage_V = params_.supply_voltage_V - params_.internal_resistance_ohm * current_A;

@@ -36,9 +36,14 @@ class MotorControllerTwin : public CanDeviceTwin {
   double commanded_rpm() const { return commanded_rpm_; }
 
  protected:
-  void on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, DeviceWorld& world) override;
-  void fill_periodic(const Periodic& p, double t_send_s, DeviceWorld& world, can::CanFrame& frame) override;
-  void on_advance(double t_s, double dt_s, DeviceWorld& world, FrameSink& out) override;
+  void on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, const DeviceWorld& world) override;
+  void fill_periodic(const Periodic& p, double t_send_s, const DeviceWorld& world, can::CanFrame& frame) override;
+  void on_due(double t_s, double t_until_s, const DeviceWorld& world, TwinOutput& out) override;
+  // The watchdog's expiry (it trips at the first look after it); once tripped it holds the
+  // motor at zero at every look, as the firmware's loop does.
+  double own_deadline_s() const override {
+    return watchdog_tripped_ ? -kNoDeadline_s : last_command_s_ + params_.watchdog_timeout_s;
+  }
   void on_reset(double t_s) override;
 
  private:

@@ -24,7 +24,7 @@ const sim::AhrsSample& AhrsTwin::sample_at(double t_s, const sim::VehicleState& 
   return sample_;
 }
 
-void AhrsTwin::fill_periodic(const Periodic& p, double t_send_s, DeviceWorld& world, can::CanFrame& frame) {
+void AhrsTwin::fill_periodic(const Periodic& p, double t_send_s, const DeviceWorld& world, can::CanFrame& frame) {
   const sim::AhrsSample& s = sample_at(t_send_s, world.truth);
   auto* d = frame.data.data();
   const can::MessageDef& m = *p.message;
@@ -56,7 +56,7 @@ DepthSensorTwin::DepthSensorTwin(const can::Database& dbc, const SensorDevicePar
   add_periodic(data_.name);
 }
 
-void DepthSensorTwin::fill_periodic(const Periodic&, double t_send_s, DeviceWorld& world, can::CanFrame& frame) {
+void DepthSensorTwin::fill_periodic(const Periodic&, double t_send_s, const DeviceWorld& world, can::CanFrame& frame) {
   const sim::DepthSample s = model_.sample(world.truth, t_send_s - last_sample_s_);
   last_sample_s_ = t_send_s;
   auto* d = frame.data.data();
@@ -75,7 +75,7 @@ GpsTwin::GpsTwin(const can::Database& dbc, const SensorDeviceParams& params, con
   add_periodic(longitude_.name);
 }
 
-void GpsTwin::fill_periodic(const Periodic& p, double t_send_s, DeviceWorld& world, can::CanFrame& frame) {
+void GpsTwin::fill_periodic(const Periodic& p, double t_send_s, const DeviceWorld& world, can::CanFrame& frame) {
   auto* d = frame.data.data();
   if (p.message == &latitude_) {
     // One receiver solution per second feeds both frames.

@@ -23,8 +23,8 @@ class AhrsTwin : public CanDeviceTwin {
            const sim::EnvironmentParams& env, std::uint64_t seed, EventSink* events);
 
  protected:
-  void on_command(const can::MessageDef&, const can::CanFrame&, double, DeviceWorld&) override {}
-  void fill_periodic(const Periodic& p, double t_send_s, DeviceWorld& world, can::CanFrame& frame) override;
+  void on_command(const can::MessageDef&, const can::CanFrame&, double, const DeviceWorld&) override {}
+  void fill_periodic(const Periodic& p, double t_send_s, const DeviceWorld& world, can::CanFrame& frame) override;
 
  private:
   const sim::AhrsSample& sample_at(double t_s, const sim::VehicleState& truth);
@@ -40,8 +40,8 @@ class DepthSensorTwin : public CanDeviceTwin {
                   const sim::EnvironmentParams& env, std::uint64_t seed, EventSink* events);
 
  protected:
-  void on_command(const can::MessageDef&, const can::CanFrame&, double, DeviceWorld&) override {}
-  void fill_periodic(const Periodic& p, double t_send_s, DeviceWorld& world, can::CanFrame& frame) override;
+  void on_command(const can::MessageDef&, const can::CanFrame&, double, const DeviceWorld&) override {}
+  void fill_periodic(const Periodic& p, double t_send_s, const DeviceWorld& world, can::CanFrame& frame) override;
 
  private:
   sim::DepthSensorModel model_;
@@ -55,8 +55,8 @@ class GpsTwin : public CanDeviceTwin {
           const sim::EnvironmentParams& env, std::uint64_t seed, EventSink* events);
 
  protected:
-  void on_command(const can::MessageDef&, const can::CanFrame&, double, DeviceWorld&) override {}
-  void fill_periodic(const Periodic& p, double t_send_s, DeviceWorld& world, can::CanFrame& frame) override;
+  void on_command(const can::MessageDef&, const can::CanFrame&, double, const DeviceWorld&) override {}
+  void fill_periodic(const Periodic& p, double t_send_s, const DeviceWorld& world, can::CanFrame& frame) override;
 
  private:
   sim::GpsModel model_;

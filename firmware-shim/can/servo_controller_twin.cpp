@@ -30,7 +30,7 @@ void ServoControllerTwin::on_reset(double) {
   clamped_mask_ = 0;
 }
 
-void ServoControllerTwin::on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, DeviceWorld& world) {
+void ServoControllerTwin::on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, const DeviceWorld&) {
   if (&m != &command_) return;
   unsigned mask = 0;
   for (std::size_t i = 0; i < commanded_rad_.size(); ++i) {
@@ -40,10 +40,10 @@ void ServoControllerTwin::on_command(const can::MessageDef& m, const can::CanFra
   }
   if (mask != clamped_mask_) log_event(t_s, "setpoint_clamped", fmt::format("fin mask 0x{:X}", mask));
   clamped_mask_ = mask;
-  world.setpoints.fin_angles_rad = commanded_rad_;
+  command_setpoints(SetpointChange::fins(commanded_rad_), t_s);
 }
 
-void ServoControllerTwin::fill_periodic(const Periodic&, double, DeviceWorld& world, can::CanFrame& frame) {
+void ServoControllerTwin::fill_periodic(const Periodic&, double, const DeviceWorld& world, can::CanFrame& frame) {
   auto* d = frame.data.data();
   for (std::size_t i = 0; i < kDbcFins; ++i) {
     const double actual = i < world.actuators.fin_angles_rad.size() ? world.actuators.fin_angles_rad[i] : 0.0;

@@ -26,8 +26,8 @@ class ServoControllerTwin : public CanDeviceTwin {
   const std::vector<double>& commanded_rad() const { return commanded_rad_; }
 
  protected:
-  void on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, DeviceWorld& world) override;
-  void fill_periodic(const Periodic& p, double t_send_s, DeviceWorld& world, can::CanFrame& frame) override;
+  void on_command(const can::MessageDef& m, const can::CanFrame& frame, double t_s, const DeviceWorld& world) override;
+  void fill_periodic(const Periodic& p, double t_send_s, const DeviceWorld& world, can::CanFrame& frame) override;
   void on_reset(double t_s) override;
 
  private:

@@ -119,7 +119,7 @@ BroomTwin::Electrical BroomTwin::electrical(const DeviceWorld& world) const {
   return e;
 }
 
-void BroomTwin::on_frame(const lucl::Frame& f, double t_s, DeviceWorld& world) {
+void BroomTwin::on_frame(const lucl::Frame& f, double t_s, const DeviceWorld& world) {
   const std::size_t n = f.payload.size();
   switch (f.cmd) {
     case lucl::kCmdVersion: {
@@ -144,14 +144,14 @@ void BroomTwin::on_frame(const lucl::Frame& f, double t_s, DeviceWorld& world) {
       ++counters_.requests;
       decoded_request(t_s, "RESET: rebooting for {:.3f} s", params_.boot_time_s);
       log_event(t_s, "reset", "RESET command");
-      world.setpoints.propeller_rpm = 0.0;
+      command_setpoints(SetpointChange::rpm(0.0), t_s);
       return reset(t_s);
     default:
       return reply_error(lucl::kErrorInvalidCommand, t_s, fmt::format("unknown CMD {:02X}", f.cmd));
   }
 }
 
-void BroomTwin::on_actuate(const lucl::Frame& f, double t_s, DeviceWorld& world) {
+void BroomTwin::on_actuate(const lucl::Frame& f, double t_s, const DeviceWorld& world) {
   if (f.payload.size() != 2)
     return reply_error(lucl::kErrorInvalidArguments, t_s, fmt::format("ACTUATE with {} bytes", f.payload.size()));
   ++counters_.requests;
@@ -183,7 +183,7 @@ void BroomTwin::on_actuate(const lucl::Frame& f, double t_s, DeviceWorld& world)
   watchdog_tripped_ = false;
   if (!temperatures_known_) update_temperatures(0.0, world);
   update_errors(t_s);
-  apply_setpoint(world);
+  apply_setpoint(t_s);
 
   const Electrical e = electrical(world);
   const bool legacy = std::lround(params_.firmware_major) == 1 && std::lround(params_.firmware_minor) == 0;
@@ -204,7 +204,7 @@ void BroomTwin::on_actuate(const lucl::Frame& f, double t_s, DeviceWorld& world)
   reply(kCmdActuate, payload, t_s, std::move(decoded));
 }
 
-void BroomTwin::on_state(const lucl::Frame& f, double t_s, DeviceWorld& world) {
+void BroomTwin::on_state(const lucl::Frame& f, double t_s, const DeviceWorld& world) {
   if (f.payload.size() != 1)
     return reply_error(lucl::kErrorInvalidArguments, t_s, fmt::format("STATE with {} bytes", f.payload.size()));
   ++counters_.requests;
@@ -294,14 +294,12 @@ void BroomTwin::update_errors(double t_s) {
   if (error_bits() != before) log_event(t_s, "error_bits", fmt::format("0x{:02X}", error_bits()));
 }
 
-void BroomTwin::apply_setpoint(DeviceWorld& world) {
-  world.setpoints.propeller_rpm = driving() ? shaft_rpm_setpoint_ : 0.0;
-}
+void BroomTwin::apply_setpoint(double t_s) { command_setpoints(SetpointChange::rpm(driving() ? shaft_rpm_setpoint_ : 0.0), t_s); }
 
-void BroomTwin::on_advance(double t_s, double dt_s, DeviceWorld& world) {
+void BroomTwin::on_advance(double t_s, double dt_s, const DeviceWorld& world) {
   update_temperatures(dt_s, world);  // the thermal masses do not care whether the MCU runs
   if (!listening(t_s)) {
-    world.setpoints.propeller_rpm = 0.0;
+    command_setpoints(SetpointChange::rpm(0.0), t_s);
     return;
   }
   const double timeout = watchdog_timeout_s();
@@ -310,7 +308,7 @@ void BroomTwin::on_advance(double t_s, double dt_s, DeviceWorld& world) {
     log_event(t_s, "watchdog", fmt::format("no ACTUATE for {:.3f} s: motor stopped", t_s - last_actuate_s_));
   }
   update_errors(t_s);
-  apply_setpoint(world);
+  apply_setpoint(t_s);
 }
 
 }  // namespace lauv::shim

@@ -103,9 +103,11 @@ class BroomTwin : public LuclDeviceTwin {
   void set_config_area(std::uint8_t cmd, std::vector<std::uint8_t> bytes);
 
  protected:
-  void on_frame(const lucl::Frame& frame, double t_s, DeviceWorld& world) override;
-  void on_advance(double t_s, double dt_s, DeviceWorld& world) override;
+  void on_frame(const lucl::Frame& frame, double t_s, const DeviceWorld& world) override;
+  void on_advance(double t_s, double dt_s, const DeviceWorld& world) override;
   bool listening(double t_s) const override { return t_s >= listening_from_s_ - 1e-12; }
+  // Every step: its thermal masses are integrated over each step.
+  double own_deadline_s() const override { return -kNoDeadline_s; }
 
  private:
   // The motor and electronics seen from the firmware's sensors, at the actual shaft speed.
@@ -121,11 +123,11 @@ class BroomTwin : public LuclDeviceTwin {
   double rotation_sign() const { return params_.inverted_rotation ? -1.0 : 1.0; }
   bool bridge_enabled() const;
   bool driving() const;  // the bridge powers the motor towards the set-point
-  void on_actuate(const lucl::Frame& frame, double t_s, DeviceWorld& world);
-  void on_state(const lucl::Frame& frame, double t_s, DeviceWorld& world);
+  void on_actuate(const lucl::Frame& frame, double t_s, const DeviceWorld& world);
+  void on_state(const lucl::Frame& frame, double t_s, const DeviceWorld& world);
   void on_config(const lucl::Frame& frame, double t_s);
   void update_errors(double t_s);
-  void apply_setpoint(DeviceWorld& world);
+  void apply_setpoint(double t_s);
   double watchdog_timeout_s() const;
 
   BroomParams params_;

@@ -97,7 +97,7 @@ bool KellerTwin::addressed_to_me(std::uint8_t address) const {
   return address == kKellerTransparentAddress || address == own_address();
 }
 
-void KellerTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) {
+void KellerTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) {
   if (n == 0) return;
   counters_.bytes_in += n;
   // The echo is the transceiver's, not the firmware's: it comes back whatever the device does.
@@ -111,13 +111,13 @@ void KellerTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, De
   parse_requests(t_s, world, false);
 }
 
-void KellerTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) {
+void KellerTwin::advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) {
   // Silence ends an incomplete request: answer it if it is a frame at all, else drop it.
   if (!rx_.empty() && t_s - last_rx_s_ >= params_.frame_gap_s) parse_requests(t_s, world, true);
   emit_replies(t_s, t_s + dt_s, out);
 }
 
-void KellerTwin::emit_replies(double, double t_end_s, ByteSink& out) {
+void KellerTwin::emit_replies(double, double t_end_s, TwinOutput& out) {
   counters_.bytes_out += tx_.emit_due(t_end_s, out, decoded_sink());
 }
 
@@ -164,7 +164,7 @@ std::optional<std::size_t> KellerTwin::next_request_after(std::size_t pos) const
   return std::nullopt;
 }
 
-void KellerTwin::parse_requests(double t_s, DeviceWorld& world, bool line_idle) {
+void KellerTwin::parse_requests(double t_s, const DeviceWorld& world, bool line_idle) {
   std::size_t pos = 0;
   while (pos < rx_.size()) {
     if (!addressed_to_me(rx_[pos])) {  // noise, or a frame for another address
@@ -205,7 +205,7 @@ void KellerTwin::parse_requests(double t_s, DeviceWorld& world, bool line_idle) 
   }
 }
 
-void KellerTwin::handle_request(const std::uint8_t* frame, std::size_t n, double t_s, DeviceWorld& world) {
+void KellerTwin::handle_request(const std::uint8_t* frame, std::size_t n, double t_s, const DeviceWorld& world) {
   const std::uint8_t address = frame[0], function = frame[1];
   const std::uint8_t* data = frame + 2;
   const std::size_t data_n = n - kMinFrameBytes;
@@ -272,7 +272,7 @@ void KellerTwin::handle_request(const std::uint8_t* frame, std::size_t n, double
 }
 
 void KellerTwin::handle_zero_point(std::uint8_t address, const std::uint8_t* data, std::size_t data_n, double t_s,
-                                   DeviceWorld& world) {
+                                   const DeviceWorld& world) {
   // With the 4-byte variant, CMD 0/6 make the current value read the given set-point [bar].
   const double set_point_Pa = data_n == 5 ? static_cast<double>(get_be_float(data + 1)) * kPaPerBar : 0.0;
   if (!std::isfinite(set_point_Pa))

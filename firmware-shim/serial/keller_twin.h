@@ -6,6 +6,7 @@
 // re-initialisation and power cycles, and only F95 changes it.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -74,9 +75,13 @@ class KellerTwin : public SerialTwin {
              std::uint64_t seed, EventSink* events);
 
   int default_baud() const override { return 9600; }
-  void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) override;
-  void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) override;
-  void emit_replies(double t_s, double t_end_s, ByteSink& out) override;
+  void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) override;
+  // The next reply, or the silence that ends an incomplete request.
+  double next_deadline_s() const override {
+    return std::min(tx_.next_time_s(), rx_.empty() ? kNoDeadline_s : last_rx_s_ + params_.frame_gap_s);
+  }
+  void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) override;
+  void emit_replies(double t_s, double t_end_s, TwinOutput& out) override;
   void on_port_reopened(double t_s) override;
   void on_baud_changed(int baud, double t_s) override;
   void reset(double t_s) override;
@@ -93,10 +98,10 @@ class KellerTwin : public SerialTwin {
   std::size_t well_formed_length(std::size_t pos) const;
   std::size_t any_crc_length(std::size_t pos, std::size_t max_n) const;
   std::optional<std::size_t> next_request_after(std::size_t pos) const;
-  void parse_requests(double t_s, DeviceWorld& world, bool line_idle);
-  void handle_request(const std::uint8_t* frame, std::size_t n, double t_s, DeviceWorld& world);
+  void parse_requests(double t_s, const DeviceWorld& world, bool line_idle);
+  void handle_request(const std::uint8_t* frame, std::size_t n, double t_s, const DeviceWorld& world);
   void handle_zero_point(std::uint8_t address, const std::uint8_t* data, std::size_t data_n, double t_s,
-                         DeviceWorld& world);
+                         const DeviceWorld& world);
   void reply(std::vector<std::uint8_t> bytes, double t_request_s, std::string decoded = {});
   void reject(std::uint8_t address, std::uint8_t function, KellerException code, double t_s, const char* why);
   std::optional<std::uint8_t> forced_exception_;  // fault injection: every request answered with it

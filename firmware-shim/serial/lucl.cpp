@@ -104,7 +104,7 @@ namespace lauv::shim {
 LuclDeviceTwin::LuclDeviceTwin(std::string name, EventSink* events, const LinkParams& link)
     : SerialTwin(std::move(name), events), link_(link), parser_(std::min(link.receive_buffer_size, lucl::kMaxSize)) {}
 
-void LuclDeviceTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) {
+void LuclDeviceTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) {
   counters_.bytes_in += n;
   if (n == 0) return;
   if (!listening(t_s)) {
@@ -130,7 +130,7 @@ void LuclDeviceTwin::receive(const std::uint8_t* data, std::size_t n, double t_s
 }
 
 void LuclDeviceTwin::handle_parser_result(lucl::FrameParser::Result result, std::uint8_t byte, double t_s,
-                                          DeviceWorld& world) {
+                                          const DeviceWorld& world) {
   using Result = lucl::FrameParser::Result;
   switch (result) {
     case Result::kPending:
@@ -165,20 +165,17 @@ void LuclDeviceTwin::handle_parser_result(lucl::FrameParser::Result result, std:
   }
 }
 
-void LuclDeviceTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) {
+void LuclDeviceTwin::advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) {
   on_advance(t_s, dt_s, world);
   emit_replies(t_s, t_s + dt_s, out);
 }
 
-void LuclDeviceTwin::emit_replies(double t_s, double t_end, ByteSink& out) {
-  while (!pending_.empty() && pending_.front().t_send_s < t_end - 1e-12) {
-    const Pending& p = pending_.front();
-    if (!p.decoded.empty() && decoded_sink() != nullptr)
-      decoded_sink()->decoded(std::max(p.t_send_s, t_s), false, p.decoded);
-    out.write(p.bytes, std::max(p.t_send_s, t_s));
+void LuclDeviceTwin::emit_replies(double t_s, double t_end, TwinOutput& out) {
+  pending_.pop_before(t_end - 1e-12, [&](double t_send_s, Pending p) {
+    if (!p.decoded.empty() && decoded_sink() != nullptr) decoded_sink()->decoded(std::max(t_send_s, t_s), false, p.decoded);
+    out.write(p.bytes, std::max(t_send_s, t_s));
     counters_.bytes_out += p.bytes.size();
-    pending_.pop_front();
-  }
+  });
 }
 
 void LuclDeviceTwin::on_port_reopened(double t_s) {
@@ -204,10 +201,7 @@ void LuclDeviceTwin::reply_error(std::uint8_t code, double t_request_s, const st
 
 void LuclDeviceTwin::send_at(std::vector<std::uint8_t> frame, double t_send_s, std::string decoded) {
   if (frame.empty()) return;
-  // Keep the queue in time order; equal times leave in the order they were queued.
-  const auto at = std::upper_bound(pending_.begin(), pending_.end(), t_send_s,
-                                   [](double t, const Pending& p) { return t < p.t_send_s; });
-  pending_.insert(at, Pending{t_send_s, std::move(frame), std::move(decoded)});
+  pending_.push(t_send_s, Pending{std::move(frame), std::move(decoded)});
 }
 
 void LuclDeviceTwin::reset_link() {

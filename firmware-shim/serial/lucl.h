@@ -5,6 +5,7 @@
 // (parser events -> error frames, replies after the device's latency, counters).
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "serial_twin.h"
+#include "timed_queue.h"
 
 namespace lauv::shim::lucl {
 
@@ -87,9 +89,10 @@ namespace lauv::shim {
 // and a queue of outgoing frames each sent at its own virtual time.
 class LuclDeviceTwin : public SerialTwin {
  public:
-  void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) final;
-  void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) final;
-  void emit_replies(double t_s, double t_end_s, ByteSink& out) override;
+  void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) final;
+  void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) final;
+  double next_deadline_s() const final { return std::min(pending_.next_time_s(), own_deadline_s()); }
+  void emit_replies(double t_s, double t_end_s, TwinOutput& out) override;
   void on_port_reopened(double t_s) override;
   bool set_error_reply(std::optional<int> code) override;  // an error frame CMD 0xE0-0xEF (default E2)
 
@@ -102,11 +105,13 @@ class LuclDeviceTwin : public SerialTwin {
   LuclDeviceTwin(std::string name, EventSink* events, const LinkParams& link);
 
   // A valid frame from the host. The device answers with reply()/reply_error().
-  virtual void on_frame(const lucl::Frame& frame, double t_s, DeviceWorld& world) = 0;
+  virtual void on_frame(const lucl::Frame& frame, double t_s, const DeviceWorld& world) = 0;
   // Device logic every physics step, before the due frames go out (watchdogs, streams).
-  virtual void on_advance(double t_s, double dt_s, DeviceWorld& world) = 0;
+  virtual void on_advance(double t_s, double dt_s, const DeviceWorld& world) = 0;
   // While booting the MCU does not listen.
   virtual bool listening(double /*t_s*/) const { return true; }
+  // The device's own timers (on_advance's work); kNoDeadline_s: none.
+  virtual double own_deadline_s() const = 0;
 
   // A reply, sent after the device's latency. decoded: its decoded line (decoded_text()).
   void reply(std::uint8_t cmd, std::span<const std::uint8_t> payload, double t_request_s, std::string decoded = {});
@@ -118,17 +123,16 @@ class LuclDeviceTwin : public SerialTwin {
   void reset_link();
 
  private:
-  void handle_parser_result(lucl::FrameParser::Result result, std::uint8_t byte, double t_s, DeviceWorld& world);
+  void handle_parser_result(lucl::FrameParser::Result result, std::uint8_t byte, double t_s, const DeviceWorld& world);
 
   struct Pending {
-    double t_send_s;
     std::vector<std::uint8_t> bytes;
     std::string decoded;
   };
   LinkParams link_;
   lucl::FrameParser parser_;
   double last_byte_s_ = -1e9;
-  std::deque<Pending> pending_;  // ordered by t_send_s
+  TimedQueue<Pending> pending_;
   std::optional<std::uint8_t> forced_error_;  // fault injection: every frame answered with this error
 };
 

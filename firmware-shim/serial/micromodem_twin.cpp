@@ -141,7 +141,7 @@ std::string MicroModemTwin::hhmmss(double t_s, int decimals) const {
   return nmea::utc_stamp(clock_utc_s(t_s), decimals).hhmmss;
 }
 
-void MicroModemTwin::queue(double t_s, std::string body) { outbox_.push_back({t_s, next_order_++, std::move(body)}); }
+void MicroModemTwin::queue(double t_s, std::string body) { outbox_.push(t_s, std::move(body)); }
 
 void MicroModemTwin::reply_error(double t_s, int code, const std::string& text) {
   queue(t_s + params_.reply_latency_s, fmt::format("CAERR,{},NMEA,{},{}", hhmmss(t_s, 0), code, text));
@@ -154,7 +154,7 @@ sim::Vector3 MicroModemTwin::transducer_ned_m(const sim::VehicleState& truth) co
 
 double MicroModemTwin::acoustic_start_s(double t_s) const { return std::max(t_s, channel_free_s_); }
 
-void MicroModemTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) {
+void MicroModemTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) {
   counters_.bytes_in += n;
   std::vector<nmea::Line> lines;
   parser_.feed(data, n, lines);
@@ -167,7 +167,7 @@ void MicroModemTwin::receive(const std::uint8_t* data, std::size_t n, double t_s
   for (const auto& line : lines) handle_line(line, t_s, world);
 }
 
-void MicroModemTwin::handle_line(const nmea::Line& line, double t_s, DeviceWorld& world) {
+void MicroModemTwin::handle_line(const nmea::Line& line, double t_s, const DeviceWorld& world) {
   if (line.status == nmea::LineStatus::kBadChecksum) {
     ++counters_.bad_requests;
     decoded_request(t_s, "rejected {}: bad checksum", line.text.substr(0, 80));
@@ -296,7 +296,7 @@ void MicroModemTwin::propagate(AcousticReply& r, double t_s, double dt_s, const 
   }
 }
 
-void MicroModemTwin::handle_pnt(const std::vector<std::string>& f, double t_s, DeviceWorld& world) {
+void MicroModemTwin::handle_pnt(const std::vector<std::string>& f, double t_s, const DeviceWorld& world) {
   std::vector<long> v;
   // Fq, Ttx, Trx, To, FA, FB, FC, FD, transmit flag
   if (f.size() != 10 || !parse_all(f, 1, v) || v[3] < 1 || v[3] > 20000 ||
@@ -328,7 +328,7 @@ void MicroModemTwin::handle_pnt(const std::vector<std::string>& f, double t_s, D
   nb_pings_.push_back(ping);
 }
 
-void MicroModemTwin::handle_mpc(const std::vector<std::string>& f, double t_s, DeviceWorld& world) {
+void MicroModemTwin::handle_mpc(const std::vector<std::string>& f, double t_s, const DeviceWorld& world) {
   std::vector<long> v;
   if (f.size() != 3 || !parse_all(f, 1, v) || !is_address(v[0]) || !is_address(v[1])) {
     ++counters_.bad_requests;
@@ -449,22 +449,17 @@ void MicroModemTwin::hear_data_frame(int source_address, int destination_address
   queue(t_s, fmt::format("CARXD,{},{},0,1,{}", source_address, destination_address, hex_upper(frame)));
 }
 
-void MicroModemTwin::emit_due(double t_s, double dt_s, ByteSink& out) {
+void MicroModemTwin::emit_due(double t_s, double dt_s, TwinOutput& out) {
   const double t_end = t_s + dt_s;
-  std::stable_sort(outbox_.begin(), outbox_.end(), [](const OutLine& a, const OutLine& b) {
-    return a.t_s < b.t_s || (a.t_s == b.t_s && a.order < b.order);
-  });
-  auto it = outbox_.begin();
-  for (; it != outbox_.end() && it->t_s < t_end; ++it) {
-    const std::vector<std::uint8_t> bytes = nmea::sentence_bytes(it->body);
-    if (decoding()) decoded_reply(std::max(t_s, it->t_s), "{}", modem_line_meaning(it->body));
-    out.write(bytes, std::max(t_s, it->t_s));
+  outbox_.pop_before(t_end, [&](double t_line_s, std::string body) {
+    const std::vector<std::uint8_t> bytes = nmea::sentence_bytes(body);
+    if (decoding()) decoded_reply(std::max(t_s, t_line_s), "{}", modem_line_meaning(body));
+    out.write(bytes, std::max(t_s, t_line_s));
     counters_.bytes_out += bytes.size();
-  }
-  outbox_.erase(outbox_.begin(), it);
+  });
 }
 
-void MicroModemTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) {
+void MicroModemTwin::advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) {
   const double t_end = t_s + dt_s;
   const double t_boot = power_on_s_ + params_.boot_time_s;
   if (!announced_boot_ && t_boot < t_end) {
@@ -517,6 +512,6 @@ void MicroModemTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSi
   emit_due(t_s, dt_s, out);
 }
 
-void MicroModemTwin::emit_replies(double t_s, double t_end_s, ByteSink& out) { emit_due(t_s, t_end_s - t_s, out); }
+void MicroModemTwin::emit_replies(double t_s, double t_end_s, TwinOutput& out) { emit_due(t_s, t_end_s - t_s, out); }
 
 }  // namespace lauv::shim

@@ -25,6 +25,7 @@
 #include "nmea.h"
 #include "random.h"
 #include "serial_twin.h"
+#include "timed_queue.h"
 
 namespace lauv::shim {
 
@@ -126,9 +127,11 @@ class MicroModemTwin : public SerialTwin, public AcousticNode {
   MicroModemTwin(const MicroModemParams& params, std::uint64_t seed, EventSink* events);
   int default_baud() const override { return 19200; }
 
-  void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) override;
-  void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) override;
-  void emit_replies(double t_s, double t_end_s, ByteSink& out) override;
+  void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) override;
+  void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) override;
+  // Every step: the acoustic wavefronts it follows are sampled at each step's truth.
+  double next_deadline_s() const override { return -kNoDeadline_s; }
+  void emit_replies(double t_s, double t_end_s, TwinOutput& out) override;
   void on_port_reopened(double t_s) override;
   void on_baud_changed(int baud, double t_s) override;
   void reset(double t_s) override;
@@ -150,11 +153,6 @@ class MicroModemTwin : public SerialTwin, public AcousticNode {
   static constexpr const char* kFirmwareVersion = "0.93.0.30";
 
  private:
-  struct OutLine {
-    double t_s;
-    std::uint64_t order;
-    std::string body;  // between '$' and '*'
-  };
   struct NarrowBandPing {
     double t_query_s;
     double listen_s;
@@ -190,12 +188,12 @@ class MicroModemTwin : public SerialTwin, public AcousticNode {
     std::vector<AcousticPeer> peers;
   };
 
-  void handle_line(const nmea::Line& line, double t_s, DeviceWorld& world);
+  void handle_line(const nmea::Line& line, double t_s, const DeviceWorld& world);
   void handle_cfg(const std::vector<std::string>& f, double t_s);
   void handle_cfq(const std::vector<std::string>& f, double t_s);
   void handle_clk(const std::vector<std::string>& f, double t_s);
-  void handle_pnt(const std::vector<std::string>& f, double t_s, DeviceWorld& world);
-  void handle_mpc(const std::vector<std::string>& f, double t_s, DeviceWorld& world);
+  void handle_pnt(const std::vector<std::string>& f, double t_s, const DeviceWorld& world);
+  void handle_mpc(const std::vector<std::string>& f, double t_s, const DeviceWorld& world);
   void handle_muc(const std::vector<std::string>& f, double t_s);
   void handle_txd(const std::vector<std::string>& f, double t_s);
   void handle_cyc(const std::vector<std::string>& f, double t_s);
@@ -211,7 +209,7 @@ class MicroModemTwin : public SerialTwin, public AcousticNode {
   void schedule_transmission(double t_s, double tx_delay_s, double duration_s, int nbytes);
 
   void queue(double t_s, std::string body);
-  void emit_due(double t_s, double dt_s, ByteSink& out);
+  void emit_due(double t_s, double dt_s, TwinOutput& out);
   double clock_utc_s(double t_s) const { return params_.utc_at_t0_s + clock_offset_s_ + t_s; }
   std::string hhmmss(double t_s, int decimals) const;
   bool booted(double t_s) const { return t_s >= power_on_s_ + params_.boot_time_s; }
@@ -226,8 +224,7 @@ class MicroModemTwin : public SerialTwin, public AcousticNode {
   bool announced_boot_ = false;
   double next_heartbeat_s_ = 0.0;
   double channel_free_s_ = 0.0;
-  std::vector<OutLine> outbox_;
-  std::uint64_t next_order_ = 0;
+  TimedQueue<std::string> outbox_;  // sentence bodies, between '$' and '*' 
   std::vector<NarrowBandPing> nb_pings_;
   std::vector<ModemPing> modem_pings_;
   std::vector<PeerPing> peer_pings_;

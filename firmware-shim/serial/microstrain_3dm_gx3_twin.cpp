@@ -66,7 +66,7 @@ Gx3Measurement Microstrain3dmGx3Twin::measurement(const sim::AhrsSample& s, doub
   return m;
 }
 
-void Microstrain3dmGx3Twin::receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) {
+void Microstrain3dmGx3Twin::receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) {
   if (n == 0) return;
   counters_.bytes_in += n;
   if (booting(t_s) || !line_baud_ok_) {  // nobody listening, or unreadable at this speed
@@ -78,7 +78,7 @@ void Microstrain3dmGx3Twin::receive(const std::uint8_t* data, std::size_t n, dou
   parse_commands(t_s, world);
 }
 
-void Microstrain3dmGx3Twin::parse_commands(double t_s, DeviceWorld& world) {
+void Microstrain3dmGx3Twin::parse_commands(double t_s, const DeviceWorld& world) {
   std::size_t pos = 0;
   while (pos < rx_.size()) {
     const CommandSpec* spec = command_spec(rx_[pos]);
@@ -112,7 +112,7 @@ void Microstrain3dmGx3Twin::parse_commands(double t_s, DeviceWorld& world) {
   rx_.erase(rx_.begin(), rx_.begin() + static_cast<std::ptrdiff_t>(pos));
 }
 
-void Microstrain3dmGx3Twin::handle_command(const std::uint8_t* command, double t_s, DeviceWorld& world) {
+void Microstrain3dmGx3Twin::handle_command(const std::uint8_t* command, double t_s, const DeviceWorld& world) {
   ++counters_.requests;
   switch (command[0]) {
     case gx3::kFirmwareVersion:
@@ -177,7 +177,7 @@ void Microstrain3dmGx3Twin::reply(std::vector<std::uint8_t> bytes, double t_requ
   tx_.push(std::move(bytes), t_send_s, std::move(decoded));
 }
 
-void Microstrain3dmGx3Twin::advance(double t_s, double dt_s, DeviceWorld&, ByteSink& out) {
+void Microstrain3dmGx3Twin::advance(double t_s, double dt_s, const DeviceWorld&, TwinOutput& out) {
   if (!rx_.empty() && t_s - last_rx_s_ >= params_.command_timeout_s) {
     ++counters_.bad_requests;
     counters_.discarded_bytes += rx_.size();
@@ -188,7 +188,7 @@ void Microstrain3dmGx3Twin::advance(double t_s, double dt_s, DeviceWorld&, ByteS
   emit_replies(t_s, t_s + dt_s, out);
 }
 
-void Microstrain3dmGx3Twin::emit_replies(double, double t_end_s, ByteSink& out) {
+void Microstrain3dmGx3Twin::emit_replies(double, double t_end_s, TwinOutput& out) {
   counters_.bytes_out += tx_.emit_due(t_end_s, out, decoded_sink());
 }
 

@@ -5,6 +5,7 @@
 // reboots), CC acceleration/rate/field/orientation frame sampled from sim::AhrsModel.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -41,9 +42,13 @@ class Microstrain3dmGx3Twin : public SerialTwin {
                         const sim::EnvironmentParams& env, std::uint64_t seed, EventSink* events);
 
   int default_baud() const override { return 115200; }
-  void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) override;
-  void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) override;
-  void emit_replies(double t_s, double t_end_s, ByteSink& out) override;
+  void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) override;
+  // The next reply, or the timeout of an incomplete command.
+  double next_deadline_s() const override {
+    return std::min(tx_.next_time_s(), rx_.empty() ? kNoDeadline_s : last_rx_s_ + params_.command_timeout_s);
+  }
+  void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) override;
+  void emit_replies(double t_s, double t_end_s, TwinOutput& out) override;
   void on_port_reopened(double t_s) override;
   void on_baud_changed(int baud, double t_s) override;
   void reset(double t_s) override;
@@ -54,8 +59,8 @@ class Microstrain3dmGx3Twin : public SerialTwin {
   Gx3Measurement measurement(const sim::AhrsSample& sample, double t_s) const;
 
  private:
-  void parse_commands(double t_s, DeviceWorld& world);
-  void handle_command(const std::uint8_t* command, double t_s, DeviceWorld& world);
+  void parse_commands(double t_s, const DeviceWorld& world);
+  void handle_command(const std::uint8_t* command, double t_s, const DeviceWorld& world);
   void reply(std::vector<std::uint8_t> bytes, double t_request_s, std::string decoded = {});
   void soft_reset(double t_s);
 

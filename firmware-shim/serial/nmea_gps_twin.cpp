@@ -135,7 +135,7 @@ void NmeaGpsTwin::on_baud_changed(int baud, double t_s) {
   log_event(t_s, "baud_changed", fmt::format("{} (nominal on USB CDC)", baud));
 }
 
-void NmeaGpsTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld&) {
+void NmeaGpsTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld&) {
   counters_.bytes_in += n;
   std::vector<nmea::Line> lines;
   parser_.feed(data, n, lines);
@@ -215,7 +215,7 @@ GpsEpochReport NmeaGpsTwin::solve_epoch(double t_epoch_s, const DeviceWorld& wor
   return e;
 }
 
-void NmeaGpsTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) {
+void NmeaGpsTwin::advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) {
   const double t_end = t_s + dt_s;
   while (next_epoch_s_ < t_end) {
     const double t_epoch = next_epoch_s_;
@@ -231,7 +231,7 @@ void NmeaGpsTwin::advance(double t_s, double dt_s, DeviceWorld& world, ByteSink&
   emit_replies(t_s, t_end, out);
 }
 
-void NmeaGpsTwin::emit_replies(double t_s, double t_end, ByteSink& out) {
+void NmeaGpsTwin::emit_replies(double t_s, double t_end, TwinOutput& out) {
   auto it = outbox_.begin();
   for (; it != outbox_.end() && it->t_s < t_end; ++it) {
     const std::vector<std::uint8_t> bytes = nmea::sentence_bytes(it->body);

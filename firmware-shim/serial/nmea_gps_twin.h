@@ -7,6 +7,7 @@
 // receiver never answers them.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -81,9 +82,11 @@ class NmeaGpsTwin : public SerialTwin {
               std::uint64_t seed, EventSink* events);
   int default_baud() const override { return 19200; }
 
-  void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) override;
-  void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) override;
-  void emit_replies(double t_s, double t_end_s, ByteSink& out) override;
+  void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) override;
+  void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) override;
+  // The next epoch, or the first line queued (they leave in the order queued).
+  double next_deadline_s() const override { return std::min(next_epoch_s_, outbox_.empty() ? kNoDeadline_s : outbox_.front().t_s); }
+  void emit_replies(double t_s, double t_end_s, TwinOutput& out) override;
   void on_port_reopened(double t_s) override;
   void on_baud_changed(int baud, double t_s) override;
   void reset(double t_s) override;

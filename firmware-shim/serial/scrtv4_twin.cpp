@@ -63,13 +63,14 @@ void Scrtv4Twin::set_stream_rate(double rate_Hz, double t_first_s) {
   next_state_s_ = t_first_s;  // the first frame at once, then on the period's grid
 }
 
-void Scrtv4Twin::command_servo(std::size_t i, DeviceWorld& world) {
-  auto& fins = world.setpoints.fin_angles_rad;
+void Scrtv4Twin::command_servo(std::size_t i, double t_s, const DeviceWorld& world) {
+  std::vector<double> fins = world.setpoints.fin_angles_rad;
   if (fins.size() < world.actuators.fin_angles_rad.size()) fins.resize(world.actuators.fin_angles_rad.size(), 0.0);
   if (i < fins.size()) fins[i] = direction(i) * target_device_deg(i) / kDegPerRad;
+  command_setpoints(SetpointChange::fins(std::move(fins)), t_s);
 }
 
-void Scrtv4Twin::on_frame(const lucl::Frame& f, double t_s, DeviceWorld& world) {
+void Scrtv4Twin::on_frame(const lucl::Frame& f, double t_s, const DeviceWorld& world) {
   const std::size_t n = f.payload.size();
   const auto expect = [&](std::size_t size, const char* name) {
     if (n == size) return true;
@@ -114,7 +115,7 @@ void Scrtv4Twin::on_frame(const lucl::Frame& f, double t_s, DeviceWorld& world) 
       if (servo >= kServos) return reply_error(lucl::kErrorInvalidArguments, t_s, fmt::format("SERVO_SET servo {}", servo));
       ++counters_.requests;
       demand_[servo] = std::min<int>(f.payload[1], resolution());  // no reply: DUNE ignores CMD 0x09
-      command_servo(servo, world);
+      command_servo(servo, t_s, world);
       decoded_request(t_s, "SERVO_SET servo {} demand {} -> device {:+.1f} deg, fin {:+.1f} deg", servo, f.payload[1],
                       target_device_deg(servo) + 0.0, direction(servo) * target_device_deg(servo) + 0.0);  // no "-0.0"
       return;
@@ -169,10 +170,10 @@ std::vector<std::uint8_t> Scrtv4Twin::state_payload(const DeviceWorld& world) {
   return p;
 }
 
-void Scrtv4Twin::on_advance(double t_s, double dt_s, DeviceWorld& world) {
+void Scrtv4Twin::on_advance(double t_s, double dt_s, const DeviceWorld& world) {
   if (!listening(t_s)) return;
   if (setpoints_stale_) {
-    for (std::size_t i = 0; i < kServos; ++i) command_servo(i, world);
+    for (std::size_t i = 0; i < kServos; ++i) command_servo(i, t_s, world);
     setpoints_stale_ = false;
   }
   if (state_rate_Hz_ <= 0.0) return;

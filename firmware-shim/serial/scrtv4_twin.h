@@ -6,6 +6,7 @@
 // a mirrored servo's device angle is the negative of DUNE's (and the model's) fin angle.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -86,16 +87,20 @@ class Scrtv4Twin : public LuclDeviceTwin {
   double target_device_deg(std::size_t servo) const;
 
  protected:
-  void on_frame(const lucl::Frame& frame, double t_s, DeviceWorld& world) override;
-  void on_advance(double t_s, double dt_s, DeviceWorld& world) override;
+  void on_frame(const lucl::Frame& frame, double t_s, const DeviceWorld& world) override;
+  void on_advance(double t_s, double dt_s, const DeviceWorld& world) override;
   bool listening(double t_s) const override { return t_s >= listening_from_s_ - 1e-12; }
+  // The centring after a power cycle, and the next STATE frame of the stream.
+  double own_deadline_s() const override {
+    return std::min(setpoints_stale_ ? listening_from_s_ : kNoDeadline_s, state_rate_Hz_ > 0.0 ? next_state_s_ : kNoDeadline_s);
+  }
 
  private:
   int resolution() const;
   double direction(std::size_t servo) const { return params_.mirrored[servo] ? -1.0 : 1.0; }
   int centre_demand(std::size_t servo) const;
   void set_stream_rate(double rate_Hz, double t_first_s);
-  void command_servo(std::size_t servo, DeviceWorld& world);
+  void command_servo(std::size_t servo, double t_s, const DeviceWorld& world);
   std::vector<std::uint8_t> state_payload(const DeviceWorld& world);
   std::vector<std::uint8_t> params_con_payload() const;
   std::vector<std::uint8_t> params_eff_payload() const;

@@ -14,22 +14,10 @@
 
 #include <fmt/format.h>
 
-#include "acoustic_node.h"
-#include "can_twin.h"  // EventSink
+#include "device_twin.h"
 #include "device_world.h"
 
 namespace lauv::shim {
-
-class ByteSink {
- public:
-  virtual ~ByteSink() = default;
-  // The device starts sending these bytes at virtual time t_send_s (the link paces them).
-  virtual void write(const std::uint8_t* data, std::size_t n, double t_send_s) = 0;
-  void write(const std::vector<std::uint8_t>& bytes, double t_send_s) { write(bytes.data(), bytes.size(), t_send_s); }
-  // Bytes the line returns by itself (a transceiver's local echo): on the same wire, but not
-  // the device's, so device faults leave them alone.
-  virtual void write_line_echo(const std::uint8_t* data, std::size_t n, double t_send_s) { write(data, n, t_send_s); }
-};
 
 // One human-readable line per complete frame or sentence: what the twin understood of the
 // driver's bytes (from_driver), why it rejected them, and what it answered (with physical
@@ -48,22 +36,22 @@ struct SerialCounters {
   std::uint64_t discarded_bytes = 0;  // noise skipped while resynchronising
 };
 
-class SerialTwin {
+class SerialTwin : public DeviceTwin {
  public:
-  virtual ~SerialTwin() = default;
-  const std::string& name() const { return name_; }
   const SerialCounters& counters() const { return counters_; }
+  // A serial device answers from power-on; a device with a boot phase or error states says so.
+  DeviceHealth health() const override { return DeviceHealth::kNormal; }
   virtual int default_baud() const = 0;
 
   // Bytes from the on-board driver at virtual time t_s (the step they take effect in).
-  virtual void receive(const std::uint8_t* data, std::size_t n, double t_s, DeviceWorld& world) = 0;
+  virtual void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) = 0;
   // After the physics reached t_s: emit everything due in [t_s, t_s + dt_s).
-  virtual void advance(double t_s, double dt_s, DeviceWorld& world, ByteSink& out) = 0;
+  virtual void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) = 0;
   // Output the device has already decided on (replies after their latency, queued lines)
   // that is due before t_end_s, without running its own timers: the bridge calls it right
   // after receive(), so a reply leaves at arrival + latency instead of at the next advance().
   // (Never beyond the end of the last advance(): t_end_s is at most that.)
-  virtual void emit_replies(double /*t_s*/, double /*t_end_s*/, ByteSink& /*out*/) {}
+  virtual void emit_replies(double /*t_s*/, double /*t_end_s*/, TwinOutput& /*out*/) {}
   // The on-board side closed and reopened the port, or changed its line settings.
   virtual void on_port_reopened(double /*t_s*/) {}
   virtual void on_baud_changed(int /*baud*/, double /*t_s*/) {}
@@ -73,16 +61,11 @@ class SerialTwin {
   // protocol's error/exception code, -1 the device's usual one; empty: answer normally again).
   // False: the device's protocol has no error replies (or not that code).
   virtual bool set_error_reply(std::optional<int> /*code*/) { return false; }
-  // The twin's acoustic side in a world of several vehicles (nullptr: it has none).
-  virtual AcousticNode* acoustic_node() { return nullptr; }
   // Where decoded lines go (nullptr: none, and decoding costs nothing).
   void set_decoded_sink(DecodedSink* sink) { decoded_ = sink; }
 
  protected:
-  SerialTwin(std::string name, EventSink* events) : name_(std::move(name)), events_(events) {}
-  void log_event(double t_s, const std::string& kind, const std::string& detail) {
-    if (events_ != nullptr) events_->event(t_s, name_, kind, detail);
-  }
+  SerialTwin(std::string name, EventSink* events) : DeviceTwin(std::move(name), events) {}
   // Decoded lines. The format is only evaluated when a sink is set; wrap expensive
   // arguments in `if (decoding())`.
   bool decoding() const { return decoded_ != nullptr; }
@@ -103,8 +86,6 @@ class SerialTwin {
   SerialCounters counters_;
 
  private:
-  std::string name_;
-  EventSink* events_;
   DecodedSink* decoded_ = nullptr;
 };
 

@@ -1,9 +1,8 @@
 // Bytes a serial device has decided to send, each block at its own virtual time (replies
-// after the device's latency, echoes). Stable by time: an echo and the reply it precedes
-// keep their order. Shared by the polled twins so each does not keep its own copy.
+// after the device's latency, echoes), on the one TimedQueue: an echo and the reply it
+// precedes keep their order.
 #pragma once
 
-#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -11,6 +10,7 @@
 #include <vector>
 
 #include "serial_twin.h"
+#include "timed_queue.h"
 
 namespace lauv::shim {
 
@@ -19,40 +19,35 @@ class TimedByteQueue {
   // decoded: the reply's decoded line, reported when the block goes out (empty: none).
   // line_echo: bytes the line itself returns (an RS-485 transceiver's echo), not the device's.
   void push(std::vector<std::uint8_t> bytes, double t_send_s, std::string decoded = {}, bool line_echo = false) {
-    const auto at = std::upper_bound(blocks_.begin(), blocks_.end(), t_send_s,
-                                     [](double t, const Block& b) { return t < b.t_send_s; });
-    blocks_.insert(at, Block{t_send_s, std::move(bytes), std::move(decoded), line_echo});
+    blocks_.push(t_send_s, Block{std::move(bytes), std::move(decoded), line_echo});
   }
 
   // Writes every block due before t_end_s; returns the number of bytes written.
-  std::size_t emit_due(double t_end_s, ByteSink& out, DecodedSink* decoded = nullptr) {
-    std::size_t due = 0, bytes = 0;
-    while (due < blocks_.size() && blocks_[due].t_send_s < t_end_s) {
-      if (decoded != nullptr && !blocks_[due].decoded.empty())
-        decoded->decoded(blocks_[due].t_send_s, false, blocks_[due].decoded);
-      if (blocks_[due].line_echo) {
-        out.write_line_echo(blocks_[due].bytes.data(), blocks_[due].bytes.size(), blocks_[due].t_send_s);
+  std::size_t emit_due(double t_end_s, TwinOutput& out, DecodedSink* decoded = nullptr) {
+    std::size_t bytes = 0;
+    blocks_.pop_before(t_end_s, [&](double t_send_s, Block block) {
+      if (decoded != nullptr && !block.decoded.empty()) decoded->decoded(t_send_s, false, block.decoded);
+      if (block.line_echo) {
+        out.write_line_echo(block.bytes.data(), block.bytes.size(), t_send_s);
       } else {
-        out.write(blocks_[due].bytes, blocks_[due].t_send_s);
+        out.write(block.bytes, t_send_s);
       }
-      bytes += blocks_[due].bytes.size();
-      ++due;
-    }
-    blocks_.erase(blocks_.begin(), blocks_.begin() + static_cast<std::ptrdiff_t>(due));
+      bytes += block.bytes.size();
+    });
     return bytes;
   }
 
   void clear() { blocks_.clear(); }
   bool empty() const { return blocks_.empty(); }
+  double next_time_s() const { return blocks_.next_time_s(); }
 
  private:
   struct Block {
-    double t_send_s;
     std::vector<std::uint8_t> bytes;
     std::string decoded;
     bool line_echo = false;
   };
-  std::vector<Block> blocks_;
+  TimedQueue<Block> blocks_;
 };
 
 }  // namespace lauv::shim

@@ -106,13 +106,13 @@ class EchoTwin : public shim::SerialTwin {
  public:
   EchoTwin() : shim::SerialTwin("echo", nullptr) {}
   int default_baud() const override { return 115200; }
-  void receive(const std::uint8_t* data, std::size_t n, double t_s, shim::DeviceWorld&) override {
+  void receive(const std::uint8_t* data, std::size_t n, double t_s, const shim::DeviceWorld&) override {
     received.insert(received.end(), data, data + n);
     per_step.push_back(n);
     pending_echo.insert(pending_echo.end(), data, data + n);
     last_t_s = t_s;
   }
-  void advance(double t_s, double, shim::DeviceWorld&, shim::ByteSink& out) override {
+  void advance(double t_s, double, const shim::DeviceWorld&, shim::TwinOutput& out) override {
     for (std::uint8_t b : pending_echo) out.write_line_echo(&b, 1, t_s);
     pending_echo.clear();
   }
@@ -129,11 +129,13 @@ struct NoEvents : shim::EventSink {
 // The runner's side for one port: the truth the twin sees, virtual time (fast mode).
 struct FakeWorld : DeviceWorldSource {
   shim::DeviceWorld world_for(const std::string&) override { return {state, actuators, setpoints, environment}; }
+  shim::TwinOutput& setpoint_output() override { return no_setpoints; }
   void input_taken(double) override {}
   void deadlines_changed() override {}
   sim::VehicleState state;
   sim::ActuatorState actuators;
   sim::ActuatorSetpoints setpoints;
+  shim::TwinOutput no_setpoints;  // the echo twin commands nothing
   sim::EnvironmentParams environment;
 };
 

@@ -20,7 +20,7 @@ struct SentFrame {
   double t_s;
 };
 
-class RecordingSink : public shim::FrameSink, public shim::EventSink {
+class RecordingSink : public shim::TwinOutput, public shim::EventSink {
  public:
   void send(const can::CanFrame& frame, double t_send_s) override { frames.push_back({frame, t_send_s}); }
   void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) override {
@@ -37,8 +37,13 @@ class RecordingSink : public shim::FrameSink, public shim::EventSink {
       if (e.find(" " + kind + " ") != std::string::npos || e.ends_with(" " + kind + " ")) return true;
     return false;
   }
+  // The twin's set-point changes land here (a TwinWorld's), as the bridge applies them.
+  void set_setpoints(const shim::SetpointChange& change, double) override {
+    if (setpoints != nullptr) shim::apply(change, *setpoints);
+  }
   std::vector<SentFrame> frames;
   std::vector<std::string> events;
+  sim::ActuatorSetpoints* setpoints = nullptr;
 };
 
 struct TwinWorld {
@@ -59,13 +64,16 @@ inline const can::Database& lauv_dbc() {
   return dbc;
 }
 
-// Advances a twin from t_from to t_to in steps of dt (as the bridge does).
+// Runs a twin from t_from to t_to on the bridge's step grid of dt: at each step what is due
+// before the next one (as the bridge does).
 inline void run_twin(shim::CanDeviceTwin& twin, TwinWorld& world, RecordingSink& sink, double t_from, double t_to,
                      double dt = 0.01) {
+  sink.setpoints = &world.setpoints;
+  twin.set_setpoint_output(&sink);
   for (double t = t_from; t < t_to - 1e-9; t += dt) {
     world.truth.time_s = t;
     shim::DeviceWorld w = world.view();
-    twin.advance(t, dt, w, sink);
+    if (twin.next_deadline_s() < t + dt) twin.run_due(t, t + dt, w, sink);
   }
 }
 

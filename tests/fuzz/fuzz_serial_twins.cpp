@@ -22,7 +22,7 @@ namespace {
 
 using namespace lauv;
 
-class DiscardingByteSink : public shim::ByteSink {
+class DiscardingByteSink : public shim::TwinOutput {
  public:
   void write(const std::uint8_t* /*data*/, std::size_t n, double /*t_send_s*/) override { bytes += n; }
   std::size_t bytes = 0;

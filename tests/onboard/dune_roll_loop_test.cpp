@@ -32,8 +32,8 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kBitsPerByte = 10.0;  // 8N1
 constexpr double kBaud = 115200.0;
 
-struct StateFrames : shim::ByteSink, shim::EventSink {
-  using shim::ByteSink::write;
+struct StateFrames : shim::TwinOutput, shim::EventSink {
+  using shim::TwinOutput::write;
   std::deque<double> arrivals_s;  // when each STATE frame's last byte reaches the driver
   double line_free_s = 0.0;
   void write(const std::uint8_t* data, std::size_t n, double t_send_s) override {
@@ -42,6 +42,8 @@ struct StateFrames : shim::ByteSink, shim::EventSink {
     if (n > 2 && data[0] == 0x2A && data[2] == shim::Scrtv4Twin::kCmdState) arrivals_s.push_back(line_free_s);
   }
   void event(double, const std::string&, const std::string&, const std::string&) override {}
+  void set_setpoints(const shim::SetpointChange& change, double) override { shim::apply(change, *setpoints); }
+  sim::ActuatorSetpoints* setpoints = nullptr;  // the fins the servo MCU commands
 };
 
 struct RollRun {
@@ -87,6 +89,8 @@ RollRun fly_straight(sim::FinLiftModel model, double speed_m_s, double total_rol
   sim::ActuatorSetpoints setpoints;
   setpoints.fin_angles_rad.assign(4, 0.0);
   setpoints.propeller_rpm = rpm_for_speed(vehicle, speed_m_s);
+  line.setpoints = &setpoints;
+  scrt.set_setpoint_output(&line);
   std::vector<std::uint8_t> queued;  // SERVO_SET frames waiting for the next STATE frame
 
   const double dt = c.step_s;

@@ -31,9 +31,9 @@ struct Line {
   std::string text;
 };
 
-class Recorder : public shim::DecodedSink, public shim::ByteSink, public shim::EventSink {
+class Recorder : public shim::DecodedSink, public shim::TwinOutput, public shim::EventSink {
  public:
-  using shim::ByteSink::write;
+  using shim::TwinOutput::write;
   void decoded(double t_s, bool from_driver, std::string_view text) override {
     lines.push_back({t_s, from_driver, std::string(text)});
   }

@@ -44,9 +44,9 @@ struct Written {
   Bytes bytes;
 };
 
-class ByteRecorder : public shim::ByteSink, public shim::EventSink {
+class ByteRecorder : public shim::TwinOutput, public shim::EventSink {
  public:
-  using shim::ByteSink::write;
+  using shim::TwinOutput::write;
   void write(const std::uint8_t* data, std::size_t n, double t_send_s) override {
     writes.push_back({t_send_s, Bytes(data, data + n)});
   }

@@ -62,9 +62,9 @@ struct Written {
   Bytes bytes;
 };
 
-class RecordingByteSink : public shim::ByteSink, public shim::EventSink {
+class RecordingByteSink : public shim::TwinOutput, public shim::EventSink {
  public:
-  using shim::ByteSink::write;
+  using shim::TwinOutput::write;
   void write(const std::uint8_t* data, std::size_t n, double t_send_s) override {
     writes.push_back({t_send_s, Bytes(data, data + n)});
   }
@@ -81,8 +81,13 @@ class RecordingByteSink : public shim::ByteSink, public shim::EventSink {
     for (std::size_t i = mark; i < writes.size(); ++i) out.insert(out.end(), writes[i].bytes.begin(), writes[i].bytes.end());
     return out;
   }
+  // The twin's set-point changes land here (the bench's world), as the bridge applies them.
+  void set_setpoints(const shim::SetpointChange& change, double) override {
+    if (setpoints != nullptr) shim::apply(change, *setpoints);
+  }
   std::vector<Written> writes;
   std::vector<std::string> events;
+  sim::ActuatorSetpoints* setpoints = nullptr;
 };
 
 // A vehicle at 5 m depth, at rest, four fins centred.
@@ -146,16 +151,19 @@ class Bench {
   double now() const { return t0_s_ + static_cast<double>(steps_) * dt_s_; }
   double dt() const { return dt_s_; }
   void send(const Bytes& bytes) {
+    connect();
     shim::DeviceWorld w = world.view();
     twin_.receive(bytes.data(), bytes.size(), now(), w);
   }
   void send_each_byte(const Bytes& bytes) {
+    connect();
     for (std::uint8_t b : bytes) {
       shim::DeviceWorld w = world.view();
       twin_.receive(&b, 1, now(), w);
     }
   }
   void step() {
+    connect();
     world.truth.time_s = now();
     shim::DeviceWorld w = world.view();
     twin_.advance(now(), dt_s_, w, sink);
@@ -190,6 +198,10 @@ class Bench {
   RecordingByteSink sink;
 
  private:
+  void connect() {
+    sink.setpoints = &world.setpoints;
+    twin_.set_setpoint_output(&sink);
+  }
   shim::SerialTwin& twin_;
   double t0_s_;
   double dt_s_;

@@ -26,9 +26,9 @@ struct Written {
   std::string text;  // exactly the bytes of one write
 };
 
-class RecordingByteSink : public shim::ByteSink, public shim::EventSink {
+class RecordingByteSink : public shim::TwinOutput, public shim::EventSink {
  public:
-  using shim::ByteSink::write;
+  using shim::TwinOutput::write;
   void write(const std::uint8_t* data, std::size_t n, double t_send_s) override {
     writes.push_back({t_send_s, std::string(data, data + n)});
   }
