@@ -44,6 +44,9 @@ class Clock {
   // microseconds a step; a clock step, its size.
   double resync();
 
+  // Has virtual time t_s come? Real time: its wall instant has passed; fast mode: the
+  // scheduler has moved the clock to it.
+  bool reached(double t_s) const { return realtime_ ? monotonic_now_ns() >= deadline_ns(t_s) : fast_now_s_ >= t_s; }
   // CLOCK_MONOTONIC nanoseconds at which virtual time t_s is due.
   std::int64_t deadline_ns(double t_s) const { return start_ns_ + static_cast<std::int64_t>(t_s / speedup_ * 1e9); }
   // How late now is for virtual time t_s (negative: early).

@@ -106,6 +106,7 @@ class EchoTwin : public shim::SerialTwin {
  public:
   EchoTwin() : shim::SerialTwin("echo", nullptr) {}
   int default_baud() const override { return 115200; }
+  double next_deadline_s() const override { return pending_echo.empty() ? kNoDeadline_s : last_t_s; }
   void receive(const std::uint8_t* data, std::size_t n, double t_s, const shim::DeviceWorld&) override {
     received.insert(received.end(), data, data + n);
     per_step.push_back(n);
