@@ -151,53 +151,63 @@ void HilRunner::run_due(double t_s) {
   for (auto& v : vehicles_) v->run_due(t_s);
 }
 
-// Real time: the timer fired at the earliest deadline. Every step whose end has passed runs
-// (catch-up after a late wake, bounded), then everything else due.
+// The timer fired (real time: the earliest deadline's wall instant came; fast mode: at once,
+// the clock moved to the next step's end). Every step whose end has come runs (a catch-up
+// after a late wake, bounded), then everything else due by the horizon, then the timer again.
 void HilRunner::wake() {
   if (stopping_ || paused_) return;
-  for (auto& v : vehicles_) v->step_timing().begin_wake();
+  const bool paced = clock_.realtime();
+  if (paced)
+    for (auto& v : vehicles_) v->step_timing().begin_wake();
   const std::int64_t wake_start_ns = Clock::monotonic_now_ns();
   int steps_this_wake = 0;
   while (!stopping_ && !paused_ && steps_this_wake < kMaxStepsPerWake &&
          Clock::monotonic_now_ns() - wake_start_ns < static_cast<std::int64_t>(kMaxWakeWork_s * 1e9)) {
+    if (!clock_.reached(next_step_end_s())) break;
+    ++steps_this_wake;
     const std::int64_t deadline_ns = clock_.deadline_ns(next_step_end_s());
     const std::int64_t start_ns = Clock::monotonic_now_ns();
-    if (start_ns < deadline_ns) break;
-    ++steps_this_wake;
-    max_lateness_s_ = std::max(max_lateness_s_, static_cast<double>(start_ns - deadline_ns) * 1e-9);
-    note_lateness(static_cast<double>(start_ns - deadline_ns) * 1e-9);
+    if (paced) {
+      max_lateness_s_ = std::max(max_lateness_s_, static_cast<double>(start_ns - deadline_ns) * 1e-9);
+      note_lateness(static_cast<double>(start_ns - deadline_ns) * 1e-9);
+    }
     // (No io_.poll() here: Asio forbids polling from inside run(); input arriving during a
     // catch-up is taken by its handler right after, at its arrival time.)
     step();
     const std::int64_t end_ns = Clock::monotonic_now_ns();
-    for (auto& v : vehicles_) v->step_timing().record_step(deadline_ns, start_ns, end_ns);
+    for (auto& v : vehicles_) {
+      if (paced) {
+        v->step_timing().record_step(deadline_ns, start_ns, end_ns);
+      } else {
+        v->step_timing().record_unpaced_step(end_ns - start_ns);
+      }
+    }
   }
-  for (auto& v : vehicles_) v->step_timing().end_wake();
-  run_due(clock_.now_s());
-  housekeeping();
-  if (!stopping_ && !paused_) timer_.arm(earliest_deadline_s());
+  if (paced)
+    for (auto& v : vehicles_) v->step_timing().end_wake();
+  // Real time: what is due now. Fast mode: nothing can arrive before the next step (input
+  // from outside is taken between wakes), so everything due by then leaves now, stamped
+  // with its own virtual time.
+  run_due(paced ? clock_.now_s() : now_s() + step_s());
+  if (paced || steps_done_ % 100 == 0) housekeeping();
+  arm_next_wake();
 }
 
-// Fast mode: the same steps and runtimes, popped without waiting. Output due before the next
-// step goes out right after a step, stamped with its nominal virtual time; input from
-// outside (control socket, a process on the links) is polled once a step.
-void HilRunner::run_fast() {
-  while (!stopping_) {
-    io_.poll();
-    if (paused_) {
-      io_.run_one_for(std::chrono::milliseconds(100));  // only the control socket and signals
-      io_.restart();
-      continue;
-    }
-    const std::int64_t compute_start_ns = Clock::monotonic_now_ns();
-    clock_.advance_to(next_step_end_s());
-    step();
-    const std::int64_t took_ns = Clock::monotonic_now_ns() - compute_start_ns;
-    for (auto& v : vehicles_) v->step_timing().record_unpaced_step(took_ns);
-    // Everything due before the next step, at its nominal time (the logs' stamps).
-    run_due(now_s() + step_s());
-    if (steps_done_ % 100 == 0) housekeeping();
+// The pacer: real time sleeps to the earliest deadline; fast mode does not sleep, the clock
+// jumps to the next step's end (after the handlers that are ready: control, links, signals).
+void HilRunner::arm_next_wake() {
+  if (stopping_ || paused_) return;
+  if (clock_.realtime()) {
+    timer_.arm(earliest_deadline_s());
+    return;
   }
+  if (fast_wake_posted_) return;
+  fast_wake_posted_ = true;
+  boost::asio::post(io_, [this] {
+    fast_wake_posted_ = false;
+    clock_.advance_to(next_step_end_s());
+    wake();
+  });
 }
 
 void HilRunner::flush_logs(bool run_over) {
@@ -290,12 +300,8 @@ int HilRunner::run() {
   // The twins' first frames (heartbeats at power-on) before the first step.
   for (auto& v : vehicles_) v->power_on(step_s());
   run_due(0.0);
-  if (options_.realtime) {
-    timer_.arm(earliest_deadline_s());
-    io_.run();
-  } else {
-    run_fast();
-  }
+  arm_next_wake();
+  io_.run();
   running_ = false;
   clock_step_watch_.stop();
   flush_logs(true);

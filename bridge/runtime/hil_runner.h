@@ -1,9 +1,5 @@
-// The daemon's loop: one thread, one Asio io_context, one timeline, one world. A scheduler
-// over the vehicles' bus runtimes (each CAN bus, each serial port): input is handled by the
-// runtimes when it arrives; the loop's one timer is armed to the earliest deadline (the next
-// physics step, a frame's or a byte block's departure, held input), in real time paced by the
-// Clock, in fast mode popped without waiting. Every vehicle is a body of one ODE world
-// (contacts between them), and their modems hear each other (pings between vehicles).
+// The daemon's loop: one thread, one Asio io_context, one timer, one timeline, one world. The
+// picture of who wakes when is above the class.
 #pragma once
 
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
@@ -50,6 +46,33 @@ struct RunOptions {
   std::shared_ptr<ReplaySchedule> replay;
 };
 
+// A scheduler over the vehicles' bus runtimes (each CAN bus, each serial port); every vehicle
+// is a body of one ODE world (contacts between them), and their modems hear each other.
+//
+// Who wakes when (virtual time to the right; one step of the physics is dt_s, 10 ms):
+//
+//        t_k                        t_k+1                      t_k+2
+//   ──────┼───────────────────────────┼──────────────────────────┼──────► virtual time
+//  step   █ physics [t_k-1, t_k]:      █                          █
+//         │ set-points from their      │                          │
+//         │ arrival times inside it    │                          │
+//  twins  ◆ truth of t_k published: each twin whose next_deadline_s() falls before t_k+1
+//         │ runs its timers now (periodic frames, watchdogs, epochs): a frame due in
+//         │ [t_k, t_k+1) is filled from the truth of t_k and queued at its own time
+//  wire       ○    ○  ○        ○   ○     ○ the TimedQueues and the UART pacers send
+//             │                           each output at its time (faults on the way)
+//  input         ▼ a frame / bytes arrive (the link's handler, at once): ingress faults,
+//                │ twin.receive(t_a) with the truth of t_k; its reply queued at t_a + the
+//                │ device's latency; its set-point change holds from t_a (inside step k+1)
+//  pacer  real time: the one timer sleeps to the earliest deadline (a step's end, a
+//         departure, held input) and is re-armed after every wake and every input;
+//         fast mode: the same wake, never sleeping: the clock jumps to the next step's
+//         end, and everything due before the step after it leaves at once (input from
+//         outside is taken between wakes).
+//
+// A wake: every step whose end has come (a catch-up after a late wake is bounded, so
+// signals, links and control get their turn), then everything due by the horizon (real
+// time: now; fast mode: the next step's end), then the timer again.
 class HilRunner : public ControlHandler {
  public:
   HilRunner(WorldConfig world, RunOptions options);
@@ -77,7 +100,7 @@ class HilRunner : public ControlHandler {
   void step();
   void after_physics(const std::vector<sim::WorldContact>& contacts, double t_s);
   void wake();
-  void run_fast();
+  void arm_next_wake();  // the pacer
   void run_due(double t_s);
   void flush_logs(bool run_over = false);
   void housekeeping();  // log flushes, write-failure reports, the status line
@@ -144,6 +167,7 @@ class HilRunner : public ControlHandler {
   std::size_t reported_dropping_logs_ = 0;
   bool running_ = false;
   bool paused_ = false;
+  bool fast_wake_posted_ = false;  // fast mode: the next wake is queued on io_ already
   bool stopping_ = false;
   int exit_code_ = 0;
 };

@@ -129,13 +129,13 @@ void HilRunner::set_paused(bool paused) {
   if (paused == paused_) return;
   paused_ = paused;
   event_all(now_s(), paused ? "paused" : "resumed", "");
-  if (!options_.realtime) return;
   if (paused) {
+    if (!options_.realtime) return;  // fast mode: the next wake sees paused_ and waits for resume
     clock_.pause();
     timer_.cancel();
   } else {
-    clock_.resume();
-    timer_.arm(earliest_deadline_s());
+    if (options_.realtime) clock_.resume();
+    arm_next_wake();
   }
 }
 
