@@ -323,7 +323,7 @@ void CanBusRuntime::flush_outgoing() {
   for (std::size_t i = 0; i < outgoing_.size(); ++i) {
     const TimedFrame& f = outgoing_[i];
     const double frame_stamp_s = clock.realtime() ? stamp_s : kFastModeEpoch_s + f.t_s;
-    // issue 6 (timing): actual send (wall, as virtual time) against the frame's nominal time.
+    // Actual send (wall, as virtual time) against the frame's nominal time.
     context_.timing.record_frame_send(clock.realtime() ? now_s - f.t_s : 0.0);
     if (outgoing_sent_[i] == SocketCanLink::kSent) {
       ++bus_.tx_frames;

@@ -201,7 +201,7 @@ bool SerialPortRuntime::run_due(double t_s) {
     did = true;
   }
   if (const double due_s = pacer_.next_write_s(kWriteChunkBytes); due_s <= t_s) {
-    // issue 6 (timing): in real time t_s is the wall's virtual time now; fast mode writes
+    // In real time t_s is the wall's virtual time now; fast mode writes
     // every byte at its nominal departure.
     context_.timing.record_serial_send(context_.clock.realtime() ? context_.clock.now_s() - due_s : 0.0);
     send_due(t_s);

@@ -45,7 +45,9 @@ class SerialTwin : public DeviceTwin {
 
   // Bytes from the on-board driver at virtual time t_s (the step they take effect in).
   virtual void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) = 0;
-  // After the physics reached t_s: emit everything due in [t_s, t_s + dt_s).
+  // The physics published the truth of t_s and next_deadline_s() falls before t_s + dt_s:
+  // the twin's timers run and what is due in [t_s, t_s + dt_s) goes out (called when nothing
+  // is due, it does nothing).
   virtual void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) = 0;
   // Output the device has already decided on (replies after their latency, queued lines)
   // that is due before t_end_s, without running its own timers: the bridge calls it right
