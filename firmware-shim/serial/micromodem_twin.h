@@ -224,7 +224,7 @@ class MicroModemTwin : public SerialTwin, public AcousticNode {
   bool announced_boot_ = false;
   double next_heartbeat_s_ = 0.0;
   double channel_free_s_ = 0.0;
-  TimedQueue<std::string> outbox_;  // sentence bodies, between '$' and '*' 
+  TimedQueue<std::string> outbox_;  // sentence bodies, between '$' and '*'
   std::vector<NarrowBandPing> nb_pings_;
   std::vector<ModemPing> modem_pings_;
   std::vector<PeerPing> peer_pings_;
