@@ -66,9 +66,9 @@ struct Written {
   std::string text;
 };
 
-class RecordingSink : public shim::ByteSink, public shim::EventSink {
+class RecordingSink : public shim::TwinOutput, public shim::EventSink {
  public:
-  using shim::ByteSink::write;
+  using shim::TwinOutput::write;
   void write(const std::uint8_t* data, std::size_t n, double t_send_s) override {
     writes.push_back({t_send_s, Bytes(data, data + n), std::string(data, data + n)});
   }
@@ -107,9 +107,14 @@ class RecordingSink : public shim::ByteSink, public shim::EventSink {
     return n;
   }
   void clear() { writes.clear(); }
+  // The twin's set-point changes land here (the bench's world), as the bridge applies them.
+  void set_setpoints(const shim::SetpointChange& change, double) override {
+    if (setpoints != nullptr) shim::apply(change, *setpoints);
+  }
 
   std::vector<Written> writes;
   std::vector<std::string> events;
+  sim::ActuatorSetpoints* setpoints = nullptr;
 };
 
 // The world a twin sees: the vehicle at rest at position_ned_m, four fins centred.
@@ -160,7 +165,13 @@ inline void send_bytewise(shim::SerialTwin& twin, SerialWorld& world, const std:
 inline long steps_between(double t_from_s, double t_to_s, double dt_s) {
   return std::max(0L, static_cast<long>(std::ceil((t_to_s - t_from_s) / dt_s - 1e-6)));
 }
+// The twin's set-point changes go to the world's set-points through the sink.
+inline void connect(shim::SerialTwin& twin, SerialWorld& world, RecordingSink& sink) {
+  sink.setpoints = &world.setpoints;
+  twin.set_setpoint_output(&sink);
+}
 inline void step(shim::SerialTwin& twin, SerialWorld& world, RecordingSink& sink, double t_s, double dt_s) {
+  connect(twin, world, sink);
   world.truth.time_s = t_s;
   shim::DeviceWorld w = world.view();
   twin.advance(t_s, dt_s, w, sink);
@@ -175,6 +186,7 @@ inline void run(shim::SerialTwin& twin, SerialWorld& world, RecordingSink& sink,
 inline std::vector<Written> exchange_writes(shim::SerialTwin& twin, SerialWorld& world, RecordingSink& sink,
                                             const Bytes& request, double t_s, double window_s = 0.05) {
   sink.clear();
+  connect(twin, world, sink);
   send(twin, world, request, t_s);
   run(twin, world, sink, t_s, t_s + window_s);
   return sink.writes;
@@ -192,8 +204,14 @@ class Bench {
       : world(std::move(initial_world)), twin_(twin), t0_s_(t0_s), dt_s_(dt_s) {}
   double now() const { return t0_s_ + static_cast<double>(steps_) * dt_s_; }
   double dt() const { return dt_s_; }
-  void send(const Bytes& bytes) { test::send(twin_, world, bytes, now()); }
-  void send_each_byte(const Bytes& bytes) { send_bytewise(twin_, world, bytes, now()); }
+  void send(const Bytes& bytes) {
+    connect(twin_, world, sink);
+    test::send(twin_, world, bytes, now());
+  }
+  void send_each_byte(const Bytes& bytes) {
+    connect(twin_, world, sink);
+    send_bytewise(twin_, world, bytes, now());
+  }
   void step() {
     test::step(twin_, world, sink, now(), dt_s_);
     ++steps_;
