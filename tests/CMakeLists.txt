@@ -39,13 +39,13 @@ lauv_test(bridge_config_tests bridge/simulation_config_test.cpp bridge/geomagnet
   bridge/serial_link_test.cpp bridge/tcp_serial_link_test.cpp bridge/serial_bounds_test.cpp bridge/event_rate_limiter_test.cpp bridge/log_text_test.cpp
   bridge/can_interface_info_test.cpp bridge/world_config_test.cpp bridge/can_controller_state_test.cpp)
 target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
-# issue 14: the restbus replay's schedule (times, node filter, loop, malformed input).
+# The restbus replay's schedule (times, node filter, loop, malformed input).
 lauv_test(replay_schedule_tests bridge/replay_schedule_test.cpp)
 target_link_libraries(replay_schedule_tests PRIVATE lauv_bridge_runtime lauv_bridge_analysis)
 # The device registry: one entry per twin, ids, short names, seeds, config paths.
 lauv_test(device_registry_tests bridge/device_registry_test.cpp)
 target_link_libraries(device_registry_tests PRIVATE lauv_bridge_runtime)
-# issue 10: the run logs' writer thread, its byte cap and can.log's time order.
+# The run logs' writer thread, its byte cap and can.log's time order.
 lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp bridge/pcapng_writer_test.cpp)
 target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime lauv_bridge_analysis lauv_version)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
@@ -108,7 +108,7 @@ add_dependencies(e2e_mission_tests lauv-hil lauv-onboard-demo)
 add_test(NAME e2e_mission COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_mission_tests>)
 set_tests_properties(e2e_mission PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml)
 
-# issue 14: restbus replay: a demo mission recorded, then flown again with its MCU frames replayed.
+# Restbus replay: a demo mission recorded, then flown again with its MCU frames replayed.
 add_executable(e2e_replay_tests e2e/replay_e2e_test.cpp)
 target_link_libraries(e2e_replay_tests PRIVATE lauv_test_support)
 add_dependencies(e2e_replay_tests lauv-hil lauv-onboard-demo)
@@ -149,17 +149,17 @@ target_link_libraries(e2e_jitter_tests PRIVATE lauv_test_support)
 add_dependencies(e2e_jitter_tests lauv-hil)
 add_test(NAME e2e_jitter COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_jitter_tests>)
 set_tests_properties(e2e_jitter PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
-# issue 10: a real run's can.log (time order, T/R flags) read back by log2asc, python-can and lauv-hil jitter.
+# A real run's can.log (time order, T/R flags) read back by log2asc, python-can and lauv-hil jitter.
 add_test(NAME e2e_can_log_readers COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_log_readers.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
   ${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc)
 set_tests_properties(e2e_can_log_readers PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
-# issue 14: run --pcap read by tshark (the frames of can.log, both clocks) and by lauv-hil jitter.
+# Run --pcap read by tshark (the frames of can.log, both clocks) and by lauv-hil jitter.
 add_test(NAME e2e_pcap_readers COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/pcap_readers.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
   ${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc)
 set_tests_properties(e2e_pcap_readers PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
-# issue 14: ENOBUFS on CAN sends (made by an LD_PRELOAD of sendmmsg: vcan never refuses): the
+# ENOBUFS on CAN sends (made by an LD_PRELOAD of sendmmsg: vcan never refuses): the
 # retry queue sends every frame in order, and beyond its bound drops and reports.
 add_library(lauv_sendmmsg_enobufs MODULE support/sendmmsg_enobufs_preload.cpp)
 target_link_libraries(lauv_sendmmsg_enobufs PRIVATE ${CMAKE_DL_LIBS})
@@ -168,16 +168,16 @@ add_test(NAME e2e_can_enobufs COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i v
   $<TARGET_FILE:lauv_sendmmsg_enobufs>)
 set_tests_properties(e2e_can_enobufs PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
 add_dependencies(lauv_sendmmsg_enobufs lauv-hil)
-# issue 14: replay under ENOBUFS: a recorded frame counts as replayed only once it is on the bus.
+# Replay under ENOBUFS: a recorded frame counts as replayed only once it is on the bus.
 add_test(NAME e2e_replay_enobufs COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/replay_enobufs.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
   $<TARGET_FILE:lauv_sendmmsg_enobufs>)
 set_tests_properties(e2e_replay_enobufs PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
-# issue 14: replay --speedup 4 --rt: the recorded frames in a quarter of the wall time.
+# Replay --speedup 4 --rt: the recorded frames in a quarter of the wall time.
 add_test(NAME e2e_replay_pacing COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/replay_pacing.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
 set_tests_properties(e2e_replay_pacing PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
-# issue 14: the CAN controller's state from error frames put on vcan0 (events, status, summary).
+# The CAN controller's state from error frames put on vcan0 (events, status, summary).
 add_test(NAME e2e_can_controller_state COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_controller_state.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
 set_tests_properties(e2e_can_controller_state PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
@@ -229,7 +229,7 @@ add_dependencies(e2e_serial_fault_tests lauv-hil)
 lauv_test(e2e_inputs_tests e2e/inputs_e2e_test.cpp)
 add_dependencies(e2e_inputs_tests lauv-hil)
 
-# The bridge measures itself (issue 6): tests/timing/.
+# The bridge measures itself: tests/timing/.
 add_subdirectory(timing)
 
 # Floods and clients that stop reading on the serial lines, end to end in real time.
@@ -243,7 +243,7 @@ add_dependencies(e2e_can_flood_tests lauv-hil)
 add_test(NAME e2e_can_flood COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_can_flood_tests>)
 set_tests_properties(e2e_can_flood PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
 
-# Input on arrival (issue 10): a poll's reply at arrival + latency, a command acting from
+# Input on arrival: a poll's reply at arrival + latency, a command acting from
 # its arrival time; the daemon in real time on ptys, this process as the driver.
 # Peers outside the daemon (TCP clients of a serial line, a --pcap FIFO's reader) end only
 # themselves: the TCP cases on the host, the FIFO's (CAN frames) on vcan0.
