@@ -86,6 +86,7 @@ add_library(lauv_bridge_runtime STATIC
   runtime/can_bus_runtime.cpp
   runtime/run_report.cpp
   runtime/runner_control.cpp
+  runtime/run_lifecycle.cpp
   runtime/serial_port_runtime.cpp
   runtime/event_rate_limiter.cpp
   runtime/serial_devices.cpp

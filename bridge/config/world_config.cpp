@@ -7,7 +7,7 @@
 
 #include "config/config_error.h"
 #include "config/param_schema.h"
-#include "micromodem_twin.h"  // MicroModemParams: a vehicle's modem address
+#include "devices/device_registry.h"
 
 namespace lauv::bridge {
 
@@ -64,7 +64,7 @@ void check_shared_environment(const WorldConfig& w, const std::string& file, con
 // Two vehicles on one wire would answer each other's frames or share a pty.
 void check_wiring(const WorldConfig& w, const std::string& file, const std::vector<int>& lines) {
   std::map<std::string, std::string> can_owner, tty_owner;
-  std::map<long, std::string> modem_owner;
+  std::map<long, std::string> acoustic_owner;
   for (std::size_t i = 0; i < w.vehicles.size(); ++i) {
     const auto& v = w.vehicles[i];
     const bool on_can = wires_can(v.config.devices_on);
@@ -81,13 +81,15 @@ void check_wiring(const WorldConfig& w, const std::string& file, const std::vect
       if (!fresh)
         throw ConfigError(file, lines[i], "serial.tty_dir",
                           fmt::format("vehicles '{}' and '{}' both put their ptys in {}", it->second, v.name, v.config.serial.tty_dir));
-      if (v.config.devices.link("serial/umodem").enabled) {
-        const long address = std::lround(v.config.devices.params<shim::MicroModemParams>("serial/umodem").address);
-        auto [m, fresh_address] = modem_owner.emplace(address, v.name);
+      // Each acoustic node's address names one vehicle.
+      for (const auto& e : device_registry()) {
+        if (e.build.acoustic_address == nullptr || !v.config.devices[e.device].link.enabled) continue;
+        const long address = e.build.acoustic_address(v.config.devices[e.device].params);
+        auto [m, fresh_address] = acoustic_owner.emplace(address, v.name);
         if (!fresh_address)
-          throw ConfigError(file, lines[i], "serial.devices.umodem.address",
-                            fmt::format("vehicles '{}' and '{}' both have modem address {}: a ping could not say which", m->second,
-                                        v.name, address));
+          throw ConfigError(file, lines[i], e.config_path + ".address",
+                            fmt::format("vehicles '{}' and '{}' both have {} address {}: a ping could not say which", m->second,
+                                        v.name, e.key, address));
       }
     }
   }

@@ -43,6 +43,8 @@ struct DeviceRowBuilders {
                                               std::uint64_t seed, shim::EventSink* events) = nullptr;
   std::unique_ptr<shim::SerialTwin> (*serial)(const std::any& params, const BridgeConfig& config, std::uint64_t seed,
                                               shim::EventSink* events) = nullptr;
+  // A device other vehicles address acoustically (a modem): its address (nullptr: none).
+  long (*acoustic_address)(const std::any& params) = nullptr;
 };
 
 struct DeviceEntry {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <any>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -101,6 +102,13 @@ DeviceEntry serial_row(std::string key, std::string description, std::string twi
 // The same row with another default for the config's `baud` than the device's own.
 inline DeviceEntry with_config_baud(DeviceEntry e, int baud) {
   e.config_baud = baud;
+  return e;
+}
+
+// The same row for a device that pings address by its `address` (no two vehicles may share one).
+template <class Params>
+DeviceEntry with_acoustic_address(DeviceEntry e) {
+  e.build.acoustic_address = [](const std::any& params) { return std::lround(std::any_cast<const Params&>(params).address); };
   return e;
 }
 

@@ -35,7 +35,8 @@ std::vector<DeviceEntry> device_table() {
       serial_row<KellerTwin, KellerParams, depth_model, environment>("keller", "Keller depth sensor", "keller", "keller", 9600),
       serial_row<Microstrain3dmGx3Twin, Microstrain3dmGx3Params, ahrs_model, environment>("ahrs", "MicroStrain 3DM-GX3 AHRS",
                                                                                          "ahrs", "gx3", 115200, {"gx3"}),
-      serial_row<MicroModemTwin, MicroModemParams>("umodem", "WHOI Micro-Modem (LBL)", "micromodem", "umodem", 19200, {"micromodem"}),
+      with_acoustic_address<MicroModemParams>(
+          serial_row<MicroModemTwin, MicroModemParams>("umodem", "WHOI Micro-Modem (LBL)", "micromodem", "umodem", 19200, {"micromodem"})),
       // 19200 as the spec's twin (nmea-gps.md); the config's default link runs at 57600 (gps-lc2m.ini).
       with_config_baud(serial_row<NmeaGpsTwin, NmeaGpsParams, gps_model, environment>("gps", "u-blox NMEA GPS", "gps", "gps-serial", 19200),
                        57600),

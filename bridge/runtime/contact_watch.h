@@ -3,10 +3,13 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <set>
 #include <utility>
 #include <vector>
 
+#include "logging/world_logs.h"
+#include "runtime/vehicle_runner.h"
 #include "world_simulation.h"
 
 namespace lauv::bridge {
@@ -15,6 +18,10 @@ class ContactWatch {
  public:
   // The contacts of the step just done that started in it.
   std::vector<sim::WorldContact> started(const std::vector<sim::WorldContact>& contacts);
+  // The same, each started contact as an event of both vehicles (body indices are the
+  // vehicles' order) and a line of world-events.jsonl (world_logs: null in a world of one).
+  void report(const std::vector<sim::WorldContact>& contacts, double t_s, const std::vector<std::unique_ptr<VehicleRunner>>& vehicles,
+              WorldLogs* world_logs);
   std::uint64_t contacts_started() const { return contacts_started_; }
 
  private:

@@ -128,7 +128,7 @@ class PtyOpenWatch {
 class PtyLink : public SerialLink {
  public:
   PtyLink(boost::asio::io_context& io, std::string symlink_path, int baud)
-      : io_(io), symlink_(std::move(symlink_path)), baud_(baud), master_(io) {}
+      : symlink_(std::move(symlink_path)), baud_(baud), master_(io) {}
   ~PtyLink() override {
     PtyOpenWatch::instance().remove(watch_);
     // Only our own symlink: one another run made there since stays.
@@ -260,7 +260,6 @@ class PtyLink : public SerialLink {
   // waiting for the loop to get to them.
   void drain_notify_now() { PtyOpenWatch::instance().drain(); }
 
-  boost::asio::io_context& io_;
   std::string symlink_;
   int baud_;
   boost::asio::posix::stream_descriptor master_;

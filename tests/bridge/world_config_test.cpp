@@ -112,6 +112,16 @@ TEST(WorldConfig, ErrorsNameTheFileLineAndKey) {
                                              "\n    can: {interface: vcan1}\n    simulation: {step_s: 0.005}\n"))
                 .find("one world has one step"),
             std::string::npos);
+  // Two modems with one address: a ping could not say which vehicle it is for.
+  const std::string serial = test::source_path("config/lauv-serial.yaml");
+  const auto modem = [&](const std::string& name, int address) {
+    return "  - name: " + name + "\n    extends: " + serial + "\n    serial: {tty_dir: /tmp/lauv-world-config-" + name +
+           ", devices: {umodem: {address: " + std::to_string(address) + "}}}\n";
+  };
+  EXPECT_EQ(load_error(world_file("modems", "vehicles:\n" + modem("a", 3) + modem("b", 4))), "");
+  EXPECT_NE(load_error(world_file("modem", "vehicles:\n" + modem("a", 3) + modem("b", 3)))
+                .find("modem.yaml:5: 'serial.devices.umodem.address': vehicles 'a' and 'b' both have umodem address 3"),
+            std::string::npos);
   EXPECT_NE(load_error(world_file("missing", "vehicles:\n  - name: a\n    extends: no-such.yaml\n")).find("no such file"), std::string::npos);
 }
 
