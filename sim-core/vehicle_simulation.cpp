@@ -83,17 +83,6 @@ void VehicleSimulation::reset(const InitialCondition& initial) {
   read_state_from_body();
 }
 
-void VehicleSimulation::set_leak(double added_weight_N, const Vector3& position_from_cb_m) {
-  leak_weight_N_ = added_weight_N;
-  leak_position_m_ = position_from_cb_m;
-}
-
-void VehicleSimulation::set_current_ned(const Vector3& current_m_s) {
-  // Keep the motion over ground continuous; only the water moves differently from now on.
-  current_ned_m_s_ = current_m_s;
-  read_state_from_body();
-}
-
 void VehicleSimulation::read_state_from_body() {
   CgMotion cg{body_->position(), body_->linear_velocity(), body_->angular_velocity()};
   state_.body_to_earth = body_->rotation();
@@ -105,25 +94,40 @@ void VehicleSimulation::read_state_from_body() {
 const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& setpoints) { return step(setpoints, {}); }
 
 const VehicleState& VehicleSimulation::step(const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes) {
+  StepInputs inputs;
+  inputs.at_start = at_start;
+  inputs.changes = changes;
+  inputs.current_ned_m_s = current_ned_m_s_;
+  return step(inputs);
+}
+
+const VehicleState& VehicleSimulation::step(const StepInputs& inputs) {
   if (!own_world_) throw std::logic_error("a vehicle of a shared world steps with its world (begin_step, the world, end_step)");
-  begin_step(at_start, changes);
+  begin_step(inputs);
   own_world_->step(step_s_);
   return end_step(*own_world_);
 }
 
-void VehicleSimulation::begin_step(const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes) {
+void VehicleSimulation::begin_step(const StepInputs& inputs) {
+  if (inputs.current_ned_m_s != current_ned_m_s_) {
+    // Keep the motion over ground continuous; only the water moves differently from now on.
+    current_ned_m_s_ = inputs.current_ned_m_s;
+    read_state_from_body();
+  }
+  const ActuatorFaults& actuator_faults = inputs.actuator_faults;
+  const ActuatorSetpoints& at_start = inputs.at_start;
   const double t0 = state_.time_s, t_end = static_cast<double>(step_count_ + 1) * step_s_;
   const ActuatorSetpoints* in_force = &at_start;
   double t_from = t0;
-  for (const auto& change : changes) {
+  for (const auto& change : inputs.changes) {
     if (!(change.t_s < t_end)) throw std::invalid_argument(fmt::format("a set-point change at {} s is not in the step [{}, {}) s", change.t_s, t0, t_end));
     const double t_change = std::max(change.t_s, t_from);
-    if (t_change > t_from) actuator_dynamics_.advance(*in_force, t_change - t_from, actuators_, actuator_faults_);
+    if (t_change > t_from) actuator_dynamics_.advance(*in_force, t_change - t_from, actuators_, actuator_faults);
     in_force = &change.setpoints;
     t_from = t_change;
   }
   // (The whole step when nothing changed inside it: exactly the step, not t_end - t0.)
-  actuator_dynamics_.advance(*in_force, t_from == t0 ? step_s_ : t_end - t_from, actuators_, actuator_faults_);
+  actuator_dynamics_.advance(*in_force, t_from == t0 ? step_s_ : t_end - t_from, actuators_, actuator_faults);
   const ActuatorSetpoints& setpoints = *in_force;
 
   ModelInputs in;
@@ -133,12 +137,12 @@ void VehicleSimulation::begin_step(const ActuatorSetpoints& at_start, std::span<
   in.fin_angles_rad = actuators_.fin_angles_rad;
   in.thrust_N = setpoints.thrust_N ? *setpoints.thrust_N
                                     : propeller_thrust_N(model_.params().propeller, actuators_.propeller_rpm);
-  in.thrust_N *= actuator_faults_.thrust_fraction;
-  if (leak_weight_N_ != 0.0) {
+  in.thrust_N *= actuator_faults.thrust_fraction;
+  if (inputs.leak_weight_N != 0.0) {
     // Weight acts down in NED, at the leak's point of the hull.
-    const Vector3 force_body = state_.body_to_earth.transpose() * Vector3(0.0, 0.0, leak_weight_N_);
+    const Vector3 force_body = state_.body_to_earth.transpose() * Vector3(0.0, 0.0, inputs.leak_weight_N);
     in.external_tau.head<3>() = force_body;
-    in.external_tau.tail<3>() = leak_position_m_.cross(force_body);
+    in.external_tau.tail<3>() = inputs.leak_position_from_cb_m.cross(force_body);
   }
   bool inputs_finite = std::isfinite(in.thrust_N) && in.external_tau.allFinite();
   for (double a : in.fin_angles_rad) inputs_finite = inputs_finite && std::isfinite(a);

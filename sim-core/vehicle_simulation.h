@@ -12,6 +12,7 @@
 #include "actuator_dynamics.h"
 #include "divergence.h"
 #include "rigid_body.h"
+#include "step_inputs.h"
 #include "vehicle_model.h"
 #include "vehicle_state.h"
 
@@ -26,31 +27,27 @@ class VehicleSimulation {
 
   // Throws std::invalid_argument for a non-finite initial condition.
   void reset(const InitialCondition& initial);
-  // Throws DivergedError (step number and state in the message) instead of giving ODE a
-  // non-finite or runaway step; the state is then the last good one.
+  // One step with its inputs (step_inputs.h). Throws DivergedError (step number and state in
+  // the message) instead of giving ODE a non-finite or runaway step; the state is then the
+  // last good one. Set-point changes are applied piecewise (the actuator dynamics integrate
+  // the old set-point up to a change's time), so a command acts from the instant it arrived;
+  // a change at or after the step's end is the caller's error: std::invalid_argument.
+  const VehicleState& step(const StepInputs& inputs);
+  // The same with only set-points: in the water of the step before, healthy, dry (tests,
+  // benchmarks, the on-board models' closed loops).
   const VehicleState& step(const ActuatorSetpoints& setpoints);
-  // The same step with set-points that change inside it: `at_start` holds from the step's
-  // start, each change from its time on (times in [start, start + step), ascending; earlier
-  // ones act from the start, later ones are the caller's error: std::invalid_argument). The
-  // actuator dynamics integrate piecewise, so a command acts from the instant it arrived.
   const VehicleState& step(const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes);
   // The two halves of a step in a shared world: begin_step integrates the actuators, runs
   // the model and hands the force to the body (throws DivergedError as step does); after the
   // world's step, end_step reads the body back. A contact's impulse shows in nu_dot (what
   // the accelerometers feel) for the steps the body touched.
-  void begin_step(const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes);
+  void begin_step(const StepInputs& inputs);
   const VehicleState& end_step(const PhysicsWorld& world);
   int body_index() const;
 
-  // Constant water current in NED (the model's velocities are relative to it).
-  void set_current_ned(const Vector3& current_m_s);
+  // The water current of the last step (the environment's before the first). A new current
+  // keeps the motion over ground continuous; only the water moves differently from then on.
   const Vector3& current_ned() const { return current_ned_m_s_; }
-  // Failures (fault injection): actuators that do not do what they are told, and water in
-  // the hull. The leak adds weight at a point of the hull (not mass or inertia: the water
-  // sloshes with the hull only approximately, and the weight is what dominates).
-  void set_actuator_faults(const ActuatorFaults& faults) { actuator_faults_ = faults; }
-  void set_leak(double added_weight_N, const Vector3& position_from_cb_m);
-  double leak_weight_N() const { return leak_weight_N_; }
 
   const VehicleState& state() const { return state_; }
   const ActuatorState& actuators() const { return actuators_; }
@@ -76,9 +73,6 @@ class VehicleSimulation {
   double step_s_;
   Vector3 r_g_m_;  // CG relative to the CB, body frame
   Vector3 current_ned_m_s_;
-  ActuatorFaults actuator_faults_;
-  double leak_weight_N_ = 0.0;
-  Vector3 leak_position_m_ = Vector3::Zero();
   std::unique_ptr<PhysicsWorld> own_world_;  // alone: a world of one
   std::unique_ptr<RigidBody> body_;
   // What begin_step handed to ODE, for end_step: the body's velocities without a contact.

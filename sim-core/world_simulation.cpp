@@ -16,10 +16,9 @@ int WorldSimulation::add_vehicle(const VehicleParams& params, const EnvironmentP
   return static_cast<int>(vehicles_.size() - 1);
 }
 
-void WorldSimulation::begin_vehicle_step(std::size_t i, const ActuatorSetpoints& at_start,
-                                         std::span<const TimedSetpoints> changes) {
+void WorldSimulation::begin_vehicle_step(std::size_t i, const StepInputs& inputs) {
   if (begun_.at(i)) throw std::logic_error("a vehicle began its step twice");
-  vehicles_[i]->begin_step(at_start, changes);
+  vehicles_[i]->begin_step(inputs);
   begun_[i] = true;
 }
 
@@ -36,7 +35,12 @@ const std::vector<WorldContact>& WorldSimulation::finish_step() {
 
 const std::vector<WorldContact>& WorldSimulation::step(std::span<const ActuatorSetpoints> setpoints) {
   if (setpoints.size() != vehicles_.size()) throw std::invalid_argument("one set of set-points per vehicle");
-  for (std::size_t i = 0; i < vehicles_.size(); ++i) begin_vehicle_step(i, setpoints[i], {});
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    StepInputs inputs;
+    inputs.at_start = setpoints[i];
+    inputs.current_ned_m_s = vehicles_[i]->current_ned();
+    begin_vehicle_step(i, inputs);
+  }
   return finish_step();
 }
 

@@ -27,11 +27,12 @@ class WorldSimulation {
   double step_s() const { return step_s_; }
 
   // Throws DivergedError (naming nothing but the vehicle's step; the caller knows which).
-  void begin_vehicle_step(std::size_t i, const ActuatorSetpoints& at_start, std::span<const TimedSetpoints> changes);
+  void begin_vehicle_step(std::size_t i, const StepInputs& inputs);
   // Every vehicle must have begun (std::logic_error otherwise). Returns this step's contacts
   // (body indices are vehicle indices).
   const std::vector<WorldContact>& finish_step();
-  // The whole step with constant set-points per vehicle (tests, benchmarks).
+  // The whole step with constant set-points per vehicle, each in its water of the step before,
+  // healthy and dry (tests, benchmarks).
   const std::vector<WorldContact>& step(std::span<const ActuatorSetpoints> setpoints);
 
  private:

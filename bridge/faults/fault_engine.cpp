@@ -123,7 +123,8 @@ void FaultEngine::notify(const std::string& event, double t_s) {
   if (events_seen_s_.count(event) == 0) events_seen_s_[event] = t_s;
 }
 
-void FaultEngine::update(double t_s, double wall_s, const sim::VehicleState& truth, sim::VehicleSimulation& simulation) {
+const PhysicsFaultInputs& FaultEngine::update(double t_s, double wall_s, const sim::VehicleState& truth,
+                                              const sim::VehicleSimulation& simulation) {
   t_now_s_ = t_s;
   wall_now_s_ = wall_s;
   FaultPhysicsPort physics(simulation);
@@ -158,7 +159,8 @@ void FaultEngine::update(double t_s, double wall_s, const sim::VehicleState& tru
     }
     activate(e, t_s, truth, physics);
   }
-  apply_physics(t_s, physics);
+  add_up_physics(t_s);
+  return physics_inputs_;
 }
 
 void FaultEngine::activate(Entry& e, double t_s, const sim::VehicleState& truth, FaultPhysicsPort& physics) {
@@ -197,16 +199,13 @@ void FaultEngine::finish_or_rearm(Entry& e, double t_s) {
   if (e.next_try_s <= t_s) e.next_try_s = t_s + 1e-9;
 }
 
-void FaultEngine::apply_physics(double t_s, FaultPhysicsPort& physics) {
-  if (restore_current_) {
-    physics.set_current_ned_m_s(*restore_current_);
-    restore_current_.reset();
-  }
+void FaultEngine::add_up_physics(double t_s) {
   PhysicsFaultInputs inputs;
   inputs.actuators.fins.resize(run_.fin_count);
   for (const auto& e : entries_)
     if (e.state == FaultState::kActive) e.effect->physics(e, inputs, t_s);
-  physics.apply(inputs);
+  inputs.leak_N = std::min(inputs.leak_N, kMaxLeakWeight_N);
+  physics_inputs_ = std::move(inputs);
 }
 
 std::vector<std::pair<std::string, std::optional<int>>> FaultEngine::take_error_reply_changes() {

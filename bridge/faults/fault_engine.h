@@ -87,9 +87,12 @@ class FaultEngine {
   const Entry* find(int id) const;
   std::string describe(const Entry& e) const;
 
-  // Every step, before the twins and the physics: triggers fire and end, physics faults are
-  // applied to the simulation, reboots are queued.
-  void update(double t_s, double wall_s, const sim::VehicleState& truth, sim::VehicleSimulation& simulation);
+  // Every step, before the twins and the physics: triggers fire and end, reboots are queued,
+  // and the physics faults' effect on this step is returned (step_inputs() makes it part of
+  // the step; the simulation is only read, for a fin that sticks where it is).
+  const PhysicsFaultInputs& update(double t_s, double wall_s, const sim::VehicleState& truth,
+                                   const sim::VehicleSimulation& simulation);
+  const PhysicsFaultInputs& physics_inputs() const { return physics_inputs_; }  // of the last update
   std::vector<std::string> take_reboots();  // device names, once each
   // Error-reply modes to switch (device, code; empty code: back to normal), once each.
   std::vector<std::pair<std::string, std::optional<int>>> take_error_reply_changes();
@@ -128,14 +131,13 @@ class FaultEngine {
   void done(Entry& e, double t_s);  // a one-shot fault acted: off, then finished or armed again
   void queue_reboot(const std::string& device) { reboots_.push_back(device); }
   void queue_error_reply(const std::string& device, std::optional<int> code) { error_reply_changes_.emplace_back(device, code); }
-  void restore_current(const sim::Vector3& current) { restore_current_ = current; }  // at the next update
   void release(const FaultedFrame& held) { released_.push_back(held); }           // at the next injection pass
 
  private:
   void activate(Entry& e, double t_s, const sim::VehicleState& truth, FaultPhysicsPort& physics);
   void deactivate(Entry& e, double t_s, const char* why);
   void finish_or_rearm(Entry& e, double t_s);
-  void apply_physics(double t_s, FaultPhysicsPort& physics);
+  void add_up_physics(double t_s);
   std::string can_device_of_node(const std::string& node) const;  // a DBC node's wired CAN device id
   [[noreturn]] void refuse(const FaultSpec& spec, const std::string& why) const;
 
@@ -149,7 +151,7 @@ class FaultEngine {
   std::vector<std::string> reboots_;
   std::vector<std::pair<std::string, std::optional<int>>> error_reply_changes_;
   std::map<std::string, sim::VehicleState> device_views_;
-  std::optional<sim::Vector3> restore_current_;
+  PhysicsFaultInputs physics_inputs_;
   std::vector<FaultedFrame> released_;  // held frames freed when their fault ended
   int next_id_ = 1;
   int active_count_ = 0;

@@ -1,7 +1,5 @@
 #include "fault_physics.h"
 
-#include <algorithm>
-
 #include "vehicle_simulation.h"
 
 namespace lauv::bridge {
@@ -11,13 +9,16 @@ double FaultPhysicsPort::fin_angle_rad(std::size_t fin) const {
   return fin < fins.size() ? fins[fin] : 0.0;
 }
 
-sim::Vector3 FaultPhysicsPort::current_ned_m_s() const { return simulation_.current_ned(); }
-
-void FaultPhysicsPort::set_current_ned_m_s(const sim::Vector3& current) { simulation_.set_current_ned(current); }
-
-void FaultPhysicsPort::apply(const PhysicsFaultInputs& inputs) {
-  simulation_.set_actuator_faults(inputs.actuators);
-  simulation_.set_leak(std::min(inputs.leak_N, kMaxLeakWeight_N), inputs.leak_at_m);
+sim::StepInputs step_inputs(const PhysicsFaultInputs& faults, const sim::Vector3& water_current_ned_m_s,
+                            const sim::ActuatorSetpoints& at_start, std::span<const sim::TimedSetpoints> changes) {
+  sim::StepInputs in;
+  in.at_start = at_start;
+  in.changes = changes;
+  in.current_ned_m_s = faults.current_ned_m_s.value_or(water_current_ned_m_s);
+  in.actuator_faults = faults.actuators;
+  in.leak_weight_N = faults.leak_N;
+  in.leak_position_from_cb_m = faults.leak_at_m;
+  return in;
 }
 
 }  // namespace lauv::bridge

@@ -1,12 +1,16 @@
-// The one place the faults touch the simulation: the physics kinds add up their inputs
-// here, and FaultPhysicsPort hands them to sim-core through its setters (the calls to turn
-// into per-step inputs when the step takes them).
+// Where the faults meet the physics: the physics kinds add up their effect in one step as
+// inputs (PhysicsFaultInputs), which become part of that step's sim::StepInputs; the faults
+// never set anything on the simulation. FaultPhysicsPort is what a kind may read of it (a
+// fin sticks where it is).
 #pragma once
 
 #include <cstddef>
+#include <optional>
+#include <span>
 
 #include "actuator_dynamics.h"
 #include "kinematics.h"
+#include "step_inputs.h"
 
 namespace lauv::sim {
 class VehicleSimulation;
@@ -23,21 +27,23 @@ inline constexpr double kMaxLeakOffset_m = 2.0;       // each coordinate of posi
 // The physics kinds' effect in one step, added up over the active faults.
 struct PhysicsFaultInputs {
   sim::ActuatorFaults actuators;
-  double leak_N = 0.0;
+  double leak_N = 0.0;  // several leaks add up, to no more than one hull full of water
   sim::Vector3 leak_at_m = sim::Vector3::Zero();
+  std::optional<sim::Vector3> current_ned_m_s;  // a current fault's water (none: the environment's)
 };
+
+// One step's inputs: the set-points, the water (a fault's current, else the environment's)
+// and what the faults do to the actuators and the hull.
+sim::StepInputs step_inputs(const PhysicsFaultInputs& faults, const sim::Vector3& water_current_ned_m_s,
+                            const sim::ActuatorSetpoints& at_start, std::span<const sim::TimedSetpoints> changes);
 
 class FaultPhysicsPort {
  public:
-  explicit FaultPhysicsPort(sim::VehicleSimulation& simulation) : simulation_(simulation) {}
+  explicit FaultPhysicsPort(const sim::VehicleSimulation& simulation) : simulation_(simulation) {}
   double fin_angle_rad(std::size_t fin) const;  // 0 when there is no such fin
-  sim::Vector3 current_ned_m_s() const;
-  void set_current_ned_m_s(const sim::Vector3& current);
-  // Several leaks at once add up, to no more than one hull full of water.
-  void apply(const PhysicsFaultInputs& inputs);
 
  private:
-  sim::VehicleSimulation& simulation_;
+  const sim::VehicleSimulation& simulation_;
 };
 
 }  // namespace lauv::bridge

@@ -91,7 +91,7 @@ nlohmann::ordered_json VehicleRunner::cmd_set_current(const nlohmann::json& valu
   const sim::Vector3 c(value[0].get<double>(), value[1].get<double>(), value[2].get<double>());
   if (!(c.norm() <= kMaxWaterCurrent_m_s))
     throw ControlError(fmt::format("a current above {} m/s is not water the LAUV can be in", kMaxWaterCurrent_m_s));
-  simulation().set_current_ned(c);
+  water_current_ned_m_s_ = c;  // from the next step on
   logs_->event(simulation().state().time_s, "bridge", "set", fmt::format("environment.current_ned_m_s [{}, {}, {}]", c.x(), c.y(), c.z()));
   return {{"key", "environment.current_ned_m_s"}, {"value", value}};
 }

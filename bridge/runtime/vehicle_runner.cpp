@@ -18,6 +18,7 @@ VehicleRunner::VehicleRunner(std::string name, BridgeConfig config, boost::asio:
       config_(std::move(config)),
       world_(world),
       index_(index),
+      water_current_ned_m_s_(config_.simulation.environment.current_ned_m_s),
       deadlines_changed_(std::move(deadlines_changed)),
       clock_(clock),
       dbc_(can::Database::load_file(config_.can.dbc_path)),
@@ -94,12 +95,12 @@ void VehicleRunner::run_due(double t_s) {
     if (runtime->next_deadline_s() <= t_s) runtime->run_due(t_s);
 }
 
-// Faults: triggers fire or end; physics faults reach the simulation; reboots happen. Then
-// this vehicle's half of the physics: every command that arrived inside the step acts from
-// its arrival time (the set-point timeline).
+// Faults: triggers fire or end; reboots happen. Then this vehicle's half of the physics, its
+// inputs handed to the step: every command that arrived inside the step acts from its
+// arrival time (the set-point timeline), in the water and with the failures of the faults.
 void VehicleRunner::begin_step(double t_start, double t_end) {
   sim::VehicleSimulation& simulation = world_.vehicle(index_);
-  faults_->update(t_start, clock_.wall_at_s(t_start), simulation.state(), simulation);
+  const PhysicsFaultInputs& physics = faults_->update(t_start, clock_.wall_at_s(t_start), simulation.state(), simulation);
   for (const auto& device : faults_->take_reboots())
     if (const auto id = find_device_id(device))
       for (auto& runtime : runtimes_) runtime->reset_device(*id, t_start);
@@ -109,7 +110,8 @@ void VehicleRunner::begin_step(double t_start, double t_end) {
         logs_->event(t_start, device, "fault_error", fmt::format("error code {} is not one this protocol has", code.value_or(0)));
   for (auto& runtime : runtimes_) runtime->begin_step(t_start);
   input_taken(t_start);  // whatever changed the set-points outside a command (a reboot)
-  world_.begin_vehicle_step(index_, setpoint_timeline_.at_step_start(), setpoint_timeline_.changes_before(t_end));
+  world_.begin_vehicle_step(index_, step_inputs(physics, water_current_ned_m_s_, setpoint_timeline_.at_step_start(),
+                                                setpoint_timeline_.changes_before(t_end)));
   setpoint_timeline_.step_done(t_end);
 }
 

@@ -121,6 +121,7 @@ class VehicleRunner : public DeviceWorldSource {
   BridgeConfig config_;
   sim::WorldSimulation& world_;
   std::size_t index_;
+  sim::Vector3 water_current_ned_m_s_;  // the environment's current (config, `ctl set`); a fault's wins while on
   std::function<void()> deadlines_changed_;
   Clock& clock_;
   can::Database dbc_;

@@ -261,7 +261,7 @@ TEST(FaultEngine, PhysicsFinStuckThrustAndCurrent) {
   sim::ActuatorSetpoints sp;
   sp.fin_angles_rad = {0.1, -0.1, 0.1, 0.1};
   sp.propeller_rpm = 1000;
-  for (int i = 0; i < 200; ++i) b.simulation.step(sp);
+  for (int i = 0; i < 200; ++i) b.step(sp);
   EXPECT_NEAR(b.simulation.actuators().fin_angles_rad[1], 8.0 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_NEAR(b.simulation.actuators().fin_angles_rad[0], 0.1, 1e-9);
   EXPECT_NEAR(b.simulation.state().thrust_N,
@@ -270,6 +270,7 @@ TEST(FaultEngine, PhysicsFinStuckThrustAndCurrent) {
   b.update(1.0);  // the current fault ends: the water as it was
   b.update(1.01);
   EXPECT_EQ(b.engine.find(current)->state, FaultState::kFinished);
+  b.step(sp);
   EXPECT_NEAR(b.simulation.current_ned().x(), 0.0, 1e-12);
 }
 
@@ -285,7 +286,7 @@ TEST(FaultEngine, LeakAddsGrowingWeight) {
   sp.fin_angles_rad.assign(4, 0.0);
   for (int i = 0; i < 500; ++i) {
     b.update(b.simulation.state().time_s);
-    b.simulation.step(sp);
+    b.step(sp);
     healthy.step(sp);
   }
   // 5 s: the leak is full (20 N after 2 s); the leaking hull sinks faster than the healthy one.
@@ -298,9 +299,9 @@ TEST(FaultEngine, LeaksTogetherAreNoMoreThanAHullFullOfWater) {
   b.add("{kind: leak, params: {rate_N_s: 100, max_N: 400}}");
   b.update(0.0);
   b.update(1.0);
-  EXPECT_DOUBLE_EQ(b.simulation.leak_weight_N(), 200.0);  // 100 N/s each for 1 s
+  EXPECT_DOUBLE_EQ(b.engine.physics_inputs().leak_N, 200.0);  // 100 N/s each for 1 s
   b.update(10.0);
-  EXPECT_DOUBLE_EQ(b.simulation.leak_weight_N(), bridge::kMaxLeakWeight_N);  // 800 N asked
+  EXPECT_DOUBLE_EQ(b.engine.physics_inputs().leak_N, bridge::kMaxLeakWeight_N);  // 800 N asked
 }
 
 TEST(FaultEngine, UnknownDeviceLinkOrFinIsRefused) {

@@ -54,6 +54,11 @@ struct FaultBench {
     return engine.add(bridge::parse_fault(YAML::Load(yaml), "test", fault_dbc()), t_s);
   }
   void update(double t_s) { engine.update(t_s, 1.0e9 + t_s, simulation.state(), simulation); }
+  // One step of the simulation with the faults' inputs of the last update, in the
+  // environment's water, as the runner steps a vehicle.
+  void step(const sim::ActuatorSetpoints& setpoints) {
+    simulation.step(bridge::step_inputs(engine.physics_inputs(), lauv_4fin().environment.current_ned_m_s, setpoints, {}));
+  }
   can::CanFrame frame(const std::string& message, std::uint8_t counter = 0) const {
     const auto& m = fault_dbc().message(message);
     can::CanFrame f = can::make_frame(m);

@@ -225,5 +225,38 @@ TEST(VehicleSimulation, NonFiniteOrRunawayStepsAreDivergedNotHandedToOde) {
   EXPECT_THROW(sim.reset(nowhere), std::invalid_argument);
 }
 
+// A step's inputs are that step's: a leak weighs only while it is handed in, and a new
+// current changes the water, not the motion over ground.
+TEST(VehicleSimulation, StepInputsHoldForTheirStepOnly) {
+  const auto& c = test::lauv_4fin();
+  VehicleSimulation leaking(c.vehicle, c.environment), dried(c.vehicle, c.environment), dry(c.vehicle, c.environment);
+  for (auto* sim : {&leaking, &dried, &dry}) sim->reset({Vector3(0, 0, 20), {}, Vector6::Zero()});
+  StepInputs leak;
+  leak.at_start.fin_angles_rad = {0, 0, 0, 0};
+  leak.leak_weight_N = 200.0;
+  StepInputs none;
+  none.at_start.fin_angles_rad = {0, 0, 0, 0};
+  leaking.step(leak);
+  dried.step(leak);
+  dry.step(none);
+  EXPECT_GT(leaking.state().nu_dot(2), dry.state().nu_dot(2) + 0.5);  // 200 N on ~180 kg (with added mass)
+  leaking.step(leak);
+  dried.step(none);
+  dry.step(none);
+  EXPECT_GT(leaking.state().nu_dot(2), dried.state().nu_dot(2) + 0.5);
+  EXPECT_NEAR(dried.state().nu_dot(2), dry.state().nu_dot(2), 0.05);
+
+  StepInputs current = none;
+  current.current_ned_m_s = Vector3(0.5, 0, 0);
+  const Vector3 over_ground = dry.state().velocity_over_ground_ned_m_s;
+  dry.step(current);
+  EXPECT_EQ(dry.current_ned(), Vector3(0.5, 0, 0));
+  // One 10 ms step changes the motion over ground by little; u, relative to the water, by the current.
+  EXPECT_LT((dry.state().velocity_over_ground_ned_m_s - over_ground).norm(), 0.05);
+  EXPECT_NEAR(dry.state().nu(0), over_ground.x() - 0.5, 0.05);
+  dry.step(none);  // the water of the step is what the step is given
+  EXPECT_EQ(dry.current_ned(), Vector3::Zero());
+}
+
 }  // namespace
 }  // namespace lauv::sim

@@ -101,10 +101,10 @@ TEST(WorldSimulation, RefusesAStepBeforeEveryVehicleBegan) {
   WorldSimulation world(c.environment, 0.01);
   world.add_vehicle(c.vehicle, c.environment, {});
   world.add_vehicle(c.vehicle, c.environment, {Vector3(10, 0, 0), {}, Vector6::Zero()});
-  world.begin_vehicle_step(0, ActuatorSetpoints{}, {});
-  EXPECT_THROW(world.begin_vehicle_step(0, ActuatorSetpoints{}, {}), std::logic_error);
+  world.begin_vehicle_step(0, StepInputs{});
+  EXPECT_THROW(world.begin_vehicle_step(0, StepInputs{}), std::logic_error);
   EXPECT_THROW(world.finish_step(), std::logic_error);
-  world.begin_vehicle_step(1, ActuatorSetpoints{}, {});
+  world.begin_vehicle_step(1, StepInputs{});
   EXPECT_NO_THROW(world.finish_step());
   const std::vector<ActuatorSetpoints> one = {ActuatorSetpoints{}};
   EXPECT_THROW(world.step(one), std::invalid_argument);

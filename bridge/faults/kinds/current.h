@@ -1,5 +1,5 @@
-// current: the water current changes to current_ned_m_s; the one before comes back when
-// the fault ends.
+// current: the water current is current_ned_m_s while the fault is on; the environment's
+// (as configured or `ctl set`) again when it ends.
 #pragma once
 
 #include <cmath>
@@ -26,15 +26,10 @@ struct CurrentParams final : FaultParams {
 class CurrentEffect final : public FaultEffect {
  public:
   explicit CurrentEffect(const CurrentParams& p) : p_(p) {}
-  void on_activate(FaultEntry&, FaultEngine&, const FaultActivation& a) override {
-    saved_ = a.physics.current_ned_m_s();
-    a.physics.set_current_ned_m_s(p_.current_ned_m_s);
-  }
-  void on_deactivate(FaultEntry&, FaultEngine& engine) override { engine.restore_current(saved_); }
+  void physics(const FaultEntry&, PhysicsFaultInputs& in, double) const override { in.current_ned_m_s = p_.current_ned_m_s; }
 
  private:
   const CurrentParams& p_;
-  sim::Vector3 saved_ = sim::Vector3::Zero();
 };
 
 inline constexpr FaultKind kCurrentFault = fault_kind<CurrentParams, CurrentEffect>(
