@@ -11,6 +11,7 @@ add_library(lauv_sim_core STATIC
   rigid_body.cpp
   vehicle_simulation.cpp
   world_simulation.cpp
+  acoustic_propagation.cpp
   trim.cpp
   sensors/random.cpp
   sensors/noisy_channel.cpp

@@ -17,36 +17,46 @@ void LblModemTwin::on_command(const can::MessageDef& m, const can::CanFrame& fra
   const auto mask = static_cast<unsigned>(can::decode(m.signal("BeaconMask"), frame.data.data()));
   for (const auto& beacon : world.environment.lbl_beacons) {
     if (beacon.id < 0 || beacon.id > 7 || !(mask & (1u << beacon.id))) continue;
-    const double range_m = (beacon.position_ned_m - world.truth.position_ned_m).norm();
-    if (range_m > params_.max_range_m) continue;
+    if ((beacon.position_ned_m - world.truth.position_ned_m).norm() > params_.max_range_m) continue;
     if (random().uniform() < params_.dropout_probability) {
       log_event(t_s, "lbl_dropout", fmt::format("beacon {}", beacon.id));
       continue;
     }
-    double travel_s = 2.0 * range_m / world.environment.sound_speed_m_s + params_.turnaround_s +
-                      params_.timing_noise_s * random().normal();
-    int quality = 100;
+    RangeQuery q;
+    q.beacon_ned_m = beacon.position_ned_m;
+    q.t_query_s = t_s;
+    q.turnaround_s = params_.turnaround_s;
+    q.beacon_id = beacon.id;
+    q.detection_jitter_s = params_.timing_noise_s * random().normal();
     if (random().uniform() < params_.outlier_probability) {
-      travel_s += params_.outlier_extra_s;
-      quality = 60;
+      q.extra_delay_s = params_.outlier_extra_s;
+      q.quality_percent = 60;
       log_event(t_s, "lbl_outlier", fmt::format("beacon {}", beacon.id));
     }
-    pending_.push(t_s + travel_s, {beacon.id, travel_s, quality});
+    in_flight_.push_back(q);
   }
 }
 
-double LblModemTwin::own_deadline_s() const { return pending_.next_time_s(); }
+double LblModemTwin::own_deadline_s() const {
+  double t = kNoDeadline_s;
+  for (const auto& q : in_flight_) t = std::min(t, q.next_needed_s());
+  return t;
+}
 
-// A reply due before t_until_s goes out at its time, or at t_s when that came later (the
-// truth of the step it was computed in).
-void LblModemTwin::on_due(double t_s, double t_until_s, const DeviceWorld&, TwinOutput& out) {
-  pending_.pop_before(t_until_s, [&](double t_reply_s, const PendingReply& reply) {
+// The fronts followed over the step with the truth of its start; a reply that arrived goes
+// out at its measured arrival, or at t_s when that came before (a beacon a few metres off).
+void LblModemTwin::on_due(double t_s, double t_until_s, const DeviceWorld& world, TwinOutput& out) {
+  for (auto& q : in_flight_) {
+    q.propagate(t_until_s, world.truth.position_ned_m, world.environment.sound_speed_m_s, params_.max_range_m);
+    if (!q.arrived) continue;
+    const double travel_s = q.t_arrival_s - q.t_query_s + q.detection_jitter_s;
     can::CanFrame frame = can::make_frame(range_);
-    can::encode(range_.signal("BeaconId"), reply.beacon_id, frame.data.data());
-    can::encode(range_.signal("TravelTime"), reply.travel_time_s, frame.data.data());
-    can::encode(range_.signal("Quality"), reply.quality_percent, frame.data.data());
-    send_event_frame(range_, frame, std::max(t_s, t_reply_s), out);
-  });
+    can::encode(range_.signal("BeaconId"), q.beacon_id, frame.data.data());
+    can::encode(range_.signal("TravelTime"), travel_s, frame.data.data());
+    can::encode(range_.signal("Quality"), q.quality_percent, frame.data.data());
+    send_event_frame(range_, frame, std::max(t_s, q.t_query_s + travel_s), out);
+  }
+  std::erase_if(in_flight_, [](const RangeQuery& q) { return !q.in_flight(); });
 }
 
 }  // namespace lauv::shim

@@ -1,12 +1,12 @@
 // The LBL acoustic modem: a ping request interrogates the beacons of its mask; each reply
-// leaves after the two-way acoustic travel time to that beacon plus its turnaround, as it
-// would in the water, with configurable dropouts and multipath outliers.
+// comes when its wavefront is back at the moving vehicle (sim-core's one acoustic model, as
+// the serial Micro-Modem hears it), with configurable dropouts and multipath outliers.
 #pragma once
 
 #include <vector>
 
+#include "acoustic_propagation.h"
 #include "can_twin.h"
-#include "timed_queue.h"
 
 namespace lauv::shim {
 
@@ -40,17 +40,18 @@ class LblModemTwin : public CanDeviceTwin {
   void fill_periodic(const Periodic&, double, const DeviceWorld&, can::CanFrame&) override {}
   void on_due(double t_s, double t_until_s, const DeviceWorld& world, TwinOutput& out) override;
   double own_deadline_s() const override;
-  void on_reset(double) override { pending_.clear(); }
+  void on_reset(double) override { in_flight_.clear(); }
 
  private:
-  struct PendingReply {
-    int beacon_id;
-    double travel_time_s;
-    int quality_percent;
+  // One beacon's reply on its way, its fate drawn at the query.
+  struct RangeQuery : sim::BeaconRoundTrip {
+    int beacon_id = 0;
+    double detection_jitter_s = 0.0;
+    int quality_percent = 100;
   };
   LblModemParams params_;
   const can::MessageDef &request_, &range_;
-  TimedQueue<PendingReply> pending_;  // by reply time
+  std::vector<RangeQuery> in_flight_;  // in query order
 };
 
 }  // namespace lauv::shim

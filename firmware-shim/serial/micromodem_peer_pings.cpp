@@ -71,7 +71,7 @@ void MicroModemTwin::advance_peer_pings(double t_s, const DeviceWorld& world) {
 void MicroModemTwin::follow_peer_ping(PeerPing& ping, const AcousticSample& from, const AcousticSample& to,
                                       double c_m_s) {
   using Leg = PeerPing::Leg;
-  const LinearTrack self{from.t_s, to.t_s, from.transducer_ned_m, to.transducer_ned_m};
+  const sim::LinearTrack self{from.t_s, to.t_s, from.transducer_ned_m, to.transducer_ned_m};
   const double reach_s = params_.max_range_m / c_m_s;  // a front farther than max_range_m is too weak to detect
   if (ping.leg == Leg::kWaitingToSend) {
     if (ping.t_query_s > to.t_s) return;
@@ -86,10 +86,10 @@ void MicroModemTwin::follow_peer_ping(PeerPing& ping, const AcousticSample& from
       return;
     }
     const AcousticPeer* peer_before = find_peer(from.peers, ping.vehicle, ping.address);
-    const LinearTrack peer{from.t_s, to.t_s, (peer_before ? peer_before : peer_now)->transducer_ned_m,
+    const sim::LinearTrack peer{from.t_s, to.t_s, (peer_before ? peer_before : peer_now)->transducer_ned_m,
                            peer_now->transducer_ned_m};
     const double t_limit = ping.t_query_s + reach_s;
-    if (const auto t_hit = wavefront_arrival_s(ping.query_from_ned_m, ping.t_query_s, c_m_s, peer, from.t_s,
+    if (const auto t_hit = sim::wavefront_arrival_s(ping.query_from_ned_m, ping.t_query_s, c_m_s, peer, from.t_s,
                                                std::min(to.t_s, t_limit))) {
       ping.reply_from_ned_m = peer.at(*t_hit);
       ping.t_bounce_s = *t_hit + params_.modem_turnaround_s;
@@ -105,7 +105,7 @@ void MicroModemTwin::follow_peer_ping(PeerPing& ping, const AcousticSample& from
   }
   if (ping.leg == Leg::kBack) {
     const double t_limit = ping.t_bounce_s + reach_s;
-    if (const auto t_back = wavefront_arrival_s(ping.reply_from_ned_m, ping.t_bounce_s, c_m_s, self, from.t_s,
+    if (const auto t_back = sim::wavefront_arrival_s(ping.reply_from_ned_m, ping.t_bounce_s, c_m_s, self, from.t_s,
                                                 std::min(to.t_s, t_limit))) {
       ping.t_arrival_s = *t_back + ping.fate.extra_delay_s;
       ping.leg = Leg::kHeard;

@@ -273,27 +273,8 @@ ReplyFate MicroModemTwin::draw_reply_fate(double t_query_s, const std::string& w
 }
 
 void MicroModemTwin::propagate(AcousticReply& r, double t_s, double dt_s, const DeviceWorld& world) const {
-  if (r.beacon_id < 0 || r.lost || r.arrived) return;
-  const double t_end = t_s + dt_s;
-  const double c = std::max(1.0, world.environment.sound_speed_m_s);
-  const sim::Vector3 transducer = transducer_ned_m(world.truth);
-  if (!r.launched) {
-    if (r.t_query_s >= t_end) return;
-    const double outbound_m = (r.beacon_ned_m - transducer).norm();
-    if (outbound_m > params_.max_range_m) {
-      r.lost = true;
-      return;
-    }
-    r.t_bounce_s = r.t_query_s + outbound_m / c + r.turnaround_s;
-    r.launched = true;
-  }
-  if (r.t_bounce_s >= t_end) return;
-  // The reply's wavefront reaches wherever the vehicle is now.
-  const double t_arrival = r.t_bounce_s + (r.beacon_ned_m - transducer).norm() / c + r.extra_delay_s;
-  if (t_arrival < t_end) {
-    r.arrived = true;
-    r.t_arrival_s = t_arrival;
-  }
+  if (r.beacon_id < 0) return;
+  r.propagate(t_s + dt_s, transducer_ned_m(world.truth), world.environment.sound_speed_m_s, params_.max_range_m);
 }
 
 void MicroModemTwin::handle_pnt(const std::vector<std::string>& f, double t_s, const DeviceWorld& world) {

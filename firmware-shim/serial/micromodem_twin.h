@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "acoustic_node.h"
-#include "acoustic_wavefront.h"
+#include "acoustic_propagation.h"
 #include "device_world.h"
 #include "kinematics.h"
 #include "nmea.h"
@@ -100,19 +100,11 @@ struct MicroModemParams {
   }
 };
 
-// What the modem hears on the query of one beacon: the reply's wavefront on its way back.
-struct AcousticReply {
+// What the modem hears on the query of one beacon: the reply's wavefront on its way back
+// (sim-core's round trip), and the error of its measured arrival.
+struct AcousticReply : sim::BeaconRoundTrip {
   int beacon_id = -1;
-  sim::Vector3 beacon_ned_m = sim::Vector3::Zero();
-  double t_query_s = 0.0;     // the query leaves the transducer
-  double turnaround_s = 0.0;  // the beacon's real reply delay
-  double extra_delay_s = 0.0;       // multipath: a longer route, really later
   double detection_jitter_s = 0.0;  // error of the measured arrival time
-  bool lost = false;          // dropout or out of reach
-  bool launched = false;      // the outbound leg is known
-  double t_bounce_s = 0.0;    // the beacon starts replying
-  bool arrived = false;
-  double t_arrival_s = 0.0;
 };
 
 // What a reply's fate was drawn to be at its query: always the same three draws per query.

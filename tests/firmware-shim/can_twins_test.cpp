@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "acoustic_propagation.h"
 #include "lbl_modem_twin.h"
 #include "motor_controller_twin.h"
 #include "sensor_twins.h"
@@ -202,6 +203,45 @@ TEST(CanTwins, LblRepliesAfterTheTwoWayTravelTime) {
   EXPECT_EQ(signal_of(replies[1], "LBL_Range", "BeaconId"), 1.0);
   EXPECT_NEAR(replies[1].t_s, 2.0 + t1, 1e-9);
   EXPECT_NEAR(signal_of(replies[1], "LBL_Range", "TravelTime"), t1, 1e-6);
+}
+
+// The reply meets the vehicle where it has moved to (sim-core's one acoustic model, which the
+// serial Micro-Modem hears by too): running away from the beacon, the two-way time is longer
+// than the range at the query says.
+TEST(CanTwins, LblRangeIsToWhereTheVehicleIsWhenTheReplyArrives) {
+  RecordingSink sink;
+  TwinWorld world;
+  world.environment.lbl_beacons = {{0, sim::Vector3(300.0, 0.0, 5.0)}};
+  world.truth.position_ned_m = sim::Vector3(0.0, 0.0, 5.0);
+  shim::LblModemParams p;
+  p.common.timer_jitter_s = 0.0;
+  p.timing_noise_s = 0.0;
+  shim::LblModemTwin lbl(lauv_dbc(), p, 1, &sink);
+  run_twin(lbl, world, sink, 0.0, 2.0);
+  auto w = world.view();
+  lbl.receive(command("OBC_LblPingReq", {{"BeaconMask", 0b1}}, 0), 2.0, w);
+  const double speed_m_s = 2.0, dt = 0.01;  // south, away from the beacon
+  const auto position = [&](double t) { return sim::Vector3(-speed_m_s * (t - 2.0), 0.0, 5.0); };
+  sim::BeaconRoundTrip expected;
+  expected.beacon_ned_m = sim::Vector3(300.0, 0.0, 5.0);
+  expected.t_query_s = 2.0;
+  expected.turnaround_s = p.turnaround_s;
+  for (int k = 0; k < 100; ++k) {
+    const double t = 2.0 + k * dt;
+    world.truth.time_s = t;
+    world.truth.position_ned_m = position(t);
+    shim::DeviceWorld view = world.view();
+    if (lbl.next_deadline_s() < t + dt) lbl.run_due(t, t + dt, view, sink);
+    expected.propagate(t + dt, position(t), world.environment.sound_speed_m_s, p.max_range_m);
+  }
+  const auto replies = sink.of(lauv_dbc().message("LBL_Range"));
+  ASSERT_EQ(replies.size(), 1u);
+  ASSERT_TRUE(expected.arrived);
+  const double travel_s = signal_of(replies[0], "LBL_Range", "TravelTime");
+  EXPECT_NEAR(travel_s, expected.t_arrival_s - 2.0, 1e-6);
+  EXPECT_NEAR(replies[0].t_s, expected.t_arrival_s, 1e-9);
+  // 0.4125 s standing still; ~0.41 s x 2 m/s further for the reply to come back.
+  EXPECT_NEAR(travel_s - (2 * 300.0 / 1500.0 + 0.0125), 0.41 * speed_m_s / 1500.0, 2e-5);
 }
 
 TEST(CanTwins, NodeCommandsResetAndChangeTheReportPeriod) {

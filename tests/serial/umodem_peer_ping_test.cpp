@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "acoustic_wavefront.h"
+#include "acoustic_propagation.h"
 #include "micromodem_twin.h"
 #include "nmea_twin_harness.h"
 
@@ -105,20 +105,20 @@ class TwoVehicles {
 TEST(UmodemPeerPing, WavefrontMeetsAMovingReceiverOnItsSegment) {
   const sim::Vector3 source(0, 0, 0);
   // Static receiver 1500 m away: one second.
-  const shim::LinearTrack still{0.0, 2.0, sim::Vector3(1500, 0, 0), sim::Vector3(1500, 0, 0)};
-  ASSERT_TRUE(shim::wavefront_arrival_s(source, 0.0, 1500.0, still, 0.0, 2.0).has_value());
-  EXPECT_NEAR(*shim::wavefront_arrival_s(source, 0.0, 1500.0, still, 0.0, 2.0), 1.0, 1e-11);
+  const sim::LinearTrack still{0.0, 2.0, sim::Vector3(1500, 0, 0), sim::Vector3(1500, 0, 0)};
+  ASSERT_TRUE(sim::wavefront_arrival_s(source, 0.0, 1500.0, still, 0.0, 2.0).has_value());
+  EXPECT_NEAR(*sim::wavefront_arrival_s(source, 0.0, 1500.0, still, 0.0, 2.0), 1.0, 1e-11);
   // Not there yet at the end of the interval, or an empty interval: nothing.
-  EXPECT_FALSE(shim::wavefront_arrival_s(source, 0.0, 1500.0, still, 0.0, 0.99).has_value());
-  EXPECT_FALSE(shim::wavefront_arrival_s(source, 0.0, 1500.0, still, 1.5, 1.2).has_value());
+  EXPECT_FALSE(sim::wavefront_arrival_s(source, 0.0, 1500.0, still, 0.0, 0.99).has_value());
+  EXPECT_FALSE(sim::wavefront_arrival_s(source, 0.0, 1500.0, still, 1.5, 1.2).has_value());
   // Already past at the start of the interval: its start.
-  EXPECT_DOUBLE_EQ(*shim::wavefront_arrival_s(source, 0.0, 1500.0, still, 1.2, 1.5), 1.2);
+  EXPECT_DOUBLE_EQ(*sim::wavefront_arrival_s(source, 0.0, 1500.0, still, 1.2, 1.5), 1.2);
   // Closing at 30 m/s from 1530 m at t = 0: 1530 - 30 t = 1500 t.
-  const shim::LinearTrack closing{0.0, 2.0, sim::Vector3(1530, 0, 0), sim::Vector3(1470, 0, 0)};
-  EXPECT_NEAR(*shim::wavefront_arrival_s(source, 0.0, 1500.0, closing, 0.0, 2.0), 1.0, 1e-11);
+  const sim::LinearTrack closing{0.0, 2.0, sim::Vector3(1530, 0, 0), sim::Vector3(1470, 0, 0)};
+  EXPECT_NEAR(*sim::wavefront_arrival_s(source, 0.0, 1500.0, closing, 0.0, 2.0), 1.0, 1e-11);
   // Linear in between the samples, opening at 50 m/s: 1500 (t - 9.5) = 1000 + 50 (t - 10).
-  const shim::LinearTrack opening{10.0, 12.0, sim::Vector3(0, 1000, 0), sim::Vector3(0, 1100, 0)};
-  EXPECT_NEAR(*shim::wavefront_arrival_s(source, 9.5, 1500.0, opening, 10.0, 12.0), 14750.0 / 1450.0, 1e-11);
+  const sim::LinearTrack opening{10.0, 12.0, sim::Vector3(0, 1000, 0), sim::Vector3(0, 1100, 0)};
+  EXPECT_NEAR(*sim::wavefront_arrival_s(source, 9.5, 1500.0, opening, 10.0, 12.0), 14750.0 / 1450.0, 1e-11);
 }
 
 TEST(UmodemPeerPing, OneWayTimeIsTheTwoWayGeometryOfMovingVehicles) {
