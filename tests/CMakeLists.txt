@@ -2,7 +2,7 @@ include(GoogleTest)
 
 add_library(lauv_test_support STATIC support/run_command.cpp support/child_process.cpp support/test_can_socket.cpp support/driver_protocols.cpp
   support/pty_driver.cpp support/truth_log.cpp support/bridge_facts.cpp support/serial_traffic_log.cpp
-  support/test_files.cpp support/loopback_tcp.cpp support/serial_bridge_run.cpp support/run_logs.cpp support/candump_log.cpp)
+  support/test_files.cpp support/loopback_tcp.cpp support/bridge_run.cpp support/run_logs.cpp support/candump_log.cpp)
 target_include_directories(lauv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(lauv_test_support PUBLIC
   LAUV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LAUV_BINARY_DIR="${PROJECT_BINARY_DIR}")

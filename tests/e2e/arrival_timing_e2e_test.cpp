@@ -24,7 +24,7 @@
 #include "driver_protocols.h"
 #include "microstrain_3dm_gx3_twin.h"
 #include "pty_driver.h"
-#include "serial_bridge_run.h"
+#include "bridge_run.h"
 #include "serial_traffic_log.h"
 #include "test_paths.h"
 #include "truth_log.h"

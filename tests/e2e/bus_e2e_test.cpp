@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bridge_facts.h"
+#include "bridge_run.h"
 #include "candump_log.h"
 #include "child_process.h"
 #include "dbc.h"
@@ -43,26 +44,12 @@ const can::Database& dbc() {
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
-std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-e2e-" + name); }
-
-// lauv-hil run in the background, stopped with SIGTERM at the end of the test.
-struct Bridge {
-  std::string dir;
-  ChildProcess process;
-  explicit Bridge(const std::string& name, std::vector<std::string> extra = {})
-      : dir(fresh_dir(name)), process(args(dir, std::move(extra)), dir + "/bridge.out") {}
-  static std::vector<std::string> args(const std::string& dir, std::vector<std::string> extra) {
-    std::vector<std::string> a{binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"),
-                               "--can",  "vcan0",         "--log-dir", dir + "/run", "--quiet"};
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
-  }
-  std::string run_dir() const { return dir + "/run"; }
-  nlohmann::json stop_and_summary() {
-    EXPECT_EQ(process.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
-    return nlohmann::json::parse(read_file(dir + "/run/summary.json"));
-  }
-};
+// lauv-hil run on vcan0 in the background (config/lauv.yaml), stopped with SIGTERM at the end of the test.
+BridgeRunOptions can_run(std::vector<std::string> extra = {}) {
+  BridgeRunOptions o;
+  o.extra = std::move(extra);
+  return o;
+}
 
 can::CanFrame thruster_command(double rpm, bool enable, std::uint8_t counter) {
   const auto& m = dbc().message("OBC_ThrusterCmd");
@@ -79,9 +66,9 @@ double decode(const can::CanFrame& f, const std::string& message, const std::str
 
 // The fact a test waits for instead of sleeping through the boot: the node's heartbeat says
 // Operational (boot_time_s is virtual time; a loaded host may take longer to get there).
-void expect_operational(TestCanSocket& bus, const std::string& heartbeat, const Bridge& bridge) {
+void expect_operational(TestCanSocket& bus, const std::string& heartbeat, const BridgeRun& bridge) {
   ASSERT_TRUE(wait_for_operational(bus, dbc().message(heartbeat).id)) << heartbeat << " never said Operational\n"
-                                                                      << read_file(bridge.dir + "/bridge.out");
+                                                                      << bridge.output();
 }
 
 // The on-board computer's command loop: OBC_ThrusterCmd at 10 Hz from its own thread until
@@ -133,19 +120,19 @@ std::optional<can::CanFrame> status_where(TestCanSocket& bus, const std::functio
 
 // Frames with this ID in the run's can.log: what the bridge has taken in so far (it never
 // sends an OBC ID itself).
-std::size_t frames_logged(const Bridge& bridge, std::uint32_t id) {
+std::size_t frames_logged(const BridgeRun& bridge, std::uint32_t id) {
   const auto lines = read_candump_log(bridge.run_dir() + "/can.log");
   return static_cast<std::size_t>(std::count_if(lines.begin(), lines.end(), [&](const CandumpLine& l) { return l.id == id; }));
 }
 
 TEST(BusEndToEnd, EveryPeriodicMessageAtItsDbcCycleTime) {
-  Bridge bridge("periods");
+  BridgeRun bridge("lauv-e2e-periods", can_run());
   {
     TestCanSocket bus("vcan0");
     for (const char* hb : {"MCU_Heartbeat", "SCU_Heartbeat", "AHRS_Heartbeat", "DEPTH_Heartbeat", "LBL_Heartbeat", "GPS_Heartbeat"})
       expect_operational(bus, hb, bridge);  // every node past its boot phase
   }
-  const std::string capture = bridge.dir + "/candump.log";
+  const std::string capture = bridge.dir() + "/candump.log";
   // candump from can-utils, a real peer: 10 s of traffic.
   const auto r = run_command(fmt::format("timeout 10 candump -L vcan0 > {}; true", capture));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -172,7 +159,7 @@ TEST(BusEndToEnd, EveryPeriodicMessageAtItsDbcCycleTime) {
 }
 
 TEST(BusEndToEnd, ThrusterCommandChangesTheReportedRpmWithinOneStatusPeriod) {
-  Bridge bridge("thruster");
+  BridgeRun bridge("lauv-e2e-thruster", can_run());
   TestCanSocket bus("vcan0");
   expect_operational(bus, "MCU_Heartbeat", bridge);
   const auto& status = dbc().message("MCU_ThrusterStatus");
@@ -207,7 +194,7 @@ TEST(BusEndToEnd, ThrusterCommandChangesTheReportedRpmWithinOneStatusPeriod) {
 }
 
 TEST(BusEndToEnd, MalformedFramesFromCansendAreCountedAndIgnored) {
-  Bridge bridge("malformed");
+  BridgeRun bridge("lauv-e2e-malformed", can_run());
   {
     TestCanSocket boot("vcan0");
     expect_operational(boot, "MCU_Heartbeat", bridge);
@@ -235,7 +222,7 @@ TEST(BusEndToEnd, MalformedFramesFromCansendAreCountedAndIgnored) {
   EXPECT_EQ(mcu["bad_crc"].get<int>(), 1);
   EXPECT_EQ(mcu["wrong_length"].get<int>(), 1);
   EXPECT_EQ(summary["bus"]["unknown_from_obc"].get<int>(), 1);
-  const std::string events = read_file(bridge.dir + "/run/events.jsonl");
+  const std::string events = read_file(bridge.dir() + "/run/events.jsonl");
   EXPECT_NE(events.find("bad_crc"), std::string::npos);
   EXPECT_NE(events.find("unknown ID 0x01F"), std::string::npos);
   // The motor heads for 700 rpm, never 1500 (the watchdog has stopped it again by now).
@@ -244,7 +231,7 @@ TEST(BusEndToEnd, MalformedFramesFromCansendAreCountedAndIgnored) {
 }
 
 TEST(BusEndToEnd, StoppingTheCommandsTripsTheThrusterWatchdog) {
-  Bridge bridge("watchdog");
+  BridgeRun bridge("lauv-e2e-watchdog", can_run());
   TestCanSocket bus("vcan0");
   expect_operational(bus, "MCU_Heartbeat", bridge);
   const auto& status = dbc().message("MCU_ThrusterStatus");
@@ -267,24 +254,24 @@ TEST(BusEndToEnd, StoppingTheCommandsTripsTheThrusterWatchdog) {
 }
 
 TEST(BusEndToEnd, SurvivesTheInterfaceGoingDownAndUp) {
-  Bridge bridge("linkdown");
+  BridgeRun bridge("lauv-e2e-linkdown", can_run());
   {
     TestCanSocket boot("vcan0");
-    ASSERT_TRUE(boot.receive_id(dbc().message("AHRS_Euler").id, kFactTimeout_s)) << read_file(bridge.dir + "/bridge.out");
+    ASSERT_TRUE(boot.receive_id(dbc().message("AHRS_Euler").id, kFactTimeout_s)) << bridge.output();
   }
   ASSERT_EQ(run_command("ip link set vcan0 down").exit_code, 0);
   const std::string events_path = bridge.run_dir() + "/events.jsonl";
   EXPECT_TRUE(wait_for_text(events_path, "link_down")) << read_file(events_path);
   ASSERT_EQ(run_command("ip link set vcan0 up").exit_code, 0);
   EXPECT_TRUE(wait_for_text(events_path, "link_up")) << read_file(events_path);
-  ASSERT_TRUE(bridge.process.running()) << read_file(bridge.dir + "/bridge.out");
+  ASSERT_TRUE(bridge.running()) << bridge.output();
   TestCanSocket bus("vcan0");
   bus.drain();
   EXPECT_TRUE(bus.receive_id(dbc().message("AHRS_Euler").id, kFactTimeout_s));  // frames flow again
   const auto summary = bridge.stop_and_summary();
   EXPECT_GE(summary["bus"]["link_losses"].get<int>(), 1);
   EXPECT_GE(summary["bus"]["reopens"].get<int>(), 1);
-  const std::string events = read_file(bridge.dir + "/run/events.jsonl");
+  const std::string events = read_file(bridge.dir() + "/run/events.jsonl");
   EXPECT_NE(events.find("link_down"), std::string::npos);
   EXPECT_NE(events.find("link_up"), std::string::npos);
 }
@@ -296,7 +283,7 @@ TEST(BusEndToEnd, SurvivesTheInterfaceGoingDownAndUp) {
 // clock, so only inside User-Mode Linux (its own clock), never on a host.
 TEST(BusEndToEnd, TheThrusterFollowsItsCommandsAcrossStepsOfTheSystemClock) {
   if (std::getenv("LAUV_IN_UML") == nullptr) GTEST_SKIP() << "sets CLOCK_REALTIME: inside User-Mode Linux only";
-  Bridge bridge("clock-step");
+  BridgeRun bridge("lauv-e2e-clock-step", can_run());
   TestCanSocket bus("vcan0");
   expect_operational(bus, "MCU_Heartbeat", bridge);
   const auto& status = dbc().message("MCU_ThrusterStatus");
@@ -332,11 +319,11 @@ TEST(BusEndToEnd, TheThrusterFollowsItsCommandsAcrossStepsOfTheSystemClock) {
 }
 
 TEST(BusEndToEnd, NoCommandLostWhileCangenFloodsTheBus) {
-  Bridge bridge("flood");
+  BridgeRun bridge("lauv-e2e-flood", can_run());
   TestCanSocket bus("vcan0");
   expect_operational(bus, "MCU_Heartbeat", bridge);
   // cangen with no gap: tens of thousands of unrelated frames per second.
-  ChildProcess flood({"cangen", "vcan0", "-g", "0", "-I", "5A5", "-L", "8", "-D", "i"}, bridge.dir + "/cangen.out");
+  ChildProcess flood({"cangen", "vcan0", "-g", "0", "-I", "5A5", "-L", "8", "-D", "i"}, bridge.dir() + "/cangen.out");
   ASSERT_TRUE(bus.receive_id(0x5A5, kFactTimeout_s)) << "cangen never flooded";  // the flood is on
   for (int i = 0; i < 100; ++i) {
     bus.send(thruster_command(900, true, static_cast<std::uint8_t>(i % 16)));
@@ -353,10 +340,10 @@ TEST(BusEndToEnd, NoCommandLostWhileCangenFloodsTheBus) {
 TEST(BusEndToEnd, OneRunMixesCanAndSerialDevices) {
   // The GPS on its serial line (NMEA on a pty), everything else on the CAN bus.
   const std::string tty = ::testing::TempDir() + "/lauv-e2e-mixed-tty";
-  Bridge bridge("mixed", {"--set", "devices_on=both", "--set", "can.devices.gps.enabled=false", "--set",
+  BridgeRun bridge("lauv-e2e-mixed", can_run({"--set", "devices_on=both", "--set", "can.devices.gps.enabled=false", "--set",
                           "serial.tty_dir=" + tty, "--set", "serial.devices.broom.enabled=false", "--set",
                           "serial.devices.scrtv4.enabled=false", "--set", "serial.devices.keller.enabled=false", "--set",
-                          "serial.devices.ahrs.enabled=false", "--set", "serial.devices.umodem.enabled=false"});
+                          "serial.devices.ahrs.enabled=false", "--set", "serial.devices.umodem.enabled=false"}));
   TestCanSocket bus("vcan0");
   expect_operational(bus, "AHRS_Heartbeat", bridge);
   bus.drain();

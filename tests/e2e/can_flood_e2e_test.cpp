@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_run.h"
 #include "child_process.h"
 #include "dbc.h"
 #include "run_command.h"
@@ -65,9 +66,7 @@ TEST(CanFloodEndToEnd, AFloodOnACommandIdIsBudgetedCountedAndLoggedWhileTheBridg
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
   const std::string run = dir + "/run";
   const can::Database dbc = can::Database::load_file(source_path("can-defs/lauv.dbc"));
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0", "--log-dir",
-                       run, "--quiet"},
-                      dir + "/bridge.out");
+  BridgeRun bridge(ExistingFolder{dir}, BridgeRunOptions{});
   TestCanSocket bus("vcan0");
   ASSERT_TRUE(bus.receive_id(dbc.message("AHRS_Euler").id, 20.0)) << read_file(dir + "/bridge.out");  // it is up
 
@@ -87,7 +86,7 @@ TEST(CanFloodEndToEnd, AFloodOnACommandIdIsBudgetedCountedAndLoggedWhileTheBridg
            (l.is_null() || l["rx_frames"].get<std::uint64_t>() + l["rx_kernel_overflow"].get<std::uint64_t>() < kFloodFrames + 1u));
 
   const auto stop_start = std::chrono::steady_clock::now();
-  EXPECT_EQ(bridge.stop(SIGTERM, 10.0), 0) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 0) << bridge.output();
   const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stop_start).count();
   EXPECT_LT(stop_s, 5.0);
 

@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bridge_facts.h"
+#include "bridge_run.h"
 #include "child_process.h"
 #include "dbc.h"
 #include "e2e.h"
@@ -192,9 +193,10 @@ TEST(FaultEndToEnd, EveryBusFaultKindShowsOnTheWire) {
   const std::string dir = fresh_dir("wire");
   write_file(dir + "/wire.yaml", kWireScenario);
   TestCanSocket bus("vcan0");
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0", "--log-dir",
-                       dir + "/run", "--quiet", "--duration", "21.5", "--scenario", dir + "/wire.yaml"},
-                      dir + "/bridge.out");
+  BridgeRunOptions run;
+  run.scenarios = {dir + "/wire.yaml"};
+  run.extra = {"--duration", "21.5"};
+  BridgeRun bridge(ExistingFolder{dir}, run);
   std::vector<Seen> seen;
   const double give_up_s = wall_now_s() + 40.0;
   while (bridge.running() && wall_now_s() < give_up_s) {
@@ -227,22 +229,17 @@ can::CanFrame thruster_command(double rpm, std::uint8_t counter) {
 // Commands at 20 Hz for 4 s through a bridge with the given extra arguments; its summary.
 nlohmann::json command_run(const std::string& name, const std::string& scenario_yaml) {
   const std::string dir = fresh_dir(name);
-  std::vector<std::string> args{binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0",
-                                "--log-dir", dir + "/run", "--quiet"};
-  if (!scenario_yaml.empty()) {
-    write_file(dir + "/s.yaml", scenario_yaml);
-    args.insert(args.end(), {"--scenario", dir + "/s.yaml"});
-  }
+  BridgeRunOptions run;
+  if (!scenario_yaml.empty()) run.scenario_yamls = {scenario_yaml};
   TestCanSocket bus("vcan0");
-  ChildProcess bridge(args, dir + "/bridge.out");
+  BridgeRun bridge(ExistingFolder{dir}, run);
   // The motor controller is past its boot (its heartbeat says Operational): commands count.
   EXPECT_TRUE(wait_for_operational(bus, dbc().message("MCU_Heartbeat").id)) << read_file(dir + "/bridge.out");
   for (int i = 0; i < 80; ++i) {
     bus.send(thruster_command(800, static_cast<std::uint8_t>(i % 16)));
     std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the driver's command rate (20 Hz)
   }
-  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
-  return nlohmann::json::parse(read_file(dir + "/run/summary.json"));
+  return bridge.stop_and_summary();
 }
 
 TEST(FaultEndToEnd, CommandFaultsDropAndDelayWhatTheDevicesReceive) {
@@ -300,9 +297,9 @@ namespace {
 // controller its fin back and the second leg is in tolerance again. The bridge keeps real time.
 TEST(FaultEndToEnd, FinJamBreaksTheMissionAndClearingItRestoresControl) {
   const std::string dir = fresh_dir("fin-jam");
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0", "--log-dir",
-                       dir + "/run", "--quiet", "--scenario", source_path("config/scenarios/fin-jam.yaml")},
-                      dir + "/bridge.out");
+  BridgeRunOptions run;
+  run.scenarios = {source_path("config/scenarios/fin-jam.yaml")};
+  BridgeRun bridge(ExistingFolder{dir}, run);
   ChildProcess onboard({binary_path("lauv-onboard-demo"), "--can", "vcan0", "--dbc", source_path("can-defs/lauv.dbc"), "--quiet",
                         "--leg-duration", "45", "--summary", dir + "/mission.json"},
                        dir + "/onboard.out");
@@ -316,7 +313,7 @@ TEST(FaultEndToEnd, FinJamBreaksTheMissionAndClearingItRestoresControl) {
   const auto cleared = run_command(fmt::format("{} ctl --socket {} clear-fault 1", binary_path("lauv-hil"), socket));
   ASSERT_EQ(cleared.exit_code, 0) << cleared.err;
   EXPECT_EQ(onboard.wait(200.0), 0) << read_file(dir + "/onboard.out");
-  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 0) << bridge.output();
 
   const auto mission = nlohmann::json::parse(read_file(dir + "/mission.json"));
   ASSERT_EQ(mission["legs"].size(), 2u) << mission.dump();
@@ -355,9 +352,10 @@ TEST(FaultEndToEnd, DeviceAndPhysicsFaultsShowInWhatTheDevicesReport) {
   - {name: leak, kind: leak, params: {rate_N_s: 100, max_N: 200, position_m: [0, 0, 0]}, trigger: {at_s: 12}}
 )");
   TestCanSocket bus("vcan0");
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0", "--log-dir",
-                       dir + "/run", "--quiet", "--duration", "16", "--scenario", dir + "/p.yaml"},
-                      dir + "/bridge.out");
+  BridgeRunOptions run;
+  run.scenarios = {dir + "/p.yaml"};
+  run.extra = {"--duration", "16"};
+  BridgeRun bridge(ExistingFolder{dir}, run);
   std::vector<Seen> seen;
   std::uint8_t counter = 0;
   double next_command_s = 0.0;

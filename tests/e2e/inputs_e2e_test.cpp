@@ -22,6 +22,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_run.h"
 #include "bridge_facts.h"
 #include "child_process.h"
 #include "loopback_tcp.h"
@@ -40,14 +41,21 @@ std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_d
 
 std::string lauv_hil() { return binary_path("lauv-hil"); }
 
+// config/lauv-serial.yaml (the serial twins only) with these --set.
+BridgeRunOptions serial_config(std::vector<std::string> sets) {
+  BridgeRunOptions o;
+  o.config = source_path("config/lauv-serial.yaml");
+  o.can_interface = "";
+  o.sets = std::move(sets);
+  return o;
+}
+
 // One byte that is not UTF-8 on the micro-modem and on the GPS line: the daemon goes on, its
 // logs quote the byte as \xFF, and summary.json and events.jsonl are whole JSON at the end.
 TEST(InputsEndToEnd, NonUtf8BytesFromTheDriversAreEscapedInEveryLog) {
   const std::string dir = fresh_dir("utf8");
   const std::string tty = dir + "/tty";
-  ChildProcess bridge({lauv_hil(), "run", "--config", source_path("config/lauv-serial.yaml"), "--set", "serial.tty_dir=" + tty,
-                       "--log-dir", dir + "/run", "--quiet"},
-                      dir + "/bridge.out");
+  BridgeRun bridge(ExistingFolder{dir}, serial_config({"serial.tty_dir=" + tty}));
   const int umodem = open_like_a_driver(tty + "/umodem", B19200, 10.0);
   ASSERT_GE(umodem, 0) << read_file(dir + "/bridge.out");
   const int gps = open_like_a_driver(tty + "/gps", B57600, 10.0);
@@ -63,7 +71,7 @@ TEST(InputsEndToEnd, NonUtf8BytesFromTheDriversAreEscapedInEveryLog) {
   EXPECT_TRUE(bridge.running()) << read_file(dir + "/bridge.out");
   ::close(umodem);
   ::close(gps);
-  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 0) << bridge.output();
 
   const nlohmann::json summary = read_json(dir + "/run/summary.json");
   ASSERT_TRUE(summary.is_object()) << read_file(dir + "/run/summary.json");
@@ -219,9 +227,9 @@ TEST(InputsEndToEnd, ControlTcpAddressesAndDuplicateKeys) {
     EXPECT_FALSE(fs::exists(dir + "/run/summary.json")) << bad;
   }
 
-  ChildProcess bridge({lauv_hil(), "run", "--config", source_path("config/lauv-serial.yaml"), "--set", "serial.tty_dir=" + dir + "/tty",
-                       "--control", "none", "--control-tcp", "127.0.0.1:0", "--quiet", "--log-dir", dir + "/run"},
-                      dir + "/bridge.out");
+  BridgeRunOptions tcp_control = serial_config({"serial.tty_dir=" + dir + "/tty"});
+  tcp_control.extra = {"--control", "none", "--control-tcp", "127.0.0.1:0"};
+  BridgeRun bridge(ExistingFolder{dir}, tcp_control);
   ASSERT_TRUE(wait_for_text(dir + "/bridge.out", "lauv-hil: control on tcp 127.0.0.1:", 15.0)) << read_file(dir + "/bridge.out");
   std::smatch m;
   const std::string out = read_file(dir + "/bridge.out");
@@ -253,7 +261,7 @@ TEST(InputsEndToEnd, ControlTcpAddressesAndDuplicateKeys) {
   const nlohmann::json status = nlohmann::json::parse(second.empty() ? "{}" : second);
   EXPECT_EQ(status["id"], 2);
   EXPECT_EQ(status["result"]["paused"], false) << second;
-  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 0) << bridge.output();
 
   // IPv6 loopback in brackets (where this machine has ::1).
   const int v6 = ::socket(AF_INET6, SOCK_STREAM, 0);

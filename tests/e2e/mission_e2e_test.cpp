@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bridge_run.h"
 #include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"
@@ -22,14 +23,12 @@ namespace {
 TEST(MissionEndToEnd, DivesHoldsDepthAndHeadingTurnsAndSurfaces) {
   const std::string dir = ::testing::TempDir() + "/lauv-e2e-mission";
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0",
-                       "--log-dir", dir + "/run", "--quiet"},
-                      dir + "/bridge.out");
+  BridgeRun bridge(ExistingFolder{dir}, BridgeRunOptions{});
   ChildProcess onboard({binary_path("lauv-onboard-demo"), "--can", "vcan0", "--dbc", source_path("can-defs/lauv.dbc"),
                         "--quiet", "--log", dir + "/onboard.csv", "--summary", dir + "/mission.json"},
                        dir + "/onboard.out");
   EXPECT_EQ(onboard.wait(300.0), 0) << read_file(dir + "/onboard.out");
-  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 0) << bridge.output();
 
   const auto mission = nlohmann::json::parse(read_file(dir + "/mission.json"));
   EXPECT_TRUE(mission["mission_completed"].get<bool>());

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bridge_facts.h"
+#include "bridge_run.h"
 #include "child_process.h"
 #include "loopback_tcp.h"
 #include "run_command.h"
@@ -30,6 +31,16 @@ namespace lauv::test {
 namespace {
 
 std::string fresh_dir(const std::string& name) { return fresh_test_dir("lauv-peers-" + name + "-" + std::to_string(::getpid())); }
+
+// config/lauv-serial.yaml with these --set, not --quiet (the tests read what it prints).
+BridgeRunOptions serial_only(std::vector<std::string> sets) {
+  BridgeRunOptions o;
+  o.config = source_path("config/lauv-serial.yaml");
+  o.can_interface = "";
+  o.sets = std::move(sets);
+  o.quiet = false;
+  return o;
+}
 
 // What the peer reads until `text` shows up (true) or the server closes / the timeout (false).
 bool read_until(int fd, const std::string& text, std::string& got, double timeout_s = kFactTimeout_s) {
@@ -69,11 +80,8 @@ nlohmann::json tcp_link(const std::string& run_dir) {
 
 TEST(OutsidePeers, ResetsAndSecondClientsOnATcpSerialLineEndOnlyThatPeer) {
   const std::string dir = fresh_dir("tcp");
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv-serial.yaml"), "--set",
-                       "serial.tty_dir=" + dir + "/tty", "--set", "serial.devices.gps.link=tcp", "--set",
-                       "serial.devices.gps.tcp_port=0", "--set", "serial.devices.gps.epoch_period_s=0.2", "--log-dir",
-                       dir + "/run"},
-                      dir + "/bridge.out");
+  BridgeRun bridge(ExistingFolder{dir}, serial_only({"serial.tty_dir=" + dir + "/tty", "serial.devices.gps.link=tcp",
+                                                    "serial.devices.gps.tcp_port=0", "serial.devices.gps.epoch_period_s=0.2"}));
   // Port 0: the port the kernel chose, on stderr and in events.jsonl.
   ASSERT_TRUE(wait_for_text(dir + "/bridge.out", "on tcp 127.0.0.1:")) << read_file(dir + "/bridge.out");
   std::smatch m;
@@ -114,7 +122,7 @@ TEST(OutsidePeers, ResetsAndSecondClientsOnATcpSerialLineEndOnlyThatPeer) {
   EXPECT_TRUE(read_until(reader, "\r\n$G", got)) << "the reader lost the line: " << got;
   ::close(reader);
 
-  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 0) << read_file(dir + "/bridge.out");
   const auto summary = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
   const auto& gps = summary["serial"]["gps"];
   EXPECT_EQ(gps["clients_refused"], kProbes) << gps.dump();
@@ -140,15 +148,13 @@ TEST(OutsidePeers, ATcpSerialLineOnANonLoopbackAddressNeedsTcpAllowRemote) {
 // loaded machine or a swapping one would): a warning on stderr, an event, the count at the end.
 TEST(OutsidePeers, ARunThatFallsBehindRealTimeSaysSo) {
   const std::string dir = fresh_dir("behind");
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv-serial.yaml"), "--set",
-                       "serial.tty_dir=" + dir + "/tty", "--log-dir", dir + "/run"},
-                      dir + "/bridge.out");
+  BridgeRun bridge(ExistingFolder{dir}, serial_only({"serial.tty_dir=" + dir + "/tty"}));
   ASSERT_TRUE(wait_for_sim_time(dir + "/run", 0.5)) << read_file(dir + "/bridge.out");
   ASSERT_EQ(::kill(bridge.pid(), SIGSTOP), 0);
   ::usleep(600000);  // the machine "does not keep up" for 0.6 s
   ASSERT_EQ(::kill(bridge.pid(), SIGCONT), 0);
   EXPECT_TRUE(wait_for_text(dir + "/run/events.jsonl", R"("event":"behind_real_time")")) << read_file(dir + "/bridge.out");
-  EXPECT_EQ(bridge.stop(SIGTERM), 0);
+  EXPECT_EQ(bridge.stop(), 0);
   const std::string out = read_file(dir + "/bridge.out");
   EXPECT_NE(out.find("lauv-hil: warning: the loop is "), std::string::npos) << out;
   EXPECT_NE(out.find("behind real time 1 time(s)"), std::string::npos) << out;
@@ -163,9 +169,10 @@ TEST(OutsidePeers, APcapFifoWhoseReaderQuitsIsAWriteErrorNotADeath) {
   const std::string dir = fresh_dir("fifo");
   const std::string fifo = dir + "/capture.pcapng";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0", "--pcap", fifo,
-                       "--log-dir", dir + "/run"},
-                      dir + "/bridge.out");
+  BridgeRunOptions pcap;
+  pcap.extra = {"--pcap", fifo};
+  pcap.quiet = false;  // it says it waits for the reader
+  BridgeRun bridge(ExistingFolder{dir}, pcap);
   ASSERT_TRUE(wait_for_text(dir + "/bridge.out", "waiting for a reader of the FIFO " + fifo)) << read_file(dir + "/bridge.out");
   const int reader = ::open(fifo.c_str(), O_RDONLY);
   ASSERT_GE(reader, 0);
@@ -175,7 +182,7 @@ TEST(OutsidePeers, APcapFifoWhoseReaderQuitsIsAWriteErrorNotADeath) {
   ::close(reader);
   ASSERT_TRUE(wait_for_text(dir + "/bridge.out", "Broken pipe")) << read_file(dir + "/bridge.out");
   ASSERT_TRUE(bridge.running());
-  EXPECT_EQ(bridge.stop(SIGTERM), 1) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 1) << read_file(dir + "/bridge.out");
   const auto summary = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
   ASSERT_EQ(summary["log_write_errors"].size(), 1u) << summary.dump();
   EXPECT_NE(summary["log_write_errors"][0].get<std::string>().find(fifo), std::string::npos);

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bridge_run.h"
 #include "candump_log.h"
 #include "child_process.h"
 #include "run_command.h"
@@ -49,22 +50,23 @@ TEST(ReplayEndToEnd, ReplayedMotorControllerFramesAreTheRecordedOnesAndTheMissio
   const std::string dir = ::testing::TempDir() + "/lauv-e2e-replay";
   run_command("rm -rf " + dir + " && mkdir -p " + dir + "/recorded " + dir + "/replayed");
   {
-    ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--can", "vcan0",
-                         "--log-dir", dir + "/recorded/run", "--quiet", "--control", "none"},
-                        dir + "/recorded/bridge.out");
+    BridgeRunOptions record;
+    record.extra = {"--control", "none"};
+    BridgeRun bridge(ExistingFolder{dir + "/recorded"}, record);
     ChildProcess onboard(onboard_demo(dir + "/recorded"), dir + "/recorded/onboard.out");
     ASSERT_EQ(onboard.wait(240.0), 0) << read_file(dir + "/recorded/onboard.out");
-    ASSERT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/recorded/bridge.out");
+    ASSERT_EQ(bridge.stop(), 0) << bridge.output();
   }
   const std::string recorded_log = dir + "/recorded/run/can.log";
   {
-    ChildProcess bridge({binary_path("lauv-hil"), "replay", recorded_log, "--nodes", "MCU", "--config",
-                         source_path("config/lauv.yaml"), "--can", "vcan0", "--log-dir", dir + "/replayed/run", "--control",
-                         "none"},
-                        dir + "/replayed/bridge.out");
+    BridgeRunOptions replay;
+    replay.command = {"replay", recorded_log, "--nodes", "MCU"};
+    replay.extra = {"--control", "none"};
+    replay.quiet = false;  // it says what it replays
+    BridgeRun bridge(ExistingFolder{dir + "/replayed"}, replay);
     ChildProcess onboard(onboard_demo(dir + "/replayed"), dir + "/replayed/onboard.out");
     EXPECT_EQ(onboard.wait(240.0), 0) << read_file(dir + "/replayed/onboard.out");
-    EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/replayed/bridge.out");
+    EXPECT_EQ(bridge.stop(), 0) << bridge.output();
   }
   const std::string bridge_out = read_file(dir + "/replayed/bridge.out");
   EXPECT_NE(bridge_out.find("lauv-hil: replaying "), std::string::npos) << bridge_out;

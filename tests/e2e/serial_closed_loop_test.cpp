@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bridge_run.h"
 #include "config/bridge_config.h"
 #include "child_process.h"
 #include "micromodem_twin.h"
@@ -179,10 +180,12 @@ TEST(SerialClosedLoop, DivesToThreeMetresAndHoldsHeadingThroughTheSerialTwins) {
   const double declination_deg = std::atan2(env.magnetic_field_ned_T.y(), env.magnetic_field_ned_T.x()) * 180.0 / std::numbers::pi;
   ASSERT_GE(env.lbl_beacons.size(), 2u);
 
-  std::vector<std::string> bridge_argv = {binary_path("lauv-hil"), "run", "--config", config_file, "--realtime", "--quiet",
-                                          "--log-dir", run};
-  for (const auto& s : sets) bridge_argv.insert(bridge_argv.end(), {"--set", s});
-  ChildProcess bridge(bridge_argv, dir + "/bridge.out");
+  BridgeRunOptions bridge_run;
+  bridge_run.config = config_file;
+  bridge_run.can_interface = "";
+  bridge_run.sets = sets;
+  bridge_run.extra = {"--realtime"};
+  BridgeRun bridge(ExistingFolder{dir}, bridge_run);
 
   std::vector<std::string> onboard_argv = {binary_path("lauv-onboard-serial"), "--tty-dir", tty, "--umodem",
                                            "--depth", std::to_string(kDepthRef_m), "--speed", std::to_string(kSpeed_m_s),
@@ -194,7 +197,7 @@ TEST(SerialClosedLoop, DivesToThreeMetresAndHoldsHeadingThroughTheSerialTwins) {
   for (const auto& w : split_words(std::getenv("LAUV_SERIAL_CLOSED_LOOP_EXTRA_ARGS"))) onboard_argv.push_back(w);
   ChildProcess onboard(onboard_argv, dir + "/onboard.out");
   const int onboard_status = onboard.wait(kMissionDuration_s + 40.0);
-  const int bridge_status = bridge.stop(SIGTERM);
+  const int bridge_status = bridge.stop();
   ASSERT_EQ(onboard_status, 0) << read_file(dir + "/onboard.out") << read_file(dir + "/bridge.out");
   ASSERT_EQ(bridge_status, 0) << read_file(dir + "/bridge.out");
 

@@ -21,7 +21,7 @@
 #include "driver_protocols.h"
 #include "pty_driver.h"
 #include "run_logs.h"
-#include "serial_bridge_run.h"
+#include "bridge_run.h"
 #include "serial_driver_checks.h"
 #include "truth_log.h"
 

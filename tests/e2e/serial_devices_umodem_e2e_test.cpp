@@ -23,7 +23,7 @@
 #include "nmea_replies.h"
 #include "pty_driver.h"
 #include "run_logs.h"
-#include "serial_bridge_run.h"
+#include "bridge_run.h"
 #include "serial_driver_checks.h"
 #include "truth_log.h"
 

@@ -14,7 +14,7 @@
 #include "config/bridge_config.h"
 #include "pty_driver.h"
 #include "run_logs.h"
-#include "serial_bridge_run.h"
+#include "bridge_run.h"
 #include "truth_log.h"
 
 namespace lauv::test {

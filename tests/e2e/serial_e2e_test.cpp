@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bridge_facts.h"
+#include "bridge_run.h"
 #include "child_process.h"
 #include "run_command.h"
 #include "test_files.h"
@@ -173,9 +174,7 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   const std::string dir = ::testing::TempDir() + "/lauv-e2e-serial";
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
   const std::string tty = dir + "/tty";
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--set",
-                       "devices_on=serial", "--set", "serial.tty_dir=" + tty, "--log-dir", dir + "/run", "--quiet"},
-                      dir + "/bridge.out");
+  BridgeRun bridge(ExistingFolder{dir}, serial_on({"serial.tty_dir=" + tty}));
 
   // GPS (57600 on the vehicle): the NMEA cycle every second, $GPVTG, $GPZDA, $PUBX,00.
   const int gps = open_like_a_driver(tty + "/gps", B57600);
@@ -196,7 +195,7 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
   ASSERT_NO_FATAL_FAILURE(probe_then_actuate_the_broom(tty));
   ::close(gps);
   ASSERT_NO_FATAL_FAILURE(poll_the_keller_and_the_ahrs(tty));
-  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 0) << bridge.output();
   ASSERT_NO_FATAL_FAILURE(expect_the_run_logs(dir, nmea));
 }
 
@@ -207,10 +206,7 @@ TEST(SerialEndToEnd, DriversOnPtysGetTheDevicesReplies) {
 TEST(SerialEndToEnd, BytesWrittenRightAfterTheOpenAreAnswered) {
   const std::string dir = lauv::test::fresh_test_dir("lauv-e2e-serial-open-write");
   const std::string tty = dir + "/tty";
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--set",
-                       "devices_on=serial", "--set", "serial.tty_dir=" + tty, "--set",
-                       "serial.devices.keller.reply_latency_s=0.05", "--log-dir", dir + "/run", "--quiet"},
-                      dir + "/bridge.out");
+  BridgeRun bridge(ExistingFolder{dir}, serial_on({"serial.tty_dir=" + tty, "serial.devices.keller.reply_latency_s=0.05"}));
   // Past the Keller's boot (it ignores the line while it boots): the daemon's virtual time.
   ASSERT_TRUE(wait_for_sim_time(dir + "/run", 1.0, 60.0)) << read_file(dir + "/bridge.out");
 
@@ -226,7 +222,7 @@ TEST(SerialEndToEnd, BytesWrittenRightAfterTheOpenAreAnswered) {
     EXPECT_EQ(static_cast<std::uint8_t>(reply[4]), 0xFA);
     EXPECT_EQ(static_cast<std::uint8_t>(reply[5]), 0x30);
   }
-  EXPECT_EQ(bridge.stop(SIGTERM), 0);
+  EXPECT_EQ(bridge.stop(), 0);
 }
 
 }  // namespace

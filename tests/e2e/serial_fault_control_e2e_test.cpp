@@ -23,7 +23,7 @@
 #include "pty_driver.h"
 #include "run_command.h"
 #include "run_logs.h"
-#include "serial_bridge_run.h"
+#include "bridge_run.h"
 #include "serial_driver_checks.h"
 #include "test_files.h"
 #include "test_paths.h"

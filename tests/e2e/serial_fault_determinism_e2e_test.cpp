@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 
 #include "run_command.h"
-#include "serial_bridge_run.h"
+#include "bridge_run.h"
 #include "test_files.h"
 
 namespace lauv::test {

@@ -28,7 +28,7 @@
 #include "keller_driver_view.h"
 #include "pty_driver.h"
 #include "run_logs.h"
-#include "serial_bridge_run.h"
+#include "bridge_run.h"
 #include "serial_driver_checks.h"
 #include "test_files.h"
 #include "truth_log.h"

@@ -26,6 +26,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_run.h"
 #include "child_process.h"
 #include "driver_protocols.h"
 #include "pty_driver.h"
@@ -177,10 +178,8 @@ TEST(SerialFloodEndToEnd, GarbageBurstsAndNonReadingClientsNeitherStallNorKillTh
   run_command("rm -rf " + dir + " && mkdir -p " + dir);
   const std::string tty = dir + "/tty", run = dir + "/run";
   const int gps_port = free_tcp_port();
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--set",
-                       "devices_on=serial", "--set", "serial.tty_dir=" + tty, "--set", "serial.devices.gps.link=tcp", "--set",
-                       "serial.devices.gps.tcp_port=" + std::to_string(gps_port), "--log-dir", run, "--quiet"},
-                      dir + "/bridge.out");
+  BridgeRun bridge(ExistingFolder{dir}, serial_on({"serial.tty_dir=" + tty, "serial.devices.gps.link=tcp",
+                                                  "serial.devices.gps.tcp_port=" + std::to_string(gps_port)}));
 
   struct Line {
     const char* name;
@@ -233,7 +232,7 @@ TEST(SerialFloodEndToEnd, GarbageBurstsAndNonReadingClientsNeitherStallNorKillTh
   EXPECT_GT(st["serial_rx_lost_bytes"].get<std::uint64_t>(), 0u) << status.out;
 
   const auto stop_start = std::chrono::steady_clock::now();
-  EXPECT_EQ(bridge.stop(SIGTERM, 10.0), 0) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 0) << bridge.output();
   const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stop_start).count();
   std::cout << "SIGTERM to exit: " << stop_s << " s\n";
   EXPECT_LT(stop_s, 5.0);

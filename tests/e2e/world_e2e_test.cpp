@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_run.h"
 #include "candump_log.h"
 #include "child_process.h"
 #include "dbc.h"
@@ -58,8 +59,9 @@ vehicles:
     simulation: {{seed: 3, initial: {{position_ned_m: [300.0, 100.0, 0.0716]}}}}
 )",
                                          LAUV_SOURCE_DIR, dir));
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--world", dir + "/world.yaml", "--log-dir", dir + "/run", "--quiet"},
-                      dir + "/bridge.out");
+  BridgeRunOptions three_vehicles;
+  three_vehicles.world = dir + "/world.yaml";
+  BridgeRun bridge(ExistingFolder{dir}, three_vehicles);
   std::vector<std::unique_ptr<ChildProcess>> onboard;
   for (const std::string bus : {"vcan0", "vcan1"})
     onboard.push_back(std::make_unique<ChildProcess>(
@@ -67,7 +69,7 @@ vehicles:
                                  "--log", dir + "/onboard-" + bus + ".csv", "--summary", dir + "/mission-" + bus + ".json"},
         dir + "/onboard-" + bus + ".out"));
   for (std::size_t i = 0; i < onboard.size(); ++i) EXPECT_EQ(onboard[i]->wait(400.0), 0) << read_file(dir + "/onboard-vcan" + std::to_string(i) + ".out");
-  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 0) << bridge.output();
 
   for (const std::string bus : {"vcan0", "vcan1"}) {
     const auto mission = nlohmann::json::parse(read_file(dir + "/mission-" + bus + ".json"));

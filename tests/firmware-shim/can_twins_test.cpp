@@ -182,17 +182,27 @@ TEST(CanTwins, GpsHasAFixOnlyAtTheSurface) {
   EXPECT_EQ(signal_of(lat.back(), "GPS_FixLatitude", "Counter"), signal_of(lon.back(), "GPS_FixLongitude", "Counter"));
 }
 
+// An LBL modem without timer jitter or timing noise.
+shim::LblModemParams noiseless_lbl() {
+  shim::LblModemParams p;
+  p.common.timer_jitter_s = 0.0;
+  p.timing_noise_s = 0.0;
+  return p;
+}
+
+// Boots it (2 s) and pings the beacons of the mask at t = 2 s.
+void boot_and_ping(shim::LblModemTwin& lbl, TwinWorld& world, RecordingSink& sink, unsigned mask) {
+  run_twin(lbl, world, sink, 0.0, 2.0);
+  auto w = world.view();
+  lbl.receive(command("OBC_LblPingReq", {{"BeaconMask", static_cast<double>(mask)}}, 0), 2.0, w);
+}
+
 TEST(CanTwins, LblRepliesAfterTheTwoWayTravelTime) {
   RecordingSink sink;
   TwinWorld world;
   world.environment.lbl_beacons = {{0, sim::Vector3(300.0, 0.0, 5.0)}, {1, sim::Vector3(0.0, 600.0, 5.0)}, {2, sim::Vector3(0, 0, 0)}};
-  shim::LblModemParams p;
-  p.common.timer_jitter_s = 0.0;
-  p.timing_noise_s = 0.0;
-  shim::LblModemTwin lbl(lauv_dbc(), p, 1, &sink);
-  run_twin(lbl, world, sink, 0.0, 2.0);
-  auto w = world.view();
-  lbl.receive(command("OBC_LblPingReq", {{"BeaconMask", 0b011}}, 0), 2.0, w);
+  shim::LblModemTwin lbl(lauv_dbc(), noiseless_lbl(), 1, &sink);
+  boot_and_ping(lbl, world, sink, 0b011);
   run_twin(lbl, world, sink, 2.0, 4.0);
   const auto replies = sink.of(lauv_dbc().message("LBL_Range"));
   ASSERT_EQ(replies.size(), 2u);  // beacon 2 was not asked
@@ -213,13 +223,9 @@ TEST(CanTwins, LblRangeIsToWhereTheVehicleIsWhenTheReplyArrives) {
   TwinWorld world;
   world.environment.lbl_beacons = {{0, sim::Vector3(300.0, 0.0, 5.0)}};
   world.truth.position_ned_m = sim::Vector3(0.0, 0.0, 5.0);
-  shim::LblModemParams p;
-  p.common.timer_jitter_s = 0.0;
-  p.timing_noise_s = 0.0;
+  const shim::LblModemParams p = noiseless_lbl();
   shim::LblModemTwin lbl(lauv_dbc(), p, 1, &sink);
-  run_twin(lbl, world, sink, 0.0, 2.0);
-  auto w = world.view();
-  lbl.receive(command("OBC_LblPingReq", {{"BeaconMask", 0b1}}, 0), 2.0, w);
+  boot_and_ping(lbl, world, sink, 0b1);
   const double speed_m_s = 2.0, dt = 0.01;  // south, away from the beacon
   const auto position = [&](double t) { return sim::Vector3(-speed_m_s * (t - 2.0), 0.0, 5.0); };
   sim::BeaconRoundTrip expected;

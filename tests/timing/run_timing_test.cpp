@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_run.h"
 #include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"
@@ -113,10 +114,9 @@ TEST(RunTiming, RealTimeRunMeasuresEveryStepAndShowsLatenessInTheStatusLine) {
 TEST(RunTiming, TimingControlCommandReturnsTheFullSet) {
   const std::string dir = fresh_dir("ctl");
   const std::string socket = dir + "/control.sock";
-  ChildProcess bridge({binary_path("lauv-hil"), "run", "--config", source_path("config/lauv.yaml"), "--set", "devices_on=serial",
-                       "--set", "serial.tty_dir=" + dir + "/tty", "--log-dir", dir + "/run", "--quiet", "--control", socket,
-                       "--duration", "30"},
-                      dir + "/bridge.out");
+  BridgeRunOptions run = serial_on({"serial.tty_dir=" + dir + "/tty"});
+  run.extra = {"--control", socket, "--duration", "30"};
+  BridgeRun bridge(ExistingFolder{dir}, run);
   CommandResult reply;
   for (int attempt = 0; attempt < 50; ++attempt) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -131,7 +131,7 @@ TEST(RunTiming, TimingControlCommandReturnsTheFullSet) {
   for (const char* key : {"overruns", "missed_deadlines", "wakes", "catch_up_wakes", "longest_catch_up", "steps_per_wake"})
     EXPECT_TRUE(t["counters"].contains(key)) << key << t.dump();
   EXPECT_TRUE(t.contains("max_step_lateness_s"));
-  EXPECT_EQ(bridge.stop(SIGTERM), 0) << read_file(dir + "/bridge.out");
+  EXPECT_EQ(bridge.stop(), 0) << bridge.output();
 }
 
 // As root in a container SCHED_FIFO may or may not be permitted: either outcome, but in one of

@@ -1,4 +1,4 @@
-#include "serial_bridge_run.h"
+#include "bridge_run.h"
 
 #include <signal.h>
 
@@ -59,6 +59,40 @@ BridgeRun::BridgeRun(const std::string& folder, const SerialRunOptions& options)
   bridge_ = std::make_unique<ChildProcess>(argv, dir_ + "/bridge.out");
 }
 
+BridgeRunOptions serial_on(std::vector<std::string> sets) {
+  BridgeRunOptions o;
+  o.can_interface = "";
+  o.sets = {"devices_on=serial"};
+  o.sets.insert(o.sets.end(), sets.begin(), sets.end());
+  return o;
+}
+
+BridgeRun::BridgeRun(const std::string& folder, const BridgeRunOptions& options) : dir_(fresh_test_dir(folder)) { start(options); }
+
+BridgeRun::BridgeRun(const ExistingFolder& folder, const BridgeRunOptions& options) : dir_(folder.path) { start(options); }
+
+void BridgeRun::start(const BridgeRunOptions& o) {
+  std::vector<std::string> argv{binary_path("lauv-hil")};
+  argv.insert(argv.end(), o.command.begin(), o.command.end());
+  if (!o.world.empty()) {
+    argv.insert(argv.end(), {"--world", o.world});
+  } else {
+    argv.insert(argv.end(), {"--config", o.config});
+    if (!o.can_interface.empty()) argv.insert(argv.end(), {"--can", o.can_interface});
+  }
+  argv.insert(argv.end(), {"--log-dir", run_dir()});
+  if (o.quiet) argv.push_back("--quiet");
+  for (const auto& s : o.scenarios) argv.insert(argv.end(), {"--scenario", s});
+  for (std::size_t i = 0; i < o.scenario_yamls.size(); ++i) {
+    const std::string file = fmt::format("{}/scenario-{}.yaml", dir_, i + 1);
+    write_file(file, o.scenario_yamls[i]);
+    argv.insert(argv.end(), {"--scenario", file});
+  }
+  for (const auto& s : o.sets) argv.insert(argv.end(), {"--set", s});
+  argv.insert(argv.end(), o.extra.begin(), o.extra.end());
+  bridge_ = std::make_unique<ChildProcess>(argv, dir_ + "/bridge.out");
+}
+
 std::string BridgeRun::run_file(const std::string& file) const { return read_file(run_path(file)); }
 
 std::string BridgeRun::output() const { return read_file(dir_ + "/bridge.out"); }
@@ -68,6 +102,13 @@ void BridgeRun::wait_past_boot(double boot_s) const {
 }
 
 int BridgeRun::stop() { return bridge_->stop(SIGTERM); }
+
+int BridgeRun::wait(double timeout_s) { return bridge_->wait(timeout_s); }
+
+nlohmann::json BridgeRun::stop_and_summary() {
+  EXPECT_EQ(stop(), 0) << output();
+  return nlohmann::json::parse(run_file("summary.json"));  // (throws, failing the test, when missing)
+}
 
 TruthLog BridgeRun::stop_and_read_truth() {
   EXPECT_EQ(stop(), 0) << output();
