@@ -1,5 +1,5 @@
-# can-defs: the LAUV CAN bus as a DBC (lauv.dbc), the codec that loads it at run time, and the
-# candump -l line format every log, reader and tool shares.
+# can-defs: the LAUV CAN bus as a DBC (lauv.dbc), the codec that loads it at run time, the
+# candump -l line format every log, reader and tool shares, and a frame's exact bits on the wire.
 add_library(lauv_can_defs STATIC
   dbc.cpp
   dbc_tokenizer.cpp
@@ -7,6 +7,7 @@ add_library(lauv_can_defs STATIC
   codec.cpp
   e2e.cpp
   candump.cpp
+  frame_bits.cpp
 )
 target_include_directories(lauv_can_defs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_can_defs PRIVATE fmt::fmt)

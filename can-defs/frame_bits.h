@@ -1,0 +1,39 @@
+// How long a classical CAN frame (ISO 11898-1, CAN 2.0A/B) is on the wire, bit for bit: SOF,
+// the arbitration and control fields, the data, the CRC-15 computed over the actual frame,
+// the stuff bits its actual bit sequence needs (after five equal bits one of the other value,
+// from SOF to the end of the CRC sequence, stuff bits counting in the next run), the CRC
+// delimiter, ACK slot and delimiter, EOF and the 3-bit intermission before the next frame may
+// start. Standard and extended identifiers, data and remote frames. Pure: no bus, no clock.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "can_frame.h"
+
+namespace lauv::can {
+
+struct WireBits {
+  int unstuffed_bits = 0;  // SOF .. the last CRC bit, as the fields are
+  int stuff_bits = 0;      // what this frame's bit sequence needs
+  int total_bits = 0;      // on the bus, up to the end of the intermission
+  std::uint16_t crc15 = 0;
+};
+
+inline constexpr int kIntermissionBits = 3;
+// After the CRC sequence: CRC delimiter, ACK slot, ACK delimiter, 7 bits of EOF, intermission.
+inline constexpr int kTrailerBits = 1 + 1 + 1 + 7 + kIntermissionBits;
+
+WireBits wire_bits(const CanFrame& frame);
+
+// The frame's time on a bus of bit_rate_bps (SOF to the end of its intermission).
+inline double frame_time_s(const CanFrame& frame, double bit_rate_bps) {
+  return static_cast<double>(wire_bits(frame).total_bits) / bit_rate_bps;
+}
+
+// CRC-15/CAN (poly 0x4599, init 0, no reflection) over n bits, one bit (0 or 1) per element;
+// and over whole bytes, most significant bit first (the catalogue's check: "123456789" -> 0x059E).
+std::uint16_t crc15_of_bits(const std::uint8_t* bits, std::size_t n);
+std::uint16_t crc15_of_bytes(const std::uint8_t* bytes, std::size_t n);
+
+}  // namespace lauv::can
