@@ -19,6 +19,11 @@ target_link_libraries(lauv_data_paths PRIVATE fmt::fmt)
 # The build's binaries (in bin/) find the source tree through this marker beside bin/, not a compiled-in path.
 file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/share/lauv-hil-source-tree CONTENT "${PROJECT_SOURCE_DIR}\n")
 
+# The CAN bus's timing in virtual time: arbitration, per-node transmit queues, exact frame times.
+add_library(lauv_can_bus STATIC bus/can_bus_model.cpp)
+target_include_directories(lauv_can_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lauv_can_bus PUBLIC lauv_can_defs)
+
 add_library(lauv_bridge_config STATIC
   config/param_schema.cpp
   config/simulation_config.cpp

@@ -43,6 +43,15 @@ std::uint16_t crc15_of_bytes(const std::uint8_t* bytes, std::size_t n) {
   return crc;
 }
 
+std::uint64_t arbitration_key(const CanFrame& frame) {
+  // 32 bits in wire order: 11 base ID bits, bit 12, IDE, then (extended only) 18 + RTR.
+  if (frame.extended) {
+    const std::uint64_t base = (frame.id >> 18) & 0x7FFu, extension = frame.id & 0x3FFFFu;
+    return base << 21 | std::uint64_t{1} << 20 | std::uint64_t{1} << 19 | extension << 1 | (frame.remote ? 1u : 0u);
+  }
+  return static_cast<std::uint64_t>(frame.id & 0x7FFu) << 21 | (frame.remote ? std::uint64_t{1} << 20 : 0u);
+}
+
 WireBits wire_bits(const CanFrame& frame) {
   BitSequence s;
   s.push(0, 1);  // SOF, dominant

@@ -31,6 +31,13 @@ inline double frame_time_s(const CanFrame& frame, double bit_rate_bps) {
   return static_cast<double>(wire_bits(frame).total_bits) / bit_rate_bps;
 }
 
+// The arbitration field as it goes on the wire, as a number: of two frames that start
+// together the one with the lower key wins (its first differing bit is dominant). Standard:
+// ID[10:0], RTR, IDE (0); extended: ID[28:18], SRR (1), IDE (1), ID[17:0], RTR. So a lower ID
+// wins, a data frame beats a remote frame of its ID, and a standard frame an extended one of
+// the same base ID.
+std::uint64_t arbitration_key(const CanFrame& frame);
+
 // CRC-15/CAN (poly 0x4599, init 0, no reflection) over n bits, one bit (0 or 1) per element;
 // and over whole bytes, most significant bit first (the catalogue's check: "123456789" -> 0x059E).
 std::uint16_t crc15_of_bits(const std::uint8_t* bits, std::size_t n);

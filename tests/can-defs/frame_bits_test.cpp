@@ -102,5 +102,15 @@ TEST(FrameBits, ExtendedAndRemoteFrames) {
   EXPECT_EQ(ext0.total_bits, 74);
 }
 
+TEST(FrameBits, ArbitrationGoesToTheFirstDominantBit) {
+  const auto key = [](const CanFrame& f) { return arbitration_key(f); };
+  EXPECT_LT(key(frame(0x010, 8)), key(frame(0x011, 0)));               // the lower ID
+  EXPECT_LT(key(frame(0x010, 8)), key(frame(0x010, 8, {}, false, true)));  // data before remote
+  EXPECT_LT(key(frame(0x010, 0)), key(frame(0x010u << 18, 0, {}, true)));  // standard before extended of that base
+  EXPECT_LT(key(frame(0x00F, 0, {}, false, true)), key(frame(0x010u << 18, 0, {}, true)));
+  EXPECT_LT(key(frame(0x010u << 18 | 5, 0, {}, true)), key(frame(0x010u << 18 | 6, 0, {}, true)));
+  EXPECT_LT(key(frame(0x010u << 18 | 0x3FFFF, 0, {}, true)), key(frame(0x011, 0)));  // the base ID decides first
+}
+
 }  // namespace
 }  // namespace lauv::can
