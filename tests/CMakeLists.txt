@@ -42,8 +42,8 @@ target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
 # The restbus replay's schedule (times, node filter, loop, malformed input).
 lauv_test(replay_schedule_tests bridge/replay_schedule_test.cpp)
 # The CAN bus's timing model (arbitration, queues, frame times), in virtual time.
-lauv_test(can_bus_tests bus/can_bus_model_test.cpp)
-target_link_libraries(can_bus_tests PRIVATE lauv_can_bus)
+lauv_test(can_bus_tests bus/can_bus_model_test.cpp bus/can_response_time_test.cpp)
+target_link_libraries(can_bus_tests PRIVATE lauv_can_bus lauv_bridge_analysis)
 target_link_libraries(replay_schedule_tests PRIVATE lauv_bridge_runtime lauv_bridge_analysis)
 # The device registry: one entry per twin, ids, short names, seeds, config paths.
 lauv_test(device_registry_tests bridge/device_registry_test.cpp)
