@@ -141,6 +141,7 @@ add_library(lauv_bridge_commands STATIC
   commands/daemon_options.cpp
   commands/ctl_command.cpp
   commands/jitter_command.cpp
+  commands/bus_analysis_command.cpp
   commands/replay_command.cpp
   commands/startup_signals.cpp
 )

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "commands/bus_analysis_command.h"
 #include "commands/config_command.h"
 #include "commands/ctl_command.h"
 #include "commands/jitter_command.h"
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   lauv::bridge::add_ctl_command(app, exit_code);
   lauv::bridge::add_jitter_command(app, exit_code);
   lauv::bridge::add_replay_command(app, exit_code);
+  lauv::bridge::add_bus_analysis_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -52,7 +52,8 @@ target_link_libraries(device_registry_tests PRIVATE lauv_bridge_runtime)
 lauv_test(log_writer_tests bridge/log_file_test.cpp bridge/stamp_order_window_test.cpp bridge/pcapng_writer_test.cpp)
 target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime lauv_bridge_analysis lauv_version)
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
-  cli/daemon_inputs_test.cpp cli/speedup_test.cpp cli/world_run_test.cpp cli/replay_inputs_test.cpp cli/run_folder_test.cpp cli/user_inputs_test.cpp)
+  cli/daemon_inputs_test.cpp cli/speedup_test.cpp cli/world_run_test.cpp cli/replay_inputs_test.cpp cli/run_folder_test.cpp cli/user_inputs_test.cpp
+  cli/bus_analysis_test.cpp)
 add_dependencies(cli_tests lauv-hil lauv-onboard-serial)
 
 # Device names in fault targets and ctl with devices_on: both, through `lauv-hil run`/`ctl` on

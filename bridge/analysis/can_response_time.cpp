@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -45,6 +46,14 @@ CanBusAnalysis analyse_can_bus(std::vector<CanPeriodicMessage> messages, double 
     r.id = m.id;
     r.frame_time_s = c[i];
     for (std::size_t k = i + 1; k < messages.size(); ++k) r.blocking_s = std::max(r.blocking_s, c[k]);
+    // At or above full load at this priority level the busy period never ends.
+    double level_utilisation = 0.0;
+    for (std::size_t k = 0; k <= i; ++k) level_utilisation += c[k] / messages[k].period_s;
+    if (level_utilisation >= 1.0 - 1e-12) {
+      r.busy_period_s = r.response_s = std::numeric_limits<double>::infinity();
+      out.messages.push_back(r);
+      continue;
+    }
     // A horizon for the iterations: far past any deadline the set could meet.
     const double give_up_s = 1000.0 * m.period_s + 10.0;
     // The busy period at priority m (eq. 12): ends when the bus has caught up with m's level.

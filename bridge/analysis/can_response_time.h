@@ -31,7 +31,9 @@ struct CanResponseBound {
   double busy_period_s = 0.0;
   int instances = 0;          // Q: of the message in its busy period
   double response_s = 0.0;    // R: release to the end of its frame, worst over the instances
-  bool schedulable = false;   // R <= period (false: the iteration passed the deadline, R is where it stopped)
+  // R <= period. False: the iteration passed the deadline (R is where it stopped), or the bus
+  // is loaded to 100 % or more at this priority (busy period and R infinite, Q 0).
+  bool schedulable = false;
 };
 
 struct CanBusAnalysis {
