@@ -89,6 +89,7 @@ add_library(lauv_bridge_runtime STATIC
   runtime/vehicle_report.cpp
   runtime/vehicle_control.cpp
   runtime/can_bus_runtime.cpp
+  runtime/can_bus_timing.cpp
   runtime/run_report.cpp
   runtime/runner_control.cpp
   runtime/run_lifecycle.cpp
@@ -99,7 +100,7 @@ add_library(lauv_bridge_runtime STATIC
   runtime/replayed_actuators.cpp
 )
 target_include_directories(lauv_bridge_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/logging)
-target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_config lauv_firmware_shim Boost::headers nlohmann_json::nlohmann_json PRIVATE lauv_version)
+target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_config lauv_firmware_shim lauv_can_bus Boost::headers nlohmann_json::nlohmann_json PRIVATE lauv_version)
 
 # The jitter analysis (`lauv-hil jitter`): candump captures and the bridge's timing files.
 add_library(lauv_bridge_analysis STATIC

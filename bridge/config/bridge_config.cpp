@@ -46,6 +46,15 @@ ParamSchema bridge_schema(BridgeConfig& c) {
   can.text("interface", &c.can.interface, "SocketCAN interface (vcan0, can0, ...)").defaulted(c.can.interface);
   can.text("dbc", &c.can.dbc_path, "bus definition; a relative path is from the folder of the file naming it")
       .defaulted("the project's can-defs/lauv.dbc");
+  can.word("bus_timing", can_bus_timing_words(), [&c](size_t i) { c.can.bus_timing = static_cast<CanBusTiming>(i); },
+           "auto: classic on a virtual interface, ideal on a real controller; classic: bit times, arbitration by ID, "
+           "each node's transmit queue; ideal: every frame at its own time")
+      .defaulted(to_string(c.can.bus_timing));
+  can.number("bit_rate_bps", &c.can.bit_rate_bps, 0.0, 1e6, "bit/s", "the bus model's bit rate; 0: the DBC's BS_ (500000 without one)")
+      .defaulted("0");
+  can.text("fifo_nodes", &c.can.fifo_nodes,
+           "DBC nodes (comma-separated) whose controller sends its frames first in, first out; the others lowest ID first")
+      .defaulted("");
   ParamSchema& devices = can.section("devices", "per-device firmware parameters (all optional)", true);
   for (const auto& device : device_registry())
     if (device.bus == DeviceBus::kCan) device.add_schema(devices, c);

@@ -17,6 +17,9 @@ namespace lauv::bridge {
 struct CanWiring {
   std::string interface = "vcan0";
   std::string dbc_path = "can-defs/lauv.dbc";  // loaded: absolute (relative in a file: to that file's folder)
+  CanBusTiming bus_timing = CanBusTiming::kAuto;
+  double bit_rate_bps = 0.0;  // the bus model's; 0: the DBC's BS_ (500000 without one)
+  std::string fifo_nodes;     // DBC nodes whose controller sends first in, first out ("MCU,SCU"); others by priority
 };
 
 struct SerialWiring {

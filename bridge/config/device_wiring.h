@@ -14,14 +14,20 @@ enum class DevicesOn { kCan, kSerial, kBoth };
 enum class SerialLinkKind { kPty, kSerial, kTcp };
 // A second TCP client while one is connected: refused, or it replaces the first.
 enum class TcpClients { kRefuse, kReplace };
+// How the CAN runtime times the bus: auto (classic on a virtual interface, ideal on a real
+// controller, whose hardware arbitrates), classic (the bus model: bit times, arbitration,
+// queues), ideal (every frame on the wire at its own time, as vcan carries it).
+enum class CanBusTiming { kAuto, kClassic, kIdeal };
 
 // The YAML words, in each enum's order (what the schema accepts and lists).
 const std::vector<std::string>& devices_on_words();   // can, serial, both
 const std::vector<std::string>& serial_link_words();  // pty, serial, tcp
 const std::vector<std::string>& tcp_clients_words();  // refuse, replace
+const std::vector<std::string>& can_bus_timing_words();  // auto, classic, ideal
 const std::string& to_string(DevicesOn devices_on);
 const std::string& to_string(SerialLinkKind link);
 const std::string& to_string(TcpClients clients);
+const std::string& to_string(CanBusTiming timing);
 
 inline bool wires_can(DevicesOn d) { return d == DevicesOn::kCan || d == DevicesOn::kBoth; }
 inline bool wires_serial(DevicesOn d) { return d == DevicesOn::kSerial || d == DevicesOn::kBoth; }

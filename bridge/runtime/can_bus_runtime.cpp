@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "config/config_error.h"
 #include "devices/device_registry.h"
 #include "faults/fault_limits.h"
 #include "logging/fault_mark_log.h"
@@ -28,6 +29,15 @@ CanBusRuntime::CanBusRuntime(boost::asio::io_context& io, const BridgeConfig& co
     link_->stamp_own_frames(std::move(own_ids), [this](const can::CanFrame& f, double wall_s) { on_echo(f, wall_s); });
   }
   const double bitrate_bit_s = dbc_.bitrate_bit_s() > 0 ? dbc_.bitrate_bit_s() : 500000.0;
+  bus_timing_configured_ = config.can.bus_timing;
+  if (bus_timing_configured_ != CanBusTiming::kIdeal) {
+    try {
+      bus_model_ = std::make_unique<CanBusTimingModel>(dbc_, config.can.bit_rate_bps > 0.0 ? config.can.bit_rate_bps : bitrate_bit_s,
+                                                       config.can.fifo_nodes);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(config.can.dbc_path, 0, "can.fifo_nodes", e.what());
+    }
+  }
   max_injected_per_step_ =
       static_cast<std::size_t>(std::ceil(bitrate_bit_s * config.simulation.step_s / can_frame_bits(can::CanFrame{})));
   // What the bus can carry in a step (the shortest frames) is what the bridge takes per step.
@@ -114,7 +124,17 @@ void CanBusRuntime::start(bool quiet) {
                                       "every further one until it drains (tx_retry_overflow counts them)",
                                       link_->interface(), SocketCanLink::kMaxRetryFrames, dropped));
   });
-  if (const auto info = read_can_interface_info(link_->interface())) {
+  const auto info = read_can_interface_info(link_->interface());
+  bus_timing_ = choose_bus_timing(bus_timing_configured_, info, link_->interface());
+  if (!bus_timing_.classic) bus_model_.reset();
+  const std::string timing_text =
+      bus_model_ ? fmt::format("{}: bus timing classic at {:g} bit/s ({}): frames queue per node, arbitrate by ID and take "
+                               "their bit times",
+                               link_->interface(), bus_model_->bus().bit_rate_bps(), bus_timing_.why)
+                 : fmt::format("{}: bus timing ideal ({}): every frame at its own time", link_->interface(), bus_timing_.why);
+  if (!quiet) fmt::print(stderr, "lauv-hil: {}\n", timing_text);
+  context_.logs.event(0.0, "bus", "bus_timing", timing_text);
+  if (info) {
     if (const auto state = parse_can_controller_state(info->state)) link_->controller().set(*state);
     context_.logs.event(0.0, "bus", "can_interface",
                         fmt::format("{}: kind {}, bitrate {} bit/s, state {}, restart-ms {}", link_->interface(),
@@ -156,6 +176,8 @@ void CanBusRuntime::on_frame(const ReceivedCanFrame& rx) {
   const double stamp_s = clock.realtime() ? rx.wall_time_s : clock.wall_now_s();
   const double t_arrival_s = clock.realtime() ? arrival_time_s(rx.wall_time_s) : clock.now_s();
   context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, true, t_arrival_s);  // received: ` R`
+  // It held the bus up to its stamp: ours wait behind it.
+  if (bus_model_) bus_model_->bus().outside_frame(rx.frame, t_arrival_s);
   // The physics has reached t_physics: a command cannot act before it (a late read).
   const double t_physics_s = context_.world.world_for(kNoDevice).truth.time_s;
   faulted_scratch_.clear();
@@ -252,6 +274,7 @@ void CanBusRuntime::set_replay(std::shared_ptr<ReplaySchedule> schedule) {
 
 double CanBusRuntime::next_deadline_s() const {
   double t = egress_.next_time_s();
+  if (bus_model_) t = std::min(t, bus_model_->bus().next_deadline_s());
   if (replay_) t = std::min(t, replay_->next_time_s());
   t = std::min(t, delayed_ingress_.next_time_s());
   return t;
@@ -275,7 +298,7 @@ bool CanBusRuntime::run_due(double t_s) {
   while (egress_.next_time_s() <= t_s && outgoing_.size() < max_frames) {
     const TimedFrame f = egress_.pop().second;
     if (f.faults_applied) {
-      outgoing_.push_back(f);
+      to_bus(f);
       continue;
     }
     // Faults act when the frame would leave the device: dropped, held, copied or altered here.
@@ -286,7 +309,7 @@ bool CanBusRuntime::run_due(double t_s) {
       g.fault_id = o.fault_id;
       g.fault_action = o.action;
       if (o.t_s <= f.t_s) {
-        outgoing_.push_back(g);
+        to_bus(g);
       } else {
         queue_egress(g);
       }
@@ -305,11 +328,41 @@ bool CanBusRuntime::run_due(double t_s) {
       context_.world.setpoint_output().set_setpoints({setpoints.propeller_rpm, setpoints.fin_angles_rad}, t_effect_s);
       context_.world.input_taken(t_effect_s);
     }
-    outgoing_.push_back(f);
+    to_bus(f);
   }
+  bus_model_advance(t_s);
   did = did || !outgoing_.empty();
   flush_outgoing();
   return did;
+}
+
+void CanBusRuntime::to_bus(const TimedFrame& f) {
+  if (!bus_model_) {
+    outgoing_.push_back(f);
+    return;
+  }
+  const std::uint64_t tag = next_bus_tag_++;
+  on_bus_.emplace(tag, f);
+  bus_model_->bus().release(bus_model_->node_of(f.frame), f.frame, f.t_s, tag);
+}
+
+// The frames whose EOF has come go to the socket, stamped with it. Arbitration is decided
+// only as far as every release that could still win it is known (the next one waits in egress_).
+void CanBusRuntime::bus_model_advance(double t_s) {
+  if (!bus_model_) return;
+  double t_known_s = egress_.next_time_s();
+  if (replay_) t_known_s = std::min(t_known_s, replay_->next_time_s());
+  transmissions_.clear();
+  bus_model_->bus().advance(t_s, t_known_s, transmissions_);
+  for (const auto& t : transmissions_) {
+    auto it = on_bus_.find(t.tag);
+    if (it == on_bus_.end()) continue;
+    TimedFrame f = it->second;
+    on_bus_.erase(it);
+    f.t_s = t.t_eof_s;
+    bus_model_->record(t);
+    outgoing_.push_back(f);
+  }
 }
 
 void CanBusRuntime::flush_outgoing() {
@@ -493,7 +546,13 @@ void CanBusRuntime::links_json(nlohmann::ordered_json& list) const {
                   {"rx_kernel_overflow", c.rx_kernel_overflow},
                   {"rx_budget_deferrals", c.rx_budget_deferrals},
                   {"tx_queue_overflow", bus_.tx_queue_overflow},
-                  {"injections_clamped", bus_.injections_clamped}});
+                  {"injections_clamped", bus_.injections_clamped},
+                  {"bus_timing", bus_timing_json()}});
+}
+
+nlohmann::ordered_json CanBusRuntime::bus_timing_json() const {
+  if (!bus_model_) return {{"mode", "ideal"}, {"why", bus_timing_.why}};
+  return bus_model_->json(bus_timing_, context_.world.world_for(kNoDevice).truth.time_s);
 }
 
 void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
@@ -514,7 +573,8 @@ void CanBusRuntime::summary_json(nlohmann::ordered_json& j) const {
               {"rx_kernel_overflow", link_->counters().rx_kernel_overflow},
               {"rx_budget_deferrals", link_->counters().rx_budget_deferrals},
               {"tx_queue_overflow", bus_.tx_queue_overflow},
-              {"injections_clamped", bus_.injections_clamped}};
+              {"injections_clamped", bus_.injections_clamped},
+              {"bus_timing", bus_timing_json()}};
   if (context_.clock.realtime()) {
     j["bus"]["rx_stamps_after_read"] = bus_.rx_stamps_after_read;
     j["bus"]["tx_stamped_by_bus"] = bus_.tx_stamped_by_bus;

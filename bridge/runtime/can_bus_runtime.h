@@ -20,6 +20,7 @@
 #include "timed_queue.h"
 #include "faults/fault_engine.h"
 #include "runtime/bus_runtime.h"
+#include "runtime/can_bus_timing.h"
 #include "runtime/replay_schedule.h"
 #include "runtime/replayed_actuators.h"
 #include "transport/socketcan_link.h"
@@ -127,6 +128,11 @@ class CanBusRuntime : public BusRuntime, public shim::TwinOutput {
   static constexpr std::size_t kMaxAwaitingEcho = 4096;
   void route_command(const can::CanFrame& frame, double t_arrival_s, double t_effect_s);
   void queue_egress(TimedFrame f);
+  // A frame that left its device: onto the wire at once (ideal), or to its node's controller
+  // in the bus model (classic), which hands it to outgoing_ at its EOF.
+  void to_bus(const TimedFrame& f);
+  void bus_model_advance(double t_s);
+  nlohmann::ordered_json bus_timing_json() const;  // the mode, why, and what the model measured
   void flush_outgoing();
   void count_replayed(bool sent, double t_s);
 
@@ -136,6 +142,13 @@ class CanBusRuntime : public BusRuntime, public shim::TwinOutput {
   std::unique_ptr<SocketCanLink> link_;
   std::vector<std::unique_ptr<shim::CanDeviceTwin>> twins_;
   std::vector<DeviceId> twin_ids_;  // twins_[i]'s registry id
+  // can.bus_timing: the bus model (null: ideal) and the frames on their way through it.
+  CanBusTiming bus_timing_configured_ = CanBusTiming::kAuto;
+  BusTimingChoice bus_timing_;
+  std::unique_ptr<CanBusTimingModel> bus_model_;
+  std::unordered_map<std::uint64_t, TimedFrame> on_bus_;  // by the tag the model hands back
+  std::uint64_t next_bus_tag_ = 0;
+  std::vector<CanTransmission> transmissions_;
   struct Route {
     shim::CanDeviceTwin* twin;
     DeviceId id;

@@ -1,0 +1,95 @@
+#include "runtime/can_bus_timing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace lauv::bridge {
+
+BusTimingChoice choose_bus_timing(CanBusTiming configured, const std::optional<CanInterfaceInfo>& info,
+                                  const std::string& interface) {
+  if (configured == CanBusTiming::kClassic) return {true, "can.bus_timing: classic"};
+  if (configured == CanBusTiming::kIdeal) return {false, "can.bus_timing: ideal"};
+  if (info && !info->kind.empty()) {
+    const bool virtual_bus = info->kind == "vcan" || info->kind == "vxcan";
+    return {virtual_bus, virtual_bus ? fmt::format("{} is a virtual interface ({})", interface, info->kind)
+                                     : fmt::format("{} is a {} controller: its hardware times the bus", interface, info->kind)};
+  }
+  const bool by_name = interface.rfind("vcan", 0) == 0 || interface.rfind("vxcan", 0) == 0;
+  return {by_name, by_name ? fmt::format("{} is named as a virtual interface", interface)
+                           : fmt::format("{}: ip says nothing of it, taken as a real controller", interface)};
+}
+
+CanBusTimingModel::CanBusTimingModel(const can::Database& dbc, double bit_rate_bps, const std::string& fifo_nodes)
+    : bus_(bit_rate_bps) {
+  std::map<std::string, CanQueuePolicy> policy;
+  for (const auto& m : dbc.messages()) policy.emplace(m.transmitter, CanQueuePolicy::kPriority);
+  std::stringstream list(fifo_nodes);
+  for (std::string name; std::getline(list, name, ',');) {
+    name.erase(0, name.find_first_not_of(" \t"));
+    name.erase(name.find_last_not_of(" \t") + 1);
+    if (name.empty()) continue;
+    auto it = policy.find(name);
+    if (it == policy.end()) {
+      std::string known;
+      for (const auto& [n, p] : policy) known += (known.empty() ? "" : ", ") + n;
+      throw std::invalid_argument(fmt::format("can.fifo_nodes: no node '{}' transmits in the DBC (its nodes: {})", name, known));
+    }
+    it->second = CanQueuePolicy::kFifo;
+  }
+  std::map<std::string, int> node;
+  for (const auto& [name, p] : policy) node[name] = bus_.add_node(name, p);
+  for (const auto& m : dbc.messages())
+    if (!m.extended) node_by_id_[m.id] = node.at(m.transmitter);
+  faults_node_ = bus_.add_node("faults");
+}
+
+int CanBusTimingModel::node_of(const can::CanFrame& frame) const {
+  if (frame.extended) return faults_node_;
+  const auto it = node_by_id_.find(frame.id);
+  return it != node_by_id_.end() ? it->second : faults_node_;
+}
+
+void CanBusTimingModel::record(const CanTransmission& t) {
+  PerId& p = per_id_[t.frame.id];
+  ++p.frames;
+  const double queueing_s = t.t_start_s - t.t_release_s;
+  p.queueing_sum_s += queueing_s;
+  p.queueing_max_s = std::max(p.queueing_max_s, queueing_s);
+  p.response_max_s = std::max(p.response_max_s, t.t_start_s + t.bits / bus_.bit_rate_bps() - t.t_release_s);
+  const auto window = static_cast<long long>(std::floor(t.t_start_s / 0.1));
+  if (window != window_) {
+    window_ = window;
+    window_bits_ = 0;
+  }
+  window_bits_ += static_cast<std::uint64_t>(t.bits);
+  max_window_bits_ = std::max(max_window_bits_, window_bits_);
+}
+
+nlohmann::ordered_json CanBusTimingModel::json(const BusTimingChoice& choice, double elapsed_s) const {
+  const CanBusCounters& c = bus_.counters();
+  nlohmann::ordered_json j{{"mode", "classic"},
+                           {"why", choice.why},
+                           {"bit_rate_bps", bus_.bit_rate_bps()},
+                           {"frames", c.frames},
+                           {"outside_frames", c.outside_frames},
+                           {"bits", c.bits},
+                           {"load", elapsed_s > 0.0 ? static_cast<double>(c.bits) / (bus_.bit_rate_bps() * elapsed_s) : 0.0},
+                           {"max_load_100ms", static_cast<double>(max_window_bits_) / (bus_.bit_rate_bps() * 0.1)},
+                           {"waiting", bus_.waiting()},
+                           {"requeued_behind_outside", c.requeued_behind_outside},
+                           {"outside_overlaps", c.outside_overlaps}};
+  nlohmann::ordered_json ids = nlohmann::ordered_json::object();
+  for (const auto& [id, p] : per_id_)
+    ids[fmt::format("0x{:03X}", id)] = {{"frames", p.frames},
+                                        {"queueing_mean_s", p.frames ? p.queueing_sum_s / static_cast<double>(p.frames) : 0.0},
+                                        {"queueing_max_s", p.queueing_max_s},
+                                        {"response_max_s", p.response_max_s}};
+  j["ids"] = std::move(ids);
+  return j;
+}
+
+}  // namespace lauv::bridge
