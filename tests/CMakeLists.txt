@@ -188,6 +188,12 @@ set_tests_properties(e2e_can_controller_state PROPERTIES TIMEOUT 300 RESOURCE_LO
 add_test(NAME e2e_can_tx_stamps COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_tx_stamps.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
 set_tests_properties(e2e_can_tx_stamps PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
+# Classic bus timing on vcan0 (the default there): no frames overlapping in can.log, priority
+# order, every periodic ID within bus-analysis's bound, the choice in the summary.
+add_test(NAME e2e_can_bus_timing COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_bus_timing.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
+  $<TARGET_FILE:frame_bits_sum>)
+set_tests_properties(e2e_can_bus_timing PROPERTIES TIMEOUT 300)
 add_test(NAME e2e_can_error_storm COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_error_storm.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
 set_tests_properties(e2e_can_error_storm PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)

@@ -22,6 +22,9 @@ if(LAUV_BUILD_BENCHMARKS)
   # The loop thread's cost per CAN frame logged into can.log.
   add_executable(lauv-bench-can-log bench/can_log_bench.cpp)
   target_link_libraries(lauv-bench-can-log PRIVATE lauv_bridge_runtime benchmark::benchmark)
+  # The CAN bus model's cost per frame (classic bus timing), and a frame's exact bits.
+  add_executable(lauv-bench-can-bus bench/can_bus_bench.cpp)
+  target_link_libraries(lauv-bench-can-bus PRIVATE lauv_can_bus benchmark::benchmark)
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/candump-decode/CMakeLists.txt)

@@ -2,10 +2,14 @@
 
 #include <array>
 #include <filesystem>
+#include <set>
+#include <sstream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "config/data_paths.h"
+#include "dbc.h"
 #include "config/device_schema.h"
 #include "devices/device_registry.h"
 
@@ -63,6 +67,26 @@ ParamSchema bridge_schema(BridgeConfig& c) {
 
 namespace {
 namespace fs = std::filesystem;
+
+// can.fifo_nodes names nodes that transmit in the run's DBC (read only when it names any).
+void check_fifo_nodes(const CanWiring& can, const YAML::Node& read, const std::string& file,
+                      const std::vector<std::pair<std::string, const ConfigOverride*>>& claimed) {
+  if (can.fifo_nodes.find_first_not_of(" \t,") == std::string::npos) return;
+  const can::Database dbc = can::Database::load_file(can.dbc_path);
+  std::set<std::string> nodes;
+  for (const auto& m : dbc.messages()) nodes.insert(m.transmitter);
+  std::stringstream list(can.fifo_nodes);
+  for (std::string name; std::getline(list, name, ',');) {
+    name.erase(0, name.find_first_not_of(" \t"));
+    name.erase(name.find_last_not_of(" \t") + 1);
+    if (name.empty() || nodes.count(name) != 0) continue;
+    const std::string message = fmt::format("no node '{}' transmits in {} (its nodes: {})", name, can.dbc_path, fmt::join(nodes, ", "));
+    for (auto it = claimed.rbegin(); it != claimed.rend(); ++it)
+      if (it->second->key == "can.fifo_nodes") throw ConfigError::in_override(it->second->key, it->second->value, message);
+    const YAML::Node at = read["can"] ? read["can"]["fifo_nodes"] : YAML::Node();
+    throw ConfigError(file, line_of(at), "can.fifo_nodes", message);
+  }
+}
 
 // A chain of `extends` is at most this many files (the top one included).
 constexpr std::size_t kMaxExtendsChainFiles = 16;
@@ -247,6 +271,7 @@ BridgeConfig finish_bridge_config(BridgeConfig c, YAML::Node root, const YAML::N
   } else if (!c.can.dbc_path.empty() && fs::path(c.can.dbc_path).is_relative()) {
     c.can.dbc_path = fs::absolute(c.can.dbc_path).lexically_normal().string();  // --set: from where the user is
   }
+  check_fifo_nodes(c.can, read, file, claimed);
   return c;
 }
 

@@ -36,7 +36,7 @@ CanBusTimingModel::CanBusTimingModel(const can::Database& dbc, double bit_rate_b
     if (it == policy.end()) {
       std::string known;
       for (const auto& [n, p] : policy) known += (known.empty() ? "" : ", ") + n;
-      throw std::invalid_argument(fmt::format("can.fifo_nodes: no node '{}' transmits in the DBC (its nodes: {})", name, known));
+      throw std::invalid_argument(fmt::format("no node '{}' transmits in the DBC (its nodes: {})", name, known));
     }
     it->second = CanQueuePolicy::kFifo;
   }

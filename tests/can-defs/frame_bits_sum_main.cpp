@@ -1,5 +1,6 @@
-// Reads a candump -L log and prints "FRAMES BITS": the data frames and their exact bits on the
-// wire (can::wire_bits), to compare with can-utils' canbusload -e over the same frames.
+// Reads a candump -L log (or a run's can.log) and prints "FRAMES BITS": the data frames and
+// their exact bits on the wire (can::wire_bits), to compare with can-utils' canbusload -e over
+// the same frames. With --each, one line per frame instead: "STAMP ID BITS DIRECTION".
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -8,13 +9,15 @@
 #include "frame_bits.h"
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::cerr << "usage: frame_bits_sum CANDUMP_LOG\n";
+  const bool each = argc == 3 && std::string(argv[1]) == "--each";
+  if (argc != 2 && !each) {
+    std::cerr << "usage: frame_bits_sum [--each] CANDUMP_LOG\n";
     return 2;
   }
-  std::ifstream in(argv[1]);
+  const char* path = argv[argc - 1];
+  std::ifstream in(path);
   if (!in) {
-    std::cerr << "frame_bits_sum: cannot read " << argv[1] << "\n";
+    std::cerr << "frame_bits_sum: cannot read " << path << "\n";
     return 1;
   }
   long long frames = 0, bits = 0;
@@ -22,17 +25,22 @@ int main(int argc, char** argv) {
   lauv::can::CandumpLine parsed;
   for (int n = 1; std::getline(in, line); ++n) {
     switch (lauv::can::parse_candump_line(line, parsed, error)) {
-      case lauv::can::CandumpLineKind::kFrame:
+      case lauv::can::CandumpLineKind::kFrame: {
         ++frames;
-        bits += lauv::can::wire_bits(parsed.frame).total_bits;
+        const int frame_bits = lauv::can::wire_bits(parsed.frame).total_bits;
+        bits += frame_bits;
+        if (each)
+          std::cout << parsed.timestamp << " " << std::hex << parsed.frame.id << std::dec << " " << frame_bits << " "
+                    << (parsed.direction != 0 ? parsed.direction : '-') << "\n";
         break;
+      }
       case lauv::can::CandumpLineKind::kBlank:
         break;
       default:
-        std::cerr << argv[1] << ":" << n << ": not a data frame: " << line << (error.empty() ? "" : " (" + error + ")") << "\n";
+        std::cerr << path << ":" << n << ": not a data frame: " << line << (error.empty() ? "" : " (" + error + ")") << "\n";
         return 1;
     }
   }
-  std::cout << frames << " " << bits << "\n";
+  if (!each) std::cout << frames << " " << bits << "\n";
   return 0;
 }

@@ -58,5 +58,18 @@ TEST(BusAnalysis, ADbcItCannotUseIsABadArgument) {
   EXPECT_EQ(bad_rate.exit_code, 2) << bad_rate.err;
 }
 
+TEST(BusAnalysis, AFifoNodeTheDbcDoesNotHaveIsAConfigErrorAtItsLine) {
+  const std::string dir = fresh_test_dir("lauv-fifo-nodes");
+  write_file(dir + "/fifo.yaml", fmt::format("extends: {}\ncan:\n  fifo_nodes: \"SCU, XX\"\n", source_path("config/lauv.yaml")));
+  const auto r = run_command(fmt::format("{} config --check {}/fifo.yaml", binary_path("lauv-hil"), dir));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("fifo.yaml:3: 'can.fifo_nodes': no node 'XX' transmits in "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(its nodes: AHRS, DEPTH, GPS, LBL, MCU, OBC, SCU)"), std::string::npos) << r.err;
+  write_file(dir + "/ok.yaml", fmt::format("extends: {}\ncan:\n  fifo_nodes: \"SCU, MCU\"\n  bus_timing: classic\n",
+                                           source_path("config/lauv.yaml")));
+  const auto ok = run_command(fmt::format("{} config --check {}/ok.yaml", binary_path("lauv-hil"), dir));
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
 }  // namespace
 }  // namespace lauv::test
