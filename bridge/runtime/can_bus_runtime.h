@@ -86,6 +86,8 @@ class CanBusRuntime : public BusRuntime, public shim::TwinOutput {
   void power_on(double step_s);
   std::size_t twin_count() const { return twins_.size(); }
   const std::string& interface() const { return link_->interface(); }
+  // The bus timing: its mode and why; classic: the load and each ID's queueing and response.
+  nlohmann::ordered_json bus_timing_json() const;
 
   // Restbus replay: these recorded frames go out at their times beside the twins' (whose
   // nodes the run does not wire). Set before start.
@@ -132,7 +134,6 @@ class CanBusRuntime : public BusRuntime, public shim::TwinOutput {
   // in the bus model (classic), which hands it to outgoing_ at its EOF.
   void to_bus(const TimedFrame& f);
   void bus_model_advance(double t_s);
-  nlohmann::ordered_json bus_timing_json() const;  // the mode, why, and what the model measured
   void flush_outgoing();
   void count_replayed(bool sent, double t_s);
 

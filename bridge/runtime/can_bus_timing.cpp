@@ -58,7 +58,10 @@ void CanBusTimingModel::record(const CanTransmission& t) {
   ++p.frames;
   const double queueing_s = t.t_start_s - t.t_release_s;
   p.queueing_sum_s += queueing_s;
-  p.queueing_max_s = std::max(p.queueing_max_s, queueing_s);
+  if (queueing_s > p.queueing_max_s) {
+    p.queueing_max_s = queueing_s;
+    p.queueing_max_at_s = t.t_release_s;
+  }
   p.response_max_s = std::max(p.response_max_s, t.t_start_s + t.bits / bus_.bit_rate_bps() - t.t_release_s);
   const auto window = static_cast<long long>(std::floor(t.t_start_s / 0.1));
   if (window != window_) {
@@ -87,6 +90,7 @@ nlohmann::ordered_json CanBusTimingModel::json(const BusTimingChoice& choice, do
     ids[fmt::format("0x{:03X}", id)] = {{"frames", p.frames},
                                         {"queueing_mean_s", p.frames ? p.queueing_sum_s / static_cast<double>(p.frames) : 0.0},
                                         {"queueing_max_s", p.queueing_max_s},
+                                        {"queueing_max_at_s", p.queueing_max_at_s},
                                         {"response_max_s", p.response_max_s}};
   j["ids"] = std::move(ids);
   return j;

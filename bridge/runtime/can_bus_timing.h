@@ -45,6 +45,7 @@ class CanBusTimingModel {
     std::uint64_t frames = 0;
     double queueing_sum_s = 0.0;
     double queueing_max_s = 0.0;
+    double queueing_max_at_s = 0.0;  // the release (virtual time) of the frame that waited longest
     double response_max_s = 0.0;
   };
   CanBusModel bus_;

@@ -83,6 +83,7 @@ nlohmann::ordered_json VehicleRunner::timing_json(const WorldRunInfo& info) cons
   j["counters"] = step_timing_.counters_json();
   j["realtime_applied"] = info.rt.applied;
   j["realtime_warnings"] = info.rt.warnings;
+  if (can_ != nullptr) j["can_bus_timing"] = can_->bus_timing_json();
   return j;
 }
 
@@ -132,6 +133,7 @@ void VehicleRunner::write_timing(const WorldRunInfo& info) {
   counters["max_step_lateness_s"] = info.max_lateness_s;
   counters["realtime_applied"] = info.rt.applied;
   counters["realtime_warnings"] = info.rt.warnings;
+  if (can_ != nullptr) counters["can_bus_timing"] = can_->bus_timing_json();
   try {
     write_timing_files(logs_->folder(), step_timing_.metrics(), counters);
   } catch (const std::exception& e) {

@@ -25,7 +25,7 @@ grep -q "vcan0: bus timing classic at 500000 bit/s (vcan0 is a virtual interface
   fail "the start does not say the bus timing: $(<"$dir/bridge.out")"
 "$frame_bits_sum" --each "$dir/run/can.log" >"$dir/bits.txt"
 "$lauv_hil" bus-analysis --json --jitter-ms 0.4 >"$dir/bounds.json"
-python3 - "$dir/bits.txt" "$dir/run/summary.json" "$dir/bounds.json" <<'PY'
+python3 - "$dir/bits.txt" "$dir/run/summary.json" "$dir/bounds.json" "$dir/run/timing.json" <<'PY'
 import json, sys
 rows = [l.split() for l in open(sys.argv[1])]
 sent = [(float(t), int(i, 16), int(b)) for t, i, b, d in rows if d == 'T']
@@ -41,6 +41,8 @@ for (t0, _, _), (t1, _, b1) in zip(beats, beats[1:]):
 print("ok: the heartbeats released together left in ID order, back to back")
 timing = json.load(open(sys.argv[2]))["bus"]["bus_timing"]
 assert timing["mode"] == "classic", timing
+timing_file = json.load(open(sys.argv[4]))
+assert timing_file["counters"]["can_bus_timing"]["ids"] == timing["ids"], "timing.json and summary.json differ"
 bounds = {m["id"]: m for m in json.load(open(sys.argv[3]))["messages"]}
 checked = 0
 for key, measured in timing["ids"].items():
