@@ -20,6 +20,10 @@ double CanBusModel::frame_time_s(const can::CanFrame& frame) const {
   return static_cast<double>(can::wire_bits(frame).total_bits) / bit_rate_bps_;
 }
 
+double CanBusModel::eof_time_s(const can::CanFrame& frame) const {
+  return static_cast<double>(can::wire_bits(frame).total_bits - can::kIntermissionBits) / bit_rate_bps_;
+}
+
 void CanBusModel::release(int node, const can::CanFrame& frame, double t_release_s, std::uint64_t tag) {
   Node& n = nodes_.at(static_cast<std::size_t>(node));
   Waiting w{frame, can::arbitration_key(frame), next_seq_++, t_release_s, tag};
@@ -64,9 +68,15 @@ void CanBusModel::put_back(const CanTransmission& t) {
   ++waiting_count_;
 }
 
+double CanBusModel::after_outside(double t_s) const {
+  for (const auto& [start_s, free_s] : outside_busy_)
+    if (start_s <= t_s && t_s < free_s) t_s = free_s;  // (by start: back-to-back ones in turn)
+  return t_s;
+}
+
 double CanBusModel::next_arbitration_s() const {
   if (waiting_count_ == 0) return kNever;
-  return std::max(bus_free_s_, earliest_release_s());
+  return after_outside(std::max(bus_free_s_, earliest_release_s()));
 }
 
 double CanBusModel::next_deadline_s() const {
@@ -104,6 +114,8 @@ void CanBusModel::advance(double t_s, double t_known_s, std::vector<CanTransmiss
     t.t_eof_s = start_s + static_cast<double>(t.bits - can::kIntermissionBits) / bit_rate_bps_;
     take(nodes_[static_cast<std::size_t>(winner)], *best);
     bus_free_s_ = bus_free_after(t);
+    for (const auto& [outside_start_s, outside_free_s] : outside_busy_)
+      if (start_s < outside_start_s && outside_start_s < bus_free_s_) ++counters_.outside_overlaps;  // ours won it: vcan has both
     ++counters_.frames;
     counters_.bits += static_cast<std::uint64_t>(t.bits);
     placed_.push_back(t);
@@ -125,8 +137,12 @@ void CanBusModel::outside_frame(const can::CanFrame& frame, double t_eof_s) {
     placed_.pop_back();
     ++counters_.requeued_behind_outside;
   }
-  const double placed_free_s = placed_.empty() ? handed_free_s_ : bus_free_after(placed_.back());
-  bus_free_s_ = std::max(placed_free_s, free_s);
+  bus_free_s_ = placed_.empty() ? handed_free_s_ : bus_free_after(placed_.back());
+  const auto at = std::upper_bound(outside_busy_.begin(), outside_busy_.end(), std::make_pair(start_s, free_s));
+  outside_busy_.insert(at, {start_s, free_s});
+  // Those that end before anything of ours could still start no longer matter.
+  while (!outside_busy_.empty() && outside_busy_.front().second <= std::min(bus_free_s_, earliest_release_s()))
+    outside_busy_.pop_front();
 }
 
 }  // namespace lauv::bridge

@@ -4,8 +4,9 @@
 // nodes' candidates wins and occupies the bus for its exact length (can::wire_bits): its
 // receivers have it at the end of its EOF, and the next frame may start after the 3-bit
 // intermission. A frame from outside (the on-board computer on vcan, which cannot be delayed)
-// is taken to have won the bus and held it up to its stamp; frames of ours placed after its
-// start wait behind it. Pure: no socket, no clock; times are the caller's virtual seconds.
+// is taken to have won the bus and held it up to its stamp: no frame of ours starts inside
+// that time, and ours placed to start in it wait behind it. Pure: no socket, no clock; times
+// are the caller's virtual seconds.
 //
 // Not modelled here: error frames and retransmissions, the error counters (issue 23's later
 // part); bit timing inside a frame (synchronisation, sample points); a frame of ours that
@@ -68,8 +69,10 @@ class CanBusModel {
 
   std::size_t waiting() const { return waiting_count_; }
   const CanBusCounters& counters() const { return counters_; }
-  // Time the bus is busy with one frame (SOF to the end of its intermission).
+  // Time the bus is busy with one frame (SOF to the end of its intermission), and SOF to the
+  // end of its EOF (when its receivers have it).
   double frame_time_s(const can::CanFrame& frame) const;
+  double eof_time_s(const can::CanFrame& frame) const;
 
  private:
   struct Waiting {
@@ -100,6 +103,11 @@ class CanBusModel {
   std::size_t waiting_count_ = 0;
   std::uint64_t next_seq_ = 0;
   std::deque<CanTransmission> placed_;  // won arbitration, EOF not yet handed out
+  // Outside frames' time on the bus, [SOF, end of intermission), by start: no frame of ours
+  // starts inside one. (Kept as intervals, not as the bus's end: a frame of ours released
+  // before one, but handed in after it, as after a late wake, still goes first.)
+  std::deque<std::pair<double, double>> outside_busy_;
+  double after_outside(double t_s) const;
   double bus_free_s_ = -kNever;         // the end of the last intermission placed
   double handed_free_s_ = -kNever;      // the end of the last intermission handed out (vcan carried it)
   CanBusCounters counters_;

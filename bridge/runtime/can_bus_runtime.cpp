@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -176,8 +177,14 @@ void CanBusRuntime::on_frame(const ReceivedCanFrame& rx) {
   const double stamp_s = clock.realtime() ? rx.wall_time_s : clock.wall_now_s();
   const double t_arrival_s = clock.realtime() ? arrival_time_s(rx.wall_time_s) : clock.now_s();
   context_.logs.can_frame(stamp_s, link_->interface(), rx.frame, true, t_arrival_s);  // received: ` R`
-  // It held the bus up to its stamp: ours wait behind it.
-  if (bus_model_) bus_model_->bus().outside_frame(rx.frame, t_arrival_s);
+  // It held the bus up to its stamp: ours released before it began had the bus first (the
+  // loop may read it late: decide those now), the others wait behind it.
+  if (bus_model_) {
+    const double t_start_s = t_arrival_s - bus_model_->bus().eof_time_s(rx.frame);
+    release_egress(t_start_s);
+    bus_model_advance(-std::numeric_limits<double>::infinity(), t_start_s);
+    bus_model_->bus().outside_frame(rx.frame, t_arrival_s);
+  }
   // The physics has reached t_physics: a command cannot act before it (a late read).
   const double t_physics_s = context_.world.world_for(kNoDevice).truth.time_s;
   faulted_scratch_.clear();
@@ -290,10 +297,37 @@ bool CanBusRuntime::run_due(double t_s) {
     route_command(f.frame, f.t_arrival_s, std::max(f.t_s, t_physics_s));
     did = true;
   }
+  release_egress(t_s);
+  // At most twice what the bus carries in a step per call (with the twins' frames): a
+  // backlog goes out over the next wakes (due at once), with the loop's other work in between.
+  const std::size_t max_frames = 2 * std::max<std::size_t>(max_injected_per_step_, 32);
+  // Recorded frames: as they were (no faults: those act on twins), in the same batch. A
+  // replayed actuator node's status moves the simulated actuator from the frame's time on.
+  while (replay_ && replay_->next_time_s() <= t_s && outgoing_.size() < max_frames) {
+    TimedFrame f{replay_->next_time_s(), replay_->next_frame(), true};
+    f.replayed = true;
+    replay_->pop();
+    sim::ActuatorSetpoints setpoints = context_.world.world_for(kNoDevice).setpoints;
+    if (replayed_actuators_->apply(f.frame, setpoints)) {
+      ++replay_counters_.actuator_updates;
+      const double t_effect_s = std::max(f.t_s, t_physics_s);
+      context_.world.setpoint_output().set_setpoints({setpoints.propeller_rpm, setpoints.fin_angles_rad}, t_effect_s);
+      context_.world.input_taken(t_effect_s);
+    }
+    to_bus(f);
+  }
+  bus_model_advance(t_s, t_s);
+  did = did || !outgoing_.empty();
+  flush_outgoing();
+  return did;
+}
+
+// The twins' frames due by t_s leave their devices: faults act on them here (dropped, held,
+// copied or altered), then they go to the bus (to_bus). A backlog beyond twice what the bus
+// carries in a step goes over the next wakes.
+void CanBusRuntime::release_egress(double t_s) {
   const Clock& clock = context_.clock;
   const double send_wall_s = clock.wall_now_s();
-  // At most twice what the bus carries in a step per call: a backlog goes out over the next
-  // wakes (due at once), with the loop's other work in between.
   const std::size_t max_frames = 2 * std::max<std::size_t>(max_injected_per_step_, 32);
   while (egress_.next_time_s() <= t_s && outgoing_.size() < max_frames) {
     const TimedFrame f = egress_.pop().second;
@@ -315,25 +349,6 @@ bool CanBusRuntime::run_due(double t_s) {
       }
     }
   }
-  // Recorded frames: as they were (no faults: those act on twins), in the same batch. A
-  // replayed actuator node's status moves the simulated actuator from the frame's time on.
-  while (replay_ && replay_->next_time_s() <= t_s && outgoing_.size() < max_frames) {
-    TimedFrame f{replay_->next_time_s(), replay_->next_frame(), true};
-    f.replayed = true;
-    replay_->pop();
-    sim::ActuatorSetpoints setpoints = context_.world.world_for(kNoDevice).setpoints;
-    if (replayed_actuators_->apply(f.frame, setpoints)) {
-      ++replay_counters_.actuator_updates;
-      const double t_effect_s = std::max(f.t_s, t_physics_s);
-      context_.world.setpoint_output().set_setpoints({setpoints.propeller_rpm, setpoints.fin_angles_rad}, t_effect_s);
-      context_.world.input_taken(t_effect_s);
-    }
-    to_bus(f);
-  }
-  bus_model_advance(t_s);
-  did = did || !outgoing_.empty();
-  flush_outgoing();
-  return did;
 }
 
 void CanBusRuntime::to_bus(const TimedFrame& f) {
@@ -346,11 +361,14 @@ void CanBusRuntime::to_bus(const TimedFrame& f) {
   bus_model_->bus().release(bus_model_->node_of(f.frame), f.frame, f.t_s, tag);
 }
 
-// The frames whose EOF has come go to the socket, stamped with it. Arbitration is decided
-// only as far as every release that could still win it is known (the next one waits in egress_).
-void CanBusRuntime::bus_model_advance(double t_s) {
+// The frames whose EOF has come by t_s go to the socket, stamped with it. Arbitration is
+// decided only as far as every release that could still win it is known: before
+// t_decided_until_s (real time: now; fast mode: the next step's end, to which the twins have
+// queued their frames; beyond it their next timers and the on-board side's commands may still
+// release a frame that would win), and before the next frame waiting in egress_.
+void CanBusRuntime::bus_model_advance(double t_s, double t_decided_until_s) {
   if (!bus_model_) return;
-  double t_known_s = egress_.next_time_s();
+  double t_known_s = std::min(t_decided_until_s, egress_.next_time_s());
   if (replay_) t_known_s = std::min(t_known_s, replay_->next_time_s());
   transmissions_.clear();
   bus_model_->bus().advance(t_s, t_known_s, transmissions_);

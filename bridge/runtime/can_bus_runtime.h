@@ -133,7 +133,8 @@ class CanBusRuntime : public BusRuntime, public shim::TwinOutput {
   // A frame that left its device: onto the wire at once (ideal), or to its node's controller
   // in the bus model (classic), which hands it to outgoing_ at its EOF.
   void to_bus(const TimedFrame& f);
-  void bus_model_advance(double t_s);
+  void release_egress(double t_s);
+  void bus_model_advance(double t_s, double t_decided_until_s);
   void flush_outgoing();
   void count_replayed(bool sent, double t_s);
 

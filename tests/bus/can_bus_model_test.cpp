@@ -140,5 +140,23 @@ TEST(CanBusModel, AnOutsideFrameHoldsTheBusUpToItsStamp) {
   EXPECT_EQ(bus.counters().outside_frames, 1u);
 }
 
+TEST(CanBusModel, AFrameReleasedBeforeAnOutsideOneButHandedInAfterItStillGoesFirst) {
+  // After a late wake the twins' frames of the stalled time reach the model after the
+  // on-board computer's frames of a later time: they are placed at their own times, not
+  // behind the outside frame; one that would start inside it waits for its end.
+  CanBusModel bus(kRate);
+  const int ahrs = bus.add_node("AHRS");
+  const double obc_eof_s = 0.034;
+  const double obc_start_s = obc_eof_s - (can::wire_bits(frame(0x010)).total_bits - 3) / kRate;
+  bus.outside_frame(frame(0x010), obc_eof_s);
+  bus.release(ahrs, frame(0x020), 0.000);
+  bus.release(ahrs, frame(0x021), obc_start_s + 0.00001);  // would start inside it
+  const auto out = run_all(bus);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_DOUBLE_EQ(out[0].t_start_s, 0.0);
+  EXPECT_NEAR(out[1].t_start_s, obc_eof_s + 3 / kRate, 1e-12);
+  EXPECT_EQ(bus.counters().outside_overlaps, 0u);
+}
+
 }  // namespace
 }  // namespace lauv::bridge
