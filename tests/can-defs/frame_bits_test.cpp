@@ -22,6 +22,14 @@ CanFrame frame(std::uint32_t id, std::uint8_t len, std::initializer_list<std::ui
   return f;
 }
 
+// The CRC, the bits before stuffing, the stuff bits and the whole frame, as worked by hand.
+void expect_bits(const WireBits& w, std::uint16_t crc15, int unstuffed, int stuff, int total) {
+  EXPECT_EQ(w.crc15, crc15);
+  EXPECT_EQ(w.unstuffed_bits, unstuffed);
+  EXPECT_EQ(w.stuff_bits, stuff);
+  EXPECT_EQ(w.total_bits, total);
+}
+
 TEST(FrameBits, Crc15IsTheCatalogueOne) {
   // CRC-15/CAN: width 15, poly 0x4599, init 0, no reflection, no xorout; check("123456789") = 0x059E.
   const char* check = "123456789";
@@ -34,22 +42,14 @@ TEST(FrameBits, AllDominantFrameIsStuffedEveryFifthBit) {
   // ID 0x000, data frame, DLC 0: SOF, 11 ID bits, RTR, IDE, r0 and the 4 DLC bits are 19 zeros;
   // their CRC is 0, so 34 zeros up to the end of the CRC. A recessive stuff bit follows zeros
   // 5, 10, ..., 30 (each stuff bit starts a run of its own): 6. 34 + 6 + 13 = 53.
-  const WireBits w = wire_bits(frame(0x000, 0));
-  EXPECT_EQ(w.crc15, 0);
-  EXPECT_EQ(w.unstuffed_bits, 34);
-  EXPECT_EQ(w.stuff_bits, 6);
-  EXPECT_EQ(w.total_bits, 53);
+  expect_bits(wire_bits(frame(0x000, 0)), 0, 34, 6, 53);
 }
 
 TEST(FrameBits, HighestStandardIdWithoutData) {
   // ID 0x7FF, DLC 0: 0 | 11111 [0] 11111 [0] 1 | 0 0 0 0000 -> 00000 [1] after the fifth zero
   // (RTR, IDE, r0 and two DLC bits), then the last 2 DLC zeros and the CRC 0x272F =
   // 010 0111 0010 1111, which starts with a zero (3 in a row) and has no run of five: 3 stuff bits.
-  const WireBits w = wire_bits(frame(0x7FF, 0));
-  EXPECT_EQ(w.crc15, 0x272F);
-  EXPECT_EQ(w.unstuffed_bits, 34);
-  EXPECT_EQ(w.stuff_bits, 3);
-  EXPECT_EQ(w.total_bits, 50);
+  expect_bits(wire_bits(frame(0x7FF, 0)), 0x272F, 34, 3, 50);
 }
 
 TEST(FrameBits, EightByteFramesLieBetweenTheUnstuffedLengthAndTheWorstCase) {
@@ -83,23 +83,11 @@ TEST(FrameBits, ExtendedAndRemoteFrames) {
   // the data; 0x1ABCDEF0 with AA 55: 39 + 16 + 15 = 70. Stuff bits: the base ID 0x6AF ends in
   // 1111 and SRR is recessive (five ones: [0]); the extension 0x0DEF0 ends in 0000 and RTR is
   // dominant (five zeros: [1]); one in the CRC.
-  const WireBits ext = wire_bits(frame(0x1ABCDEF0, 2, {0xAA, 0x55}, true));
-  EXPECT_EQ(ext.unstuffed_bits, 70);
-  EXPECT_EQ(ext.crc15, 0x7B54);
-  EXPECT_EQ(ext.stuff_bits, 3);
-  EXPECT_EQ(ext.total_bits, 86);
+  expect_bits(wire_bits(frame(0x1ABCDEF0, 2, {0xAA, 0x55}, true)), 0x7B54, 70, 3, 86);
   // A remote frame has its DLC but no data field: 19 + 15 bits whatever the DLC says.
-  const WireBits rtr = wire_bits(frame(0x010, 8, {}, false, true));
-  EXPECT_EQ(rtr.unstuffed_bits, 34);
-  EXPECT_EQ(rtr.crc15, 0x7E3D);
-  EXPECT_EQ(rtr.stuff_bits, 2);
-  EXPECT_EQ(rtr.total_bits, 49);
+  expect_bits(wire_bits(frame(0x010, 8, {}, false, true)), 0x7E3D, 34, 2, 49);
   // Extended ID 0, DLC 0: 54 bits, the zeros stuffed as above wherever five meet.
-  const WireBits ext0 = wire_bits(frame(0, 0, {}, true));
-  EXPECT_EQ(ext0.unstuffed_bits, 54);
-  EXPECT_EQ(ext0.crc15, 0x4610);
-  EXPECT_EQ(ext0.stuff_bits, 7);
-  EXPECT_EQ(ext0.total_bits, 74);
+  expect_bits(wire_bits(frame(0, 0, {}, true)), 0x4610, 54, 7, 74);
 }
 
 TEST(FrameBits, ArbitrationGoesToTheFirstDominantBit) {
