@@ -8,15 +8,18 @@
 #include <fmt/format.h>
 
 #include "analysis/bus_load.h"
+#include "frame_bits.h"
 
 namespace lauv::bridge::analysis {
 
 namespace {
 
-// Priority: the arbitration field in wire order (a standard ID beats an extended one of its base).
+// Priority: the data frame's arbitration field on the wire (can::arbitration_key).
 std::uint64_t priority_key(const CanPeriodicMessage& m) {
-  if (!m.extended) return static_cast<std::uint64_t>(m.id & 0x7FFu) << 21;
-  return static_cast<std::uint64_t>((m.id >> 18) & 0x7FFu) << 21 | 3u << 19 | static_cast<std::uint64_t>(m.id & 0x3FFFFu) << 1;
+  can::CanFrame f;
+  f.id = m.id;
+  f.extended = m.extended;
+  return can::arbitration_key(f);
 }
 
 // ceil() with a tolerance: x a whole number give or take rounding is that number.

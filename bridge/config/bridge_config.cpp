@@ -65,21 +65,30 @@ ParamSchema bridge_schema(BridgeConfig& c) {
   return root;
 }
 
+std::vector<std::string> fifo_node_names(const CanWiring& can) {
+  std::vector<std::string> names;
+  std::stringstream list(can.fifo_nodes);
+  for (std::string name; std::getline(list, name, ',');) {
+    const auto first = name.find_first_not_of(" \t");
+    if (first == std::string::npos) continue;
+    names.push_back(name.substr(first, name.find_last_not_of(" \t") + 1 - first));
+  }
+  return names;
+}
+
 namespace {
 namespace fs = std::filesystem;
 
 // can.fifo_nodes names nodes that transmit in the run's DBC (read only when it names any).
 void check_fifo_nodes(const CanWiring& can, const YAML::Node& read, const std::string& file,
                       const std::vector<std::pair<std::string, const ConfigOverride*>>& claimed) {
-  if (can.fifo_nodes.find_first_not_of(" \t,") == std::string::npos) return;
+  const std::vector<std::string> names = fifo_node_names(can);
+  if (names.empty()) return;
   const can::Database dbc = can::Database::load_file(can.dbc_path);
   std::set<std::string> nodes;
   for (const auto& m : dbc.messages()) nodes.insert(m.transmitter);
-  std::stringstream list(can.fifo_nodes);
-  for (std::string name; std::getline(list, name, ',');) {
-    name.erase(0, name.find_first_not_of(" \t"));
-    name.erase(name.find_last_not_of(" \t") + 1);
-    if (name.empty() || nodes.count(name) != 0) continue;
+  for (const auto& name : names) {
+    if (nodes.count(name) != 0) continue;
     const std::string message = fmt::format("no node '{}' transmits in {} (its nodes: {})", name, can.dbc_path, fmt::join(nodes, ", "));
     for (auto it = claimed.rbegin(); it != claimed.rend(); ++it)
       if (it->second->key == "can.fifo_nodes") throw ConfigError::in_override(it->second->key, it->second->value, message);

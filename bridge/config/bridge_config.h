@@ -22,6 +22,9 @@ struct CanWiring {
   std::string fifo_nodes;     // DBC nodes whose controller sends first in, first out ("MCU,SCU"); others by priority
 };
 
+// can.fifo_nodes as node names: split at commas, blanks around them dropped, empty ones skipped.
+std::vector<std::string> fifo_node_names(const CanWiring& can);
+
 struct SerialWiring {
   // Where the pty symlinks go (the on-board config points there): the user's private folder.
   std::string tty_dir = default_runtime_dir() + "/tty";

@@ -6,7 +6,6 @@
 
 #include <fmt/format.h>
 
-#include "config/config_error.h"
 #include "devices/device_registry.h"
 #include "faults/fault_limits.h"
 #include "logging/fault_mark_log.h"
@@ -32,12 +31,9 @@ CanBusRuntime::CanBusRuntime(boost::asio::io_context& io, const BridgeConfig& co
   const double bitrate_bit_s = dbc_.bitrate_bit_s() > 0 ? dbc_.bitrate_bit_s() : 500000.0;
   bus_timing_configured_ = config.can.bus_timing;
   if (bus_timing_configured_ != CanBusTiming::kIdeal) {
-    try {
-      bus_model_ = std::make_unique<CanBusTimingModel>(dbc_, config.can.bit_rate_bps > 0.0 ? config.can.bit_rate_bps : bitrate_bit_s,
-                                                       config.can.fifo_nodes);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(config.can.dbc_path, 0, "can.fifo_nodes", e.what());
-    }
+    // (can.fifo_nodes was checked against the DBC when the config was loaded.)
+    bus_model_ = std::make_unique<CanBusTimingModel>(dbc_, config.can.bit_rate_bps > 0.0 ? config.can.bit_rate_bps : bitrate_bit_s,
+                                                     fifo_node_names(config.can));
   }
   max_injected_per_step_ =
       static_cast<std::size_t>(std::ceil(bitrate_bit_s * config.simulation.step_s / can_frame_bits(can::CanFrame{})));

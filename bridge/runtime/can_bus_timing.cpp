@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -23,21 +22,13 @@ BusTimingChoice choose_bus_timing(CanBusTiming configured, const std::optional<C
                            : fmt::format("{}: ip says nothing of it, taken as a real controller", interface)};
 }
 
-CanBusTimingModel::CanBusTimingModel(const can::Database& dbc, double bit_rate_bps, const std::string& fifo_nodes)
+CanBusTimingModel::CanBusTimingModel(const can::Database& dbc, double bit_rate_bps, const std::vector<std::string>& fifo_nodes)
     : bus_(bit_rate_bps) {
   std::map<std::string, CanQueuePolicy> policy;
   for (const auto& m : dbc.messages()) policy.emplace(m.transmitter, CanQueuePolicy::kPriority);
-  std::stringstream list(fifo_nodes);
-  for (std::string name; std::getline(list, name, ',');) {
-    name.erase(0, name.find_first_not_of(" \t"));
-    name.erase(name.find_last_not_of(" \t") + 1);
-    if (name.empty()) continue;
+  for (const auto& name : fifo_nodes) {
     auto it = policy.find(name);
-    if (it == policy.end()) {
-      std::string known;
-      for (const auto& [n, p] : policy) known += (known.empty() ? "" : ", ") + n;
-      throw std::invalid_argument(fmt::format("no node '{}' transmits in the DBC (its nodes: {})", name, known));
-    }
+    if (it == policy.end()) throw std::invalid_argument(fmt::format("can.fifo_nodes: no node '{}' transmits in the DBC", name));
     it->second = CanQueuePolicy::kFifo;
   }
   std::map<std::string, int> node;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -30,8 +31,9 @@ BusTimingChoice choose_bus_timing(CanBusTiming configured, const std::optional<C
 
 class CanBusTimingModel {
  public:
-  // fifo_nodes: DBC node names, comma-separated (std::invalid_argument naming an unknown one).
-  CanBusTimingModel(const can::Database& dbc, double bit_rate_bps, const std::string& fifo_nodes);
+  // fifo_nodes: DBC nodes whose queue is first in, first out (the config checked them against
+  // the DBC; std::invalid_argument for one it does not have).
+  CanBusTimingModel(const can::Database& dbc, double bit_rate_bps, const std::vector<std::string>& fifo_nodes);
   CanBusModel& bus() { return bus_; }
   const CanBusModel& bus() const { return bus_; }
   // The node whose controller sends the frame: its DBC transmitter; frames no node of ours

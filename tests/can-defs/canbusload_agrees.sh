@@ -24,8 +24,10 @@ cangen vcan0 -g 0.5 -n 1500 -I r -L r -D r
 cangen vcan0 -g 0.5 -n 500 -e -I r -L r -D r
 all_logged() { [[ $(wc -l <"$dir/candump.log") -ge 2001 ]]; }
 wait_for 10 all_logged || fail "candump logged $(wc -l <"$dir/candump.log") of at least 2001 frames"
-# Every second with frames printed: canbusload prints each second after it ended.
-sleep 2.2
+# canbusload prints each second after it ended: wait until its lines hold every frame logged.
+logged=$(wc -l <"$dir/candump.log")
+load_has_all() { [[ $(awk '$1 == "vcan0@500000" { f += $2 } END { print f + 0 }' "$dir/load.out") -ge $logged ]]; }
+wait_for 10 load_has_all || fail "canbusload counted fewer frames than candump logged ($logged)"
 kill "$load_pid" "$candump_pid"
 wait 2>/dev/null || true
 

@@ -4,8 +4,9 @@
 # frames overlap on the wire (each
 # frame's EOF stamp is at least its own bit time after the one before), the six heartbeats
 # released together at 1 s leave back to back in ID order, every ID's measured worst response
-# stays within `lauv-hil bus-analysis`'s bound, and the choice is in the summary; an unknown
-# can.fifo_nodes entry is a config error naming the DBC's nodes.
+# stays within `lauv-hil bus-analysis`'s bound, and the choice is in the summary; with the AHRS
+# as a FIFO node its heartbeat holds back its data; an unknown can.fifo_nodes entry is a config
+# error naming the DBC's nodes.
 # Usage: can_bus_timing.sh LAUV_HIL CONFIG FRAME_BITS_SUM
 set -euo pipefail
 # shellcheck source=../vcan/lib.sh
@@ -54,6 +55,15 @@ for key, measured in timing["ids"].items():
 assert checked >= 14, f"only {checked} periodic IDs measured"
 print(f"ok: {checked} periodic IDs within their analytic bounds; bus load {100*timing['load']:.1f} %")
 PY
+# A FIFO node: the AHRS twin hands its heartbeat to its controller before its data at 2 s;
+# lowest ID first its data goes before the heartbeat, first in first out the data waits behind it.
+"$lauv_hil" run --config "$config" --can vcan0 --fast --duration 3 --quiet --control none --log-dir "$dir/fifo" \
+  "${no_jitter[@]}" --set can.fifo_nodes=AHRS >"$dir/fifo.out" 2>&1 || fail "fifo run: $(<"$dir/fifo.out")"
+order_at_2s() { awk '$1 >= "(1700000002.000000)" && $1 < "(1700000002.004000)" { split($3, f, "#"); printf "%s ", f[1] }' "$1"; }
+priority=$(order_at_2s "$dir/run/can.log") fifo=$(order_at_2s "$dir/fifo/can.log")
+[[ $priority == *"020 021 022 023"*"703"* ]] || fail "lowest ID first: AHRS data not before its heartbeat at 2 s: $priority"
+[[ $fifo == *"703 020 021 022 023"* ]] || fail "FIFO AHRS: the heartbeat does not hold its data back at 2 s: $fifo"
+pass "a FIFO node's heartbeat holds back its own higher-priority data (priority inversion): $fifo"
 if "$lauv_hil" run --config "$config" --can vcan0 --fast --duration 1 --quiet --control none --log-dir "$dir/bad" \
   --set can.fifo_nodes=MCU,NOPE >"$dir/bad.out" 2>&1; then
   fail "an unknown fifo node was accepted"
