@@ -42,6 +42,14 @@ const can::Database& dbc() {
 
 std::string fresh_dir(const std::string& name) { return lauv::test::fresh_test_dir("lauv-e2e-faults-" + name); }
 
+// lauv-hil run on vcan0 with one scenario file, ending by itself after duration_s.
+BridgeRunOptions timed_scenario(const std::string& scenario_file, const std::string& duration_s) {
+  BridgeRunOptions run;
+  run.scenarios = {scenario_file};
+  run.extra = {"--duration", duration_s};
+  return run;
+}
+
 using lauv::test::write_file;
 
 struct Seen {
@@ -193,10 +201,7 @@ TEST(FaultEndToEnd, EveryBusFaultKindShowsOnTheWire) {
   const std::string dir = fresh_dir("wire");
   write_file(dir + "/wire.yaml", kWireScenario);
   TestCanSocket bus("vcan0");
-  BridgeRunOptions run;
-  run.scenarios = {dir + "/wire.yaml"};
-  run.extra = {"--duration", "21.5"};
-  BridgeRun bridge(ExistingFolder{dir}, run);
+  BridgeRun bridge(ExistingFolder{dir}, timed_scenario(dir + "/wire.yaml", "21.5"));
   std::vector<Seen> seen;
   const double give_up_s = wall_now_s() + 40.0;
   while (bridge.running() && wall_now_s() < give_up_s) {
@@ -352,10 +357,7 @@ TEST(FaultEndToEnd, DeviceAndPhysicsFaultsShowInWhatTheDevicesReport) {
   - {name: leak, kind: leak, params: {rate_N_s: 100, max_N: 200, position_m: [0, 0, 0]}, trigger: {at_s: 12}}
 )");
   TestCanSocket bus("vcan0");
-  BridgeRunOptions run;
-  run.scenarios = {dir + "/p.yaml"};
-  run.extra = {"--duration", "16"};
-  BridgeRun bridge(ExistingFolder{dir}, run);
+  BridgeRun bridge(ExistingFolder{dir}, timed_scenario(dir + "/p.yaml", "16"));
   std::vector<Seen> seen;
   std::uint8_t counter = 0;
   double next_command_s = 0.0;
