@@ -354,7 +354,7 @@ void CanBusRuntime::to_bus(const TimedFrame& f) {
   }
   const std::uint64_t tag = next_bus_tag_++;
   on_bus_.emplace(tag, f);
-  bus_model_->bus().release(bus_model_->node_of(f.frame), f.frame, f.t_s, tag);
+  bus_model_->bus().release(f.replayed ? bus_model_->replay_node() : bus_model_->node_of(f.frame), f.frame, f.t_s, tag);
 }
 
 // The frames whose EOF has come by t_s go to the socket, stamped with it. Arbitration is

@@ -36,6 +36,7 @@ CanBusTimingModel::CanBusTimingModel(const can::Database& dbc, double bit_rate_b
   for (const auto& m : dbc.messages())
     if (!m.extended) node_by_id_[m.id] = node.at(m.transmitter);
   faults_node_ = bus_.add_node("faults");
+  replay_node_ = bus_.add_node("replay", CanQueuePolicy::kFifo);
 }
 
 int CanBusTimingModel::node_of(const can::CanFrame& frame) const {

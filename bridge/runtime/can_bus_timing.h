@@ -39,6 +39,9 @@ class CanBusTimingModel {
   // The node whose controller sends the frame: its DBC transmitter; frames no node of ours
   // sends (a fault's injected ID, the OBC's ID replayed) from a node "faults" of their own.
   int node_of(const can::CanFrame& frame) const;
+  // Replayed frames (`lauv-hil replay`) from one first-in-first-out node: a recording keeps
+  // its order on the model's bus, as it was on the bus it was recorded from.
+  int replay_node() const { return replay_node_; }
   void record(const CanTransmission& t);
   nlohmann::ordered_json json(const BusTimingChoice& choice, double elapsed_s) const;
 
@@ -53,6 +56,7 @@ class CanBusTimingModel {
   CanBusModel bus_;
   std::unordered_map<std::uint32_t, int> node_by_id_;
   int faults_node_ = -1;
+  int replay_node_ = -1;
   std::map<std::uint32_t, PerId> per_id_;
   long long window_ = -1;  // the 100 ms window being summed
   std::uint64_t window_bits_ = 0;
