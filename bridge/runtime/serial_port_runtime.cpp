@@ -16,6 +16,7 @@ SerialPortRuntime::SerialPortRuntime(DeviceId device_id, std::unique_ptr<shim::S
     : id_(device_id), twin_(std::move(twin)), link_(std::move(link)), configured_baud_(baud > 0 ? baud : twin_->default_baud()),
       pacer_(configured_baud_), log_(traffic_log_path), context_(context) {
   twin_->set_setpoint_output(&context_.world.setpoint_output());
+  twin_->set_output(this);
   // Decoded event lines: the twin reports what it understood and answered.
   if (!decoded_log_path.empty()) {
     decoded_log_ = std::make_unique<SerialDecodedLog>(decoded_log_path);
@@ -127,9 +128,6 @@ void SerialPortRuntime::take_received(double t_s) {
   } else {
     twin_->receive(data, n, t_effect_s, world);
   }
-  // Its reply leaves at its own latency (if that is before the end of the last advance;
-  // later ones go with the next advance, as the device's other output).
-  twin_->emit_replies(t_effect_s, horizon_s_, *this);
   context_.world.input_taken(t_effect_s);
   if (!first_request_seen_ && twin_->counters().requests > 0 && context_.faults != nullptr) {
     first_request_seen_ = true;
@@ -147,15 +145,10 @@ void SerialPortRuntime::take_received(double t_s) {
 }
 
 void SerialPortRuntime::after_step(double t_s, double dt_s) {
-  horizon_s_ = t_s + dt_s;
-  // Chunks a delay fault held whose time comes before the next step join the line's queue.
-  delayed_egress_.pop_before(horizon_s_, [this](double t_held_s, const std::vector<std::uint8_t>& bytes) {
-    delayed_egress_bytes_ -= bytes.size();
-    pacer_.push(bytes.data(), bytes.size(), t_held_s);
-  });
+  faults_judge_until_s_ = t_s + dt_s;
   // The device's view every step, due or not: a noise fault draws once per view.
   shim::DeviceWorld world = context_.world.world_for(id_);
-  if (twin_->next_deadline_s() < horizon_s_) twin_->advance(t_s, dt_s, world, *this);
+  if (twin_->next_deadline_s() < t_s + dt_s) twin_->advance(t_s, dt_s, world);
   if (FaultEngine* faults = context_.faults) {
     fault_scratch_.clear();
     faults->serial_injections(to_string(id_), t_s, t_s + dt_s, true, fault_scratch_);
@@ -171,7 +164,7 @@ double SerialPortRuntime::next_rx_take_s() const {
 }
 
 double SerialPortRuntime::next_deadline_s() const {
-  double t = pacer_.next_write_s(kWriteChunkBytes);
+  double t = std::min(pacer_.next_write_s(kWriteChunkBytes), outbox_.next_time_s());
   for (const auto& c : delayed_ingress_) t = std::min(t, c.t_s);
   if (receive_pending() > 0) t = std::min(t, next_rx_take_s());
   return t;
@@ -188,7 +181,6 @@ bool SerialPortRuntime::run_due(double t_s) {
         delayed_ingress_.erase(delayed_ingress_.begin() + static_cast<std::ptrdiff_t>(i));
         const double t_effect_s = std::max(c.t_s, world.truth.time_s);
         if (!c.bytes.empty()) twin_->receive(c.bytes.data(), c.bytes.size(), t_effect_s, world);
-        twin_->emit_replies(t_effect_s, horizon_s_, *this);
         context_.world.input_taken(t_effect_s);
         did = true;
       } else {
@@ -198,6 +190,10 @@ bool SerialPortRuntime::run_due(double t_s) {
   }
   if (receive_pending() > 0 && t_s >= next_rx_take_s() - 1e-9) {
     take_received(t_s);
+    did = true;
+  }
+  if (outbox_.next_time_s() <= t_s && outbox_.next_time_s() < faults_judge_until_s_) {
+    release_due(t_s);
     did = true;
   }
   if (const double due_s = pacer_.next_write_s(kWriteChunkBytes); due_s <= t_s) {
@@ -216,22 +212,60 @@ void SerialPortRuntime::hold_for_driver(ByteChunk chunk) {
     return;
   }
   delayed_egress_bytes_ += chunk.bytes.size();
-  delayed_egress_.push(chunk.t_s, std::move(chunk.bytes));
+  outbox_.push(chunk.t_s, Outgoing{shim::SerialBlock{std::move(chunk.bytes), {}, false}, true});
 }
 
-void SerialPortRuntime::write(const std::uint8_t* data, std::size_t n, double t_send_s) {
+void SerialPortRuntime::send(double t_send_s, shim::SerialBlock block) {
+  if (block.bytes.empty()) return;
+  outbox_.push(t_send_s, Outgoing{std::move(block), false});
+}
+
+std::size_t SerialPortRuntime::discard_unsent() {
+  // The device's decisions go with its state; what a delay fault holds is on the line already.
+  std::size_t lost_bytes = 0;
+  shim::TimedQueue<Outgoing> kept;
+  while (!outbox_.empty()) {
+    auto [t_s, o] = outbox_.pop();
+    if (o.judged) {
+      kept.push(t_s, std::move(o));
+    } else {
+      lost_bytes += o.block.bytes.size();
+    }
+  }
+  outbox_ = std::move(kept);
+  return lost_bytes;
+}
+
+void SerialPortRuntime::release_due(double t_s) {
+  while (outbox_.next_time_s() <= t_s && outbox_.next_time_s() < faults_judge_until_s_) {
+    auto [t_send_s, o] = outbox_.pop();
+    if (o.judged) {
+      delayed_egress_bytes_ -= o.block.bytes.size();
+      pacer_.push(o.block.bytes.data(), o.block.bytes.size(), t_send_s);
+      continue;
+    }
+    if (decoded_log_ && !o.block.decoded.empty()) decoded_log_->decoded(t_send_s, false, o.block.decoded);
+    if (o.block.line_echo) {
+      pacer_.push(o.block.bytes.data(), o.block.bytes.size(), t_send_s);  // the transceiver's: no device fault applies
+    } else {
+      pass_faults(o.block.bytes, t_send_s);
+    }
+  }
+}
+
+void SerialPortRuntime::pass_faults(const std::vector<std::uint8_t>& bytes, double t_send_s) {
   FaultEngine* faults = context_.faults;
   if (faults == nullptr || !faults->any_active()) {
-    pacer_.push(data, n, t_send_s);
+    pacer_.push(bytes.data(), bytes.size(), t_send_s);
     return;
   }
-  // The twin's own writes pass the faults on their way to the line; what a delay holds past
-  // this step waits outside the transmit queue (a delay is the fault's, not the UART's).
-  std::vector<ByteChunk> chunks;
-  faults->serial_out(to_string(id_), data, n, t_send_s, chunks);
-  for (auto& c : chunks) {
+  // The device's block passes the faults as it leaves; what a delay holds waits in the
+  // outbox, outside the transmit queue (a delay is the fault's, not the UART's).
+  fault_scratch_.clear();
+  faults->serial_out(to_string(id_), bytes.data(), bytes.size(), t_send_s, fault_scratch_);
+  for (auto& c : fault_scratch_) {
     if (c.bytes.empty()) continue;
-    if (c.t_s < horizon_s_) {
+    if (c.t_s < faults_judge_until_s_) {
       pacer_.push(c.bytes.data(), c.bytes.size(), c.t_s);
     } else {
       hold_for_driver(std::move(c));

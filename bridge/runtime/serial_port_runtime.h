@@ -1,7 +1,8 @@
 // One serial device on its link: the twin, the link, the UART pacer between them and the
-// traffic log. Bytes from the driver reach the twin as they arrive (within the line's rate),
-// and its reply is queued at arrival + the device's latency; the runner's scheduler asks it
-// when its next byte (or held input) is due.
+// traffic log. Bytes from the driver reach the twin as they arrive (within the line's rate);
+// what the twin decides (a reply at arrival + its latency, a periodic sentence) waits in one
+// time-ordered outbox until its time, then passes the faults into the pacer. The runner's
+// scheduler asks it when its next block, byte or held input is due.
 #pragma once
 
 #include <functional>
@@ -32,7 +33,7 @@ struct SerialPortCounters {
   std::size_t tx_queue_max_bytes = 0;
 };
 
-class SerialPortRuntime : public BusRuntime, public shim::TwinOutput {
+class SerialPortRuntime : public BusRuntime, public shim::SerialOutput {
  public:
   // decoded_log_path: the twin's decoded event lines (empty: none).
   // device_id: the twin's registry id (serial/ahrs), for the faults and the world.
@@ -56,10 +57,11 @@ class SerialPortRuntime : public BusRuntime, public shim::TwinOutput {
   void close() override {}
   // Before each step: line changes (reopen, baud) and the line-rate budget's new slice.
   void begin_step(double t_s) override;
-  // After the physics: the twin queues what it sends before the next step.
+  // After the physics: the twin samples the new truth if one of its timers falls in the step.
   void after_step(double t_s, double dt_s) override;
   double next_deadline_s() const override;
-  // Held input and received bytes the budget left, then the bytes whose time has come.
+  // Held input and received bytes the budget left, the decided blocks whose time has come
+  // (through the faults), then the bytes the line carries by t_s.
   bool run_due(double t_s) override;
   void describe_devices(FaultRunInfo& info) override;
   bool reset_device(DeviceId device, double t_s) override;
@@ -77,8 +79,9 @@ class SerialPortRuntime : public BusRuntime, public shim::TwinOutput {
   // the unit tests; the link's handler calls it on arrival).
   void take_received(double t_s);
 
-  void write(const std::uint8_t* data, std::size_t n, double t_send_s) override;  // TwinOutput
-  void write_line_echo(const std::uint8_t* data, std::size_t n, double t_send_s) override { pacer_.push(data, n, t_send_s); }
+  // SerialOutput: what the twin decided, held until its time; a power cycle's discard.
+  void send(double t_send_s, shim::SerialBlock block) override;
+  std::size_t discard_unsent() override;
   // Bytes received from the driver, as the link hands them over (public for the unit tests).
   void on_received(const std::uint8_t* data, std::size_t n, double t_s);
   void on_received(const std::uint8_t* data, std::size_t n) { on_received(data, n, context_.clock.now_s()); }
@@ -99,6 +102,8 @@ class SerialPortRuntime : public BusRuntime, public shim::TwinOutput {
   std::unique_ptr<SerialDecodedLog> decoded_log_;  // the twin reports into it
   RuntimeContext& context_;
   void send_due(double t_s);
+  void release_due(double t_s);             // the outbox's blocks due by t_s, to the pacer
+  void pass_faults(const std::vector<std::uint8_t>& bytes, double t_send_s);
   void hold_for_driver(ByteChunk chunk);  // a delay fault's chunk, until it is due
   std::vector<std::uint8_t> ingress_;  // received, not yet taken by the device: [ingress_read_, end)
   std::size_t ingress_read_ = 0;
@@ -107,9 +112,16 @@ class SerialPortRuntime : public BusRuntime, public shim::TwinOutput {
   double next_rx_take_s() const;
   bool in_overrun_ = false;
   SerialPortCounters counters_;
-  double horizon_s_ = 0.0;  // the end of the step being emitted: later chunks wait in delayed_egress_
-  shim::TimedQueue<std::vector<std::uint8_t>> delayed_egress_;
-  std::size_t delayed_egress_bytes_ = 0;
+  // What the device decided and a delay fault holds back, each until its time.
+  struct Outgoing {
+    shim::SerialBlock block;
+    bool judged = false;  // passed the faults already (a delay's chunk): straight to the pacer
+  };
+  shim::TimedQueue<Outgoing> outbox_;
+  std::size_t delayed_egress_bytes_ = 0;  // the judged blocks' bytes (bounded by kDelayedHoldBytes)
+  // The faults stand as decided at the last step until the next step's end: a block due from
+  // then on waits for that step's faults to judge it (fast mode releases ahead of the clock).
+  double faults_judge_until_s_ = 0.0;
   std::vector<ByteChunk> fault_scratch_;
   std::vector<ByteChunk> delayed_ingress_;  // driver bytes a delay fault holds back
   std::vector<std::uint8_t> egress_scratch_;

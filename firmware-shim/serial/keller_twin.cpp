@@ -101,7 +101,7 @@ void KellerTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, co
   if (n == 0) return;
   counters_.bytes_in += n;
   // The echo is the transceiver's, not the firmware's: it comes back whatever the device does.
-  if (params_.local_echo) tx_.push(std::vector<std::uint8_t>(data, data + n), t_s, {}, true);
+  if (params_.local_echo) send_line_echo(t_s, data, n);
   if (booting(t_s) || !line_baud_ok_) {
     counters_.discarded_bytes += n;
     return;
@@ -111,21 +111,16 @@ void KellerTwin::receive(const std::uint8_t* data, std::size_t n, double t_s, co
   parse_requests(t_s, world, false);
 }
 
-void KellerTwin::advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) {
+void KellerTwin::advance(double t_s, double, const DeviceWorld& world) {
   // Silence ends an incomplete request: answer it if it is a frame at all, else drop it.
   if (!rx_.empty() && t_s - last_rx_s_ >= params_.frame_gap_s) parse_requests(t_s, world, true);
-  emit_replies(t_s, t_s + dt_s, out);
-}
-
-void KellerTwin::emit_replies(double, double t_end_s, TwinOutput& out) {
-  counters_.bytes_out += tx_.emit_due(t_end_s, out, decoded_sink());
 }
 
 void KellerTwin::on_port_reopened(double t_s) {
   // Whatever was in flight is lost with the old port; the device's state is not.
   counters_.discarded_bytes += rx_.size();
   rx_.clear();
-  tx_.clear();
+  discard_unsent();
   log_event(t_s, "port_reopened", initialised_ ? "device stays initialised" : "device uninitialised");
 }
 
@@ -139,7 +134,7 @@ void KellerTwin::reset(double t_s) {
   power_on_s_ = t_s;
   initialised_ = false;
   rx_.clear();
-  tx_.clear();
+  discard_unsent();
   log_event(t_s, "power_cycle", fmt::format("uninitialised until F48; P1 zero kept at {:.0f} Pa", p1_zero_Pa_));
 }
 
@@ -309,7 +304,7 @@ void KellerTwin::handle_zero_point(std::uint8_t address, const std::uint8_t* dat
 }
 
 void KellerTwin::reply(std::vector<std::uint8_t> bytes, double t_request_s, std::string decoded) {
-  tx_.push(std::move(bytes), t_request_s + params_.reply_latency_s, std::move(decoded));
+  send(t_request_s + params_.reply_latency_s, std::move(bytes), std::move(decoded));
 }
 
 void KellerTwin::reject(std::uint8_t address, std::uint8_t function, KellerException code, double t_s, const char* why) {
@@ -323,10 +318,6 @@ void KellerTwin::reject(std::uint8_t address, std::uint8_t function, KellerExcep
         decoded_text("F{} exception {}", function, static_cast<int>(code)));
 }
 
-void KellerTwin::schedule(std::vector<std::uint8_t> bytes, double t_send_s) {
-  // Stable by time: an echo and the reply it precedes keep their order.
-  tx_.push(std::move(bytes), t_send_s);
-}
 
 const sim::DepthSample& KellerTwin::sample_at(double t_s, const sim::VehicleState& truth) {
   // The cell is read once per instant: P1, TOB1 and a zeroing in the same step share it.

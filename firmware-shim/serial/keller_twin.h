@@ -14,7 +14,6 @@
 
 #include "sensor_models.h"
 #include "serial_twin.h"
-#include "timed_byte_queue.h"
 
 namespace lauv::shim {
 
@@ -76,12 +75,11 @@ class KellerTwin : public SerialTwin {
 
   int default_baud() const override { return 9600; }
   void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) override;
-  // The next reply, or the silence that ends an incomplete request.
+  // The silence that ends an incomplete request.
   double next_deadline_s() const override {
-    return std::min(tx_.next_time_s(), rx_.empty() ? kNoDeadline_s : last_rx_s_ + params_.frame_gap_s);
+    return rx_.empty() ? kNoDeadline_s : last_rx_s_ + params_.frame_gap_s;
   }
-  void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) override;
-  void emit_replies(double t_s, double t_end_s, TwinOutput& out) override;
+  void advance(double t_s, double dt_s, const DeviceWorld& world) override;
   void on_port_reopened(double t_s) override;
   void on_baud_changed(int baud, double t_s) override;
   void reset(double t_s) override;
@@ -105,7 +103,6 @@ class KellerTwin : public SerialTwin {
   void reply(std::vector<std::uint8_t> bytes, double t_request_s, std::string decoded = {});
   void reject(std::uint8_t address, std::uint8_t function, KellerException code, double t_s, const char* why);
   std::optional<std::uint8_t> forced_exception_;  // fault injection: every request answered with it
-  void schedule(std::vector<std::uint8_t> bytes, double t_send_s);
   const sim::DepthSample& sample_at(double t_s, const sim::VehicleState& truth);
   std::uint8_t own_address() const { return static_cast<std::uint8_t>(params_.bus_address); }
 
@@ -123,7 +120,6 @@ class KellerTwin : public SerialTwin {
 
   std::vector<std::uint8_t> rx_;
   double last_rx_s_ = 0.0;
-  TimedByteQueue tx_;
 };
 
 }  // namespace lauv::shim

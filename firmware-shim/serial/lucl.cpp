@@ -165,19 +165,6 @@ void LuclDeviceTwin::handle_parser_result(lucl::FrameParser::Result result, std:
   }
 }
 
-void LuclDeviceTwin::advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) {
-  on_advance(t_s, dt_s, world);
-  emit_replies(t_s, t_s + dt_s, out);
-}
-
-void LuclDeviceTwin::emit_replies(double t_s, double t_end, TwinOutput& out) {
-  pending_.pop_before(t_end - 1e-12, [&](double t_send_s, Pending p) {
-    if (!p.decoded.empty() && decoded_sink() != nullptr) decoded_sink()->decoded(std::max(t_send_s, t_s), false, p.decoded);
-    out.write(p.bytes, std::max(t_send_s, t_s));
-    counters_.bytes_out += p.bytes.size();
-  });
-}
-
 void LuclDeviceTwin::on_port_reopened(double t_s) {
   // Whatever half frame was on the line belongs to the old session.
   if (parser_.partial_bytes() > 0) {
@@ -201,12 +188,12 @@ void LuclDeviceTwin::reply_error(std::uint8_t code, double t_request_s, const st
 
 void LuclDeviceTwin::send_at(std::vector<std::uint8_t> frame, double t_send_s, std::string decoded) {
   if (frame.empty()) return;
-  pending_.push(t_send_s, Pending{std::move(frame), std::move(decoded)});
+  send(t_send_s, std::move(frame), std::move(decoded));
 }
 
 void LuclDeviceTwin::reset_link() {
   parser_.reset();
-  pending_.clear();
+  discard_unsent();
 }
 
 bool LuclDeviceTwin::set_error_reply(std::optional<int> code) {

@@ -14,7 +14,6 @@
 #include <vector>
 
 #include "serial_twin.h"
-#include "timed_queue.h"
 
 namespace lauv::shim::lucl {
 
@@ -86,13 +85,12 @@ const char* error_name(std::uint8_t code);
 namespace lauv::shim {
 
 // The part every LUCL device shares: its receive parser with the firmware's error reports,
-// and a queue of outgoing frames each sent at its own virtual time.
+// and its outgoing frames, each at its own virtual time.
 class LuclDeviceTwin : public SerialTwin {
  public:
   void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) final;
-  void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) final;
-  double next_deadline_s() const final { return std::min(pending_.next_time_s(), own_deadline_s()); }
-  void emit_replies(double t_s, double t_end_s, TwinOutput& out) override;
+  void advance(double t_s, double dt_s, const DeviceWorld& world) final { on_advance(t_s, dt_s, world); }
+  double next_deadline_s() const final { return own_deadline_s(); }
   void on_port_reopened(double t_s) override;
   bool set_error_reply(std::optional<int> code) override;  // an error frame CMD 0xE0-0xEF (default E2)
 
@@ -106,7 +104,7 @@ class LuclDeviceTwin : public SerialTwin {
 
   // A valid frame from the host. The device answers with reply()/reply_error().
   virtual void on_frame(const lucl::Frame& frame, double t_s, const DeviceWorld& world) = 0;
-  // Device logic every physics step, before the due frames go out (watchdogs, streams).
+  // Device logic when its own deadline falls in a physics step (watchdogs, streams).
   virtual void on_advance(double t_s, double dt_s, const DeviceWorld& world) = 0;
   // While booting the MCU does not listen.
   virtual bool listening(double /*t_s*/) const { return true; }
@@ -125,14 +123,9 @@ class LuclDeviceTwin : public SerialTwin {
  private:
   void handle_parser_result(lucl::FrameParser::Result result, std::uint8_t byte, double t_s, const DeviceWorld& world);
 
-  struct Pending {
-    std::vector<std::uint8_t> bytes;
-    std::string decoded;
-  };
   LinkParams link_;
   lucl::FrameParser parser_;
   double last_byte_s_ = -1e9;
-  TimedQueue<Pending> pending_;
   std::optional<std::uint8_t> forced_error_;  // fault injection: every frame answered with this error
 };
 

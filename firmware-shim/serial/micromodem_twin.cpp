@@ -117,7 +117,7 @@ void MicroModemTwin::reset(double t_s) {
   announced_boot_ = false;
   next_heartbeat_s_ = t_s;
   channel_free_s_ = t_s;
-  outbox_.clear();
+  discard_unsent();
   nb_pings_.clear();
   modem_pings_.clear();
   peer_pings_.clear();
@@ -141,7 +141,9 @@ std::string MicroModemTwin::hhmmss(double t_s, int decimals) const {
   return nmea::utc_stamp(clock_utc_s(t_s), decimals).hhmmss;
 }
 
-void MicroModemTwin::queue(double t_s, std::string body) { outbox_.push(t_s, std::move(body)); }
+void MicroModemTwin::queue(double t_s, const std::string& body) {
+  send(t_s, nmea::sentence_bytes(body), decoding() ? modem_line_meaning(body) : std::string());
+}
 
 void MicroModemTwin::reply_error(double t_s, int code, const std::string& text) {
   queue(t_s + params_.reply_latency_s, fmt::format("CAERR,{},NMEA,{},{}", hhmmss(t_s, 0), code, text));
@@ -430,17 +432,7 @@ void MicroModemTwin::hear_data_frame(int source_address, int destination_address
   queue(t_s, fmt::format("CARXD,{},{},0,1,{}", source_address, destination_address, hex_upper(frame)));
 }
 
-void MicroModemTwin::emit_due(double t_s, double dt_s, TwinOutput& out) {
-  const double t_end = t_s + dt_s;
-  outbox_.pop_before(t_end, [&](double t_line_s, std::string body) {
-    const std::vector<std::uint8_t> bytes = nmea::sentence_bytes(body);
-    if (decoding()) decoded_reply(std::max(t_s, t_line_s), "{}", modem_line_meaning(body));
-    out.write(bytes, std::max(t_s, t_line_s));
-    counters_.bytes_out += bytes.size();
-  });
-}
-
-void MicroModemTwin::advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) {
+void MicroModemTwin::advance(double t_s, double dt_s, const DeviceWorld& world) {
   const double t_end = t_s + dt_s;
   const double t_boot = power_on_s_ + params_.boot_time_s;
   if (!announced_boot_ && t_boot < t_end) {
@@ -489,10 +481,6 @@ void MicroModemTwin::advance(double t_s, double dt_s, const DeviceWorld& world, 
   }
   std::erase_if(modem_pings_, [](const ModemPing& p) { return p.t_deadline_s < 0.0; });
   advance_peer_pings(t_s, world);
-
-  emit_due(t_s, dt_s, out);
 }
-
-void MicroModemTwin::emit_replies(double t_s, double t_end_s, TwinOutput& out) { emit_due(t_s, t_end_s - t_s, out); }
 
 }  // namespace lauv::shim

@@ -25,7 +25,6 @@
 #include "nmea.h"
 #include "random.h"
 #include "serial_twin.h"
-#include "timed_queue.h"
 
 namespace lauv::shim {
 
@@ -120,10 +119,9 @@ class MicroModemTwin : public SerialTwin, public AcousticNode {
   int default_baud() const override { return 19200; }
 
   void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) override;
-  void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) override;
+  void advance(double t_s, double dt_s, const DeviceWorld& world) override;
   // Every step: the acoustic wavefronts it follows are sampled at each step's truth.
   double next_deadline_s() const override { return -kNoDeadline_s; }
-  void emit_replies(double t_s, double t_end_s, TwinOutput& out) override;
   void on_port_reopened(double t_s) override;
   void on_baud_changed(int baud, double t_s) override;
   void reset(double t_s) override;
@@ -200,8 +198,8 @@ class MicroModemTwin : public SerialTwin, public AcousticNode {
   double acoustic_start_s(double t_s) const;  // the channel is free (one transmission at a time)
   void schedule_transmission(double t_s, double tx_delay_s, double duration_s, int nbytes);
 
-  void queue(double t_s, std::string body);
-  void emit_due(double t_s, double dt_s, TwinOutput& out);
+  // The sentence with this body (between '$' and '*') starts leaving at t_s.
+  void queue(double t_s, const std::string& body);
   double clock_utc_s(double t_s) const { return params_.utc_at_t0_s + clock_offset_s_ + t_s; }
   std::string hhmmss(double t_s, int decimals) const;
   bool booted(double t_s) const { return t_s >= power_on_s_ + params_.boot_time_s; }
@@ -216,7 +214,6 @@ class MicroModemTwin : public SerialTwin, public AcousticNode {
   bool announced_boot_ = false;
   double next_heartbeat_s_ = 0.0;
   double channel_free_s_ = 0.0;
-  TimedQueue<std::string> outbox_;  // sentence bodies, between '$' and '*'
   std::vector<NarrowBandPing> nb_pings_;
   std::vector<ModemPing> modem_pings_;
   std::vector<PeerPing> peer_pings_;

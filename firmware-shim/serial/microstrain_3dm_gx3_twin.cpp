@@ -174,10 +174,10 @@ void Microstrain3dmGx3Twin::soft_reset(double t_s) {
 
 void Microstrain3dmGx3Twin::reply(std::vector<std::uint8_t> bytes, double t_request_s, std::string decoded) {
   const double t_send_s = t_request_s + params_.reply_latency_s;
-  tx_.push(std::move(bytes), t_send_s, std::move(decoded));
+  send(t_send_s, std::move(bytes), std::move(decoded));
 }
 
-void Microstrain3dmGx3Twin::advance(double t_s, double dt_s, const DeviceWorld&, TwinOutput& out) {
+void Microstrain3dmGx3Twin::advance(double t_s, double, const DeviceWorld&) {
   if (!rx_.empty() && t_s - last_rx_s_ >= params_.command_timeout_s) {
     ++counters_.bad_requests;
     counters_.discarded_bytes += rx_.size();
@@ -185,18 +185,13 @@ void Microstrain3dmGx3Twin::advance(double t_s, double dt_s, const DeviceWorld&,
     decoded_request(t_s, "rejected {:02X}: incomplete command ({} bytes) timed out", rx_[0], rx_.size());
     rx_.clear();
   }
-  emit_replies(t_s, t_s + dt_s, out);
-}
-
-void Microstrain3dmGx3Twin::emit_replies(double, double t_end_s, TwinOutput& out) {
-  counters_.bytes_out += tx_.emit_due(t_end_s, out, decoded_sink());
 }
 
 void Microstrain3dmGx3Twin::on_port_reopened(double t_s) {
   // Replies still queued belong to the closed port; a new session must start clean.
   counters_.discarded_bytes += rx_.size();
   rx_.clear();
-  tx_.clear();
+  discard_unsent();
   log_event(t_s, "port_reopened", booting(t_s) ? "device still booting" : "device ready");
 }
 
@@ -209,7 +204,7 @@ void Microstrain3dmGx3Twin::on_baud_changed(int baud, double t_s) {
 void Microstrain3dmGx3Twin::reset(double t_s) {
   boot_start_s_ = t_s;
   rx_.clear();
-  tx_.clear();
+  discard_unsent();
   log_event(t_s, "power_cycle", fmt::format("booting for {:.2f} s; EEPROM kept", params_.boot_time_s));
 }
 

@@ -14,7 +14,6 @@
 #include "microstrain_3dm_gx3_frames.h"
 #include "sensor_models.h"
 #include "serial_twin.h"
-#include "timed_byte_queue.h"
 
 namespace lauv::shim {
 
@@ -43,12 +42,11 @@ class Microstrain3dmGx3Twin : public SerialTwin {
 
   int default_baud() const override { return 115200; }
   void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) override;
-  // The next reply, or the timeout of an incomplete command.
+  // The timeout of an incomplete command.
   double next_deadline_s() const override {
-    return std::min(tx_.next_time_s(), rx_.empty() ? kNoDeadline_s : last_rx_s_ + params_.command_timeout_s);
+    return rx_.empty() ? kNoDeadline_s : last_rx_s_ + params_.command_timeout_s;
   }
-  void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) override;
-  void emit_replies(double t_s, double t_end_s, TwinOutput& out) override;
+  void advance(double t_s, double dt_s, const DeviceWorld& world) override;
   void on_port_reopened(double t_s) override;
   void on_baud_changed(int baud, double t_s) override;
   void reset(double t_s) override;
@@ -75,7 +73,6 @@ class Microstrain3dmGx3Twin : public SerialTwin {
 
   std::vector<std::uint8_t> rx_;
   double last_rx_s_ = 0.0;
-  TimedByteQueue tx_;
 };
 
 }  // namespace lauv::shim

@@ -119,7 +119,7 @@ void NmeaGpsTwin::reset(double t_s) {
   had_fix_ = false;
   time_known_ = false;
   last_epoch_ = GpsEpochReport{};
-  outbox_.clear();
+  discard_unsent();
   parser_.clear();
   parser_discarded_ = parser_.discarded_bytes();
   if (t_s > 0.0) log_event(t_s, "reset", "power cycle: cold start");
@@ -215,7 +215,7 @@ GpsEpochReport NmeaGpsTwin::solve_epoch(double t_epoch_s, const DeviceWorld& wor
   return e;
 }
 
-void NmeaGpsTwin::advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) {
+void NmeaGpsTwin::advance(double t_s, double dt_s, const DeviceWorld& world) {
   const double t_end = t_s + dt_s;
   while (next_epoch_s_ < t_end) {
     const double t_epoch = next_epoch_s_;
@@ -224,22 +224,10 @@ void NmeaGpsTwin::advance(double t_s, double dt_s, const DeviceWorld& world, Twi
     const std::string bodies[kOutputs] = {gpvtg_body(last_epoch_), gpzda_body(last_epoch_), pubx00_body(last_epoch_)};
     for (int i = 0; i < kOutputs; ++i)
       if (rate_[i] > 0 && epoch_count_ % rate_[i] == 0)
-        outbox_.push_back({t_send, bodies[i], decoding() ? gps_sentence_meaning(i, last_epoch_) : std::string()});
+        send(t_send, nmea::sentence_bytes(bodies[i]), decoding() ? gps_sentence_meaning(i, last_epoch_) : std::string());
     ++epoch_count_;
     next_epoch_s_ = first_epoch_after(t_epoch + 0.5 * params_.epoch_period_s);
   }
-  emit_replies(t_s, t_end, out);
-}
-
-void NmeaGpsTwin::emit_replies(double t_s, double t_end, TwinOutput& out) {
-  auto it = outbox_.begin();
-  for (; it != outbox_.end() && it->t_s < t_end; ++it) {
-    const std::vector<std::uint8_t> bytes = nmea::sentence_bytes(it->body);
-    if (!it->decoded.empty()) decoded_reply(std::max(t_s, it->t_s), "{}", it->decoded);
-    out.write(bytes, std::max(t_s, it->t_s));
-    counters_.bytes_out += bytes.size();
-  }
-  outbox_.erase(outbox_.begin(), it);
 }
 
 }  // namespace lauv::shim

@@ -83,10 +83,9 @@ class NmeaGpsTwin : public SerialTwin {
   int default_baud() const override { return 19200; }
 
   void receive(const std::uint8_t* data, std::size_t n, double t_s, const DeviceWorld& world) override;
-  void advance(double t_s, double dt_s, const DeviceWorld& world, TwinOutput& out) override;
-  // The next epoch, or the first line queued (they leave in the order queued).
-  double next_deadline_s() const override { return std::min(next_epoch_s_, outbox_.empty() ? kNoDeadline_s : outbox_.front().t_s); }
-  void emit_replies(double t_s, double t_end_s, TwinOutput& out) override;
+  void advance(double t_s, double dt_s, const DeviceWorld& world) override;
+  // The next epoch.
+  double next_deadline_s() const override { return next_epoch_s_; }
   void on_port_reopened(double t_s) override;
   void on_baud_changed(int baud, double t_s) override;
   void reset(double t_s) override;
@@ -97,11 +96,6 @@ class NmeaGpsTwin : public SerialTwin {
 
  private:
   enum Output { kVtg = 0, kZda = 1, kPubx00 = 2, kOutputs = 3 };
-  struct OutLine {
-    double t_s;
-    std::string body;
-    std::string decoded;  // empty without a decoded sink
-  };
   void handle_line(const nmea::Line& line, double t_s);
   GpsEpochReport solve_epoch(double t_epoch_s, const DeviceWorld& world);
   double first_epoch_after(double t_s) const;
@@ -121,7 +115,6 @@ class NmeaGpsTwin : public SerialTwin {
   bool had_fix_ = false;
   bool time_known_ = false;
   GpsEpochReport last_epoch_;
-  std::vector<OutLine> outbox_;
 };
 
 }  // namespace lauv::shim

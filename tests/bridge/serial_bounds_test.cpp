@@ -110,11 +110,17 @@ class EchoTwin : public shim::SerialTwin {
   void receive(const std::uint8_t* data, std::size_t n, double t_s, const shim::DeviceWorld&) override {
     received.insert(received.end(), data, data + n);
     per_step.push_back(n);
-    pending_echo.insert(pending_echo.end(), data, data + n);
     last_t_s = t_s;
+    if (reply_latency_s >= 0.0) {
+      send(t_s + reply_latency_s, std::vector<std::uint8_t>(data, data + n));  // a device's reply, decided now
+    } else {
+      pending_echo.insert(pending_echo.end(), data, data + n);
+    }
   }
-  void advance(double t_s, double, const shim::DeviceWorld&, shim::TwinOutput& out) override {
-    for (std::uint8_t b : pending_echo) out.write_line_echo(&b, 1, t_s);
+  void reset(double) override { discard_unsent(); }
+  double reply_latency_s = -1.0;  // >= 0: the bytes come back as the device's reply after this
+  void advance(double t_s, double, const shim::DeviceWorld&) override {
+    for (std::uint8_t b : pending_echo) send_line_echo(t_s, &b, 1);
     pending_echo.clear();
   }
   std::vector<std::uint8_t> received, pending_echo;
@@ -248,6 +254,36 @@ TEST(TcpSerialLinkBounds, AClientThatStopsReadingNeverBlocksTheWriterAndEveryByt
   client.close();
   for (int i = 0; i < 100 && c.bytes_out + c.bytes_dropped < total; ++i) io.run_one_for(std::chrono::milliseconds(10));
   EXPECT_EQ(c.bytes_out + c.bytes_dropped, total);
+}
+
+
+// What a twin decides waits in the port's outbox until its time: the line sees it then, not
+// when it was decided, and a power cycle before then loses it (counted as never sent).
+TEST_F(SerialPortBounds, ADecidedReplyReachesTheLineAtItsTimeNotAtTheDecision) {
+  twin->reply_latency_s = 0.025;
+  const std::vector<std::uint8_t> request = {0x2A, 0x01, 0x00, 0xAB};
+  step(0.0);
+  port->on_received(request.data(), request.size());
+  step(0.0);  // taken at t = 0: the reply is due at 0.025
+  EXPECT_EQ(port->next_deadline_s(), 0.025);
+  step(0.01);
+  EXPECT_TRUE(link->written.empty());
+  step(0.02);  // the step whose faults judge [0.02, 0.03)
+  EXPECT_EQ(link->written, request);
+  EXPECT_EQ(twin->counters().bytes_out, request.size());
+}
+
+TEST_F(SerialPortBounds, APowerCycleLosesTheRepliesTheDeviceHasNotSentYet) {
+  twin->reply_latency_s = 0.025;
+  const std::vector<std::uint8_t> request = {0x2A, 0x01, 0x00, 0xAB};
+  step(0.0);
+  port->on_received(request.data(), request.size());
+  step(0.0);
+  ASSERT_TRUE(port->reset_device(device_id("serial/broom"), 0.01));
+  for (double t = 0.01; t < 0.2; t += dt_s) step(t);
+  EXPECT_TRUE(link->written.empty());
+  EXPECT_EQ(twin->counters().bytes_out, 0u);
+  EXPECT_EQ(port->next_deadline_s(), shim::DeviceTwin::kNoDeadline_s);
 }
 
 }  // namespace

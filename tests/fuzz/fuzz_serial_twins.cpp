@@ -16,16 +16,34 @@
 #include "logging/run_logs.h"
 #include "logging/serial_traffic_log.h"
 #include "runtime/serial_devices.h"
+#include "timed_queue.h"
 #include "vehicle_simulation.h"
 
 namespace {
 
 using namespace lauv;
 
-class DiscardingByteSink : public shim::TwinOutput {
+// The port's outbox in small: held until due, then counted; a power cycle loses what is held.
+class DiscardingByteSink : public shim::SerialOutput {
  public:
-  void write(const std::uint8_t* /*data*/, std::size_t n, double /*t_send_s*/) override { bytes += n; }
+  void send(double t_send_s, shim::SerialBlock block) override { held_.push(t_send_s, std::move(block)); }
+  std::size_t discard_unsent() override {
+    std::size_t n = 0;
+    for (const auto& [t, block] : held_) n += block.bytes.size();
+    held_.clear();
+    return n;
+  }
+  void release_before(double t_end_s) {
+    held_.pop_before(t_end_s, [this](double t_s, const shim::SerialBlock& block) {
+      if (decoded != nullptr && !block.decoded.empty()) decoded->decoded(t_s, false, block.decoded);
+      bytes += block.bytes.size();
+    });
+  }
   std::size_t bytes = 0;
+  shim::DecodedSink* decoded = nullptr;
+
+ private:
+  shim::TimedQueue<shim::SerialBlock> held_;
 };
 
 struct World {
@@ -67,9 +85,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (flags & 1) twin->set_error_reply(-1);
   shim::DeviceWorld w{world.simulation.state(), world.simulation.actuators(), world.setpoints, world.config.simulation.environment};
   DiscardingByteSink out;
+  out.decoded = world.decoded.get();
+  twin->set_output(&out);
   const double dt = world.config.simulation.step_s;
   double t = 0.0;
-  twin->advance(t, dt, w, out);
+  const auto advance = [&] {
+    twin->advance(t, dt, w);
+    out.release_before(t + dt);
+  };
+  advance();
   const std::size_t half = 3 + (size - 3) / 2;
   for (std::size_t pos = 3; pos < size; pos += chunk) {
     const std::size_t n = std::min(chunk, size - pos);
@@ -80,10 +104,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (flags & 4) twin->on_port_reopened(t);
     }
     t += dt;
-    twin->advance(t, dt, w, out);
+    advance();
   }
   // Long enough for every reply and periodic output queued by the requests.
-  for (int i = 0; i < 50; ++i, t += dt) twin->advance(t, dt, w, out);
+  for (int i = 0; i < 50; ++i, t += dt) advance();
   world.logs->flush();
   world.decoded->flush();
   world.traffic->flush();

@@ -22,6 +22,7 @@
 
 #include "dune_autopilot_standin.h"
 #include "scrtv4_twin.h"
+#include "timed_queue.h"
 #include "vehicle_fixture.h"
 #include "vehicle_simulation.h"
 
@@ -32,15 +33,24 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kBitsPerByte = 10.0;  // 8N1
 constexpr double kBaud = 115200.0;
 
-struct StateFrames : shim::TwinOutput, shim::EventSink {
-  using shim::TwinOutput::write;
+// The line to the driver: the MCU's frames leave when their step comes, one after the other at the baud rate.
+struct StateFrames : shim::TwinOutput, shim::SerialOutput, shim::EventSink {
   std::deque<double> arrivals_s;  // when each STATE frame's last byte reaches the driver
   double line_free_s = 0.0;
-  void write(const std::uint8_t* data, std::size_t n, double t_send_s) override {
-    const double start = std::max(t_send_s, line_free_s);
-    line_free_s = start + static_cast<double>(n) * kBitsPerByte / kBaud;
-    if (n > 2 && data[0] == 0x2A && data[2] == shim::Scrtv4Twin::kCmdState) arrivals_s.push_back(line_free_s);
+  void send(double t_send_s, shim::SerialBlock block) override { held.push(t_send_s, std::move(block)); }
+  std::size_t discard_unsent() override {
+    held.clear();
+    return 0;
   }
+  void release_before(double t_end_s) {
+    held.pop_before(t_end_s, [this](double t_send_s, const shim::SerialBlock& block) {
+      const std::size_t n = block.bytes.size();
+      const double start = std::max(t_send_s, line_free_s);
+      line_free_s = start + static_cast<double>(n) * kBitsPerByte / kBaud;
+      if (n > 2 && block.bytes[0] == 0x2A && block.bytes[2] == shim::Scrtv4Twin::kCmdState) arrivals_s.push_back(line_free_s);
+    });
+  }
+  shim::TimedQueue<shim::SerialBlock> held;
   void event(double, const std::string&, const std::string&, const std::string&) override {}
   void set_setpoints(const shim::SetpointChange& change, double) override { shim::apply(change, *setpoints); }
   sim::ActuatorSetpoints* setpoints = nullptr;  // the fins the servo MCU commands
@@ -91,6 +101,7 @@ RollRun fly_straight(sim::FinLiftModel model, double speed_m_s, double total_rol
   setpoints.propeller_rpm = rpm_for_speed(vehicle, speed_m_s);
   line.setpoints = &setpoints;
   scrt.set_setpoint_output(&line);
+  scrt.set_output(&line);
   std::vector<std::uint8_t> queued;  // SERVO_SET frames waiting for the next STATE frame
 
   const double dt = c.step_s;
@@ -135,7 +146,8 @@ RollRun fly_straight(sim::FinLiftModel model, double speed_m_s, double total_rol
       if (!queued.empty()) scrt.receive(queued.data(), queued.size(), t, world);
       queued.clear();
     }
-    scrt.advance(t, dt, world, line);
+    if (scrt.next_deadline_s() < t + dt) scrt.advance(t, dt, world);
+    line.release_before(t + dt);
     sim.step(setpoints);
 
     const double roll_deg = std::abs(sim.state().euler.phi_rad) / kDeg;

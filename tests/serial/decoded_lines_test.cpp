@@ -30,14 +30,13 @@ struct Line {
   std::string text;
 };
 
-class Recorder : public shim::DecodedSink, public shim::TwinOutput, public shim::EventSink {
+// The bench's port, whose decoded lines (the twin's requests, the replies as they go out) are kept here.
+class Recorder : public shim::DecodedSink, public RecordingSink {
  public:
-  using shim::TwinOutput::write;
+  Recorder() { decoded_sink = this; }
   void decoded(double t_s, bool from_driver, std::string_view text) override {
     lines.push_back({t_s, from_driver, std::string(text)});
   }
-  void write(const std::uint8_t* data, std::size_t n, double) override { bytes.insert(bytes.end(), data, data + n); }
-  void event(double, const std::string&, const std::string&, const std::string&) override {}
   // "D> text" / "<D text", in order.
   std::vector<std::string> texts() const {
     std::vector<std::string> out;
@@ -45,7 +44,6 @@ class Recorder : public shim::DecodedSink, public shim::TwinOutput, public shim:
     return out;
   }
   std::vector<Line> lines;
-  Bytes bytes;
 };
 
 Bytes ascii(const std::string& text) { return Bytes(text.begin(), text.end()); }
@@ -60,8 +58,9 @@ double number_after(const std::string& text, const std::string& key) {
 // Feeds bytes at t_s and runs the twin one 10 ms step.
 void exchange(shim::SerialTwin& twin, SerialWorld& world, Recorder& rec, const Bytes& bytes, double t_s) {
   shim::DeviceWorld w = world.view();
+  twin.set_output(&rec);
   if (!bytes.empty()) twin.receive(bytes.data(), bytes.size(), t_s, w);
-  twin.advance(t_s, 0.01, w, rec);
+  advance(twin, rec, t_s, 0.01, w);
 }
 
 TEST(DecodedLines, NoSinkNoLinesAndSameBytes) {
@@ -75,7 +74,7 @@ TEST(DecodedLines, NoSinkNoLinesAndSameBytes) {
     exchange(*twin, world, r, {}, 0.5);
     exchange(*twin, world, r, hex("2A 03 02 C3 6A 82"), 0.51);
   }
-  EXPECT_EQ(with.bytes, without.bytes);
+  EXPECT_EQ(with.all(), without.all());
   EXPECT_TRUE(without.lines.empty());
   EXPECT_FALSE(with.lines.empty());
 }

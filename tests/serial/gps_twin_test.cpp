@@ -53,6 +53,7 @@ TEST(GpsTwin, SubmergedNoFixInTheSpecsForm) {
   world.truth.position_ned_m = sim::Vector3(0, 0, 5);
   RecordingSink sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+  gps.set_output(&sink);
   run(gps, world, sink, 0.0, 30.0);
   const auto epochs = epochs_of(sink);
   ASSERT_EQ(epochs.size(), 29u);  // t = 1 ... 29
@@ -77,6 +78,7 @@ TEST(GpsTwin, FixAtTheSurfaceAfterReacquisitionWithThePositionOfTheTruth) {
   RecordingSink sink;
   const sim::GpsParams sensor = noise_free_gps();
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, sensor, world.environment, 1, &sink);
+  gps.set_output(&sink);
   run(gps, world, sink, 0.0, 10.0);
   const auto pubx = sink.with_address("PUBX");
   ASSERT_EQ(pubx.size(), 9u);
@@ -105,6 +107,7 @@ TEST(GpsTwin, DiveLosesTheFixAndResurfacingReacquires) {
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
   RecordingSink sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+  gps.set_output(&sink);
   run(gps, world, sink, 0.0, 10.0);
   EXPECT_TRUE(gps.has_fix());
   world.truth.position_ned_m.z() = 2.0;
@@ -133,6 +136,7 @@ TEST(GpsTwin, SentenceOrderAndPeriod) {
   RecordingSink sink;
   shim::NmeaGpsParams params;
   shim::NmeaGpsTwin gps(params, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+  gps.set_output(&sink);
   run(gps, world, sink, 0.0, 60.0);
   const auto epochs = epochs_of(sink);
   ASSERT_EQ(epochs.size(), 59u);
@@ -167,6 +171,7 @@ TEST(GpsTwin, UtcFromTheVirtualClockAndTheConfiguredEpoch) {
   shim::NmeaGpsParams params;
   params.utc_at_t0_s = 1797120000.0 + 86400.0 * 18 + 3600.0 + 0.5;  // 2026-12-31T01:00:00.5Z at t = 0
   shim::NmeaGpsTwin gps(params, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+  gps.set_output(&sink);
   run(gps, world, sink, 0.0, 3.0);
   const auto zda = sink.with_address("GPZDA");
   ASSERT_EQ(zda.size(), 2u);
@@ -178,6 +183,7 @@ TEST(GpsTwin, UtcFromTheVirtualClockAndTheConfiguredEpoch) {
   // Default: 2026-12-13T00:00:00Z at t = 0.
   RecordingSink default_sink;
   shim::NmeaGpsTwin default_gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &default_sink);
+  default_gps.set_output(&default_sink);
   run(default_gps, world, default_sink, 0.0, 2.0);
   EXPECT_EQ(default_sink.with_address("GPZDA").at(0).text, nmea::sentence("GPZDA,000001.00,13,12,2026,00,00"));
 }
@@ -200,6 +206,7 @@ TEST(GpsTwin, CourseAndSpeedFromVelocityOverGround) {
     world.truth.velocity_over_ground_ned_m_s = c.velocity;
     RecordingSink sink;
     shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+    gps.set_output(&sink);
     run(gps, world, sink, 0.0, 5.0);
     const auto vtg = sink.with_address("GPVTG");
     ASSERT_EQ(vtg.size(), 4u);
@@ -222,6 +229,7 @@ TEST(GpsTwin, AccuracyAndDopFieldsConsistentWithTheFix) {
   RecordingSink sink;
   const sim::GpsParams sensor = lauv_4fin().sensors.gps;  // 1.5 m position noise per axis
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, sensor, world.environment, 1, &sink);
+  gps.set_output(&sink);
   run(gps, world, sink, 0.0, 200.0);
   double sum_sq = 0;
   int n = 0;
@@ -254,6 +262,7 @@ TEST(GpsTwin, DeterministicPerSeed) {
     world.truth.position_ned_m = sim::Vector3(0, 0, 0);
     RecordingSink sink;
     shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, seed, &sink);
+    gps.set_output(&sink);
     run(gps, world, sink, 0.0, 20.0);
     std::string all;
     for (const auto& w : sink.writes) all += w.text;
@@ -280,8 +289,10 @@ TEST(GpsTwin, CaptureRequestsAreAcceptedAndNeverAnswered) {
     world.truth.position_ned_m = sim::Vector3(0, 0, 0);
     RecordingSink sink, reference_sink;
     shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+    gps.set_output(&sink);
     shim::NmeaGpsTwin reference(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1,
                                 &reference_sink);
+    reference.set_output(&reference_sink);
     std::size_t next = 0;
     for (long k = 0; k < 4500; ++k) {
       const double t = static_cast<double>(k) * 0.01;
@@ -293,8 +304,8 @@ TEST(GpsTwin, CaptureRequestsAreAcceptedAndNeverAnswered) {
         ++next;
       }
       shim::DeviceWorld w = world.view();
-      gps.advance(t, 0.01, w, sink);
-      reference.advance(t, 0.01, w, reference_sink);
+      advance(gps, sink, t, 0.01, w);
+      advance(reference, reference_sink, t, 0.01, w);
     }
     EXPECT_EQ(gps.counters().requests, 45u);
     EXPECT_EQ(gps.counters().bad_requests, 0u);
@@ -318,6 +329,7 @@ TEST(GpsTwin, RateCommandsHonouredOnlyWhenAskedFor) {
     SerialWorld world = nmea_world();
     RecordingSink sink;
     shim::NmeaGpsTwin gps(params, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+    gps.set_output(&sink);
     run(gps, world, sink, 0.0, 3.0);
     send(gps, world, block, 3.0);
     sink.clear();
@@ -332,6 +344,7 @@ TEST(GpsTwin, RateCommandsHonouredOnlyWhenAskedFor) {
     SerialWorld world = nmea_world();
     RecordingSink sink;
     shim::NmeaGpsTwin gps(honour, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+    gps.set_output(&sink);
     run(gps, world, sink, 0.0, 3.0);
     EXPECT_EQ(sink.with_address("GPVTG").size(), 2u);
     EXPECT_TRUE(sink.with_address("PUBX").empty());
@@ -350,6 +363,7 @@ TEST(GpsTwin, PowerCycleIsAColdStart) {
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
   RecordingSink sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+  gps.set_output(&sink);
   run(gps, world, sink, 0.0, 20.0);
   EXPECT_TRUE(gps.has_fix());
   sink.clear();
@@ -366,6 +380,7 @@ TEST(GpsTwin, PortReopenAndBaudChangeDoNotDisturbTheStream) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+  gps.set_output(&sink);
   run(gps, world, sink, 0.0, 5.0);
   gps.on_port_reopened(5.0);
   gps.on_baud_changed(57600, 5.0);
@@ -385,7 +400,9 @@ TEST(GpsTwin, LineNoiseOnTheInputNeverChangesTheOutput) {
   world.truth.position_ned_m = sim::Vector3(0, 0, 0);
   RecordingSink sink, reference_sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+  gps.set_output(&sink);
   shim::NmeaGpsTwin reference(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &reference_sink);
+  reference.set_output(&reference_sink);
   sim::Random noise(7);
   for (long k = 0; k < 3000; ++k) {
     const double t = static_cast<double>(k) * 0.01;
@@ -396,8 +413,8 @@ TEST(GpsTwin, LineNoiseOnTheInputNeverChangesTheOutput) {
       send(gps, world, junk, t);
     }
     shim::DeviceWorld w = world.view();
-    gps.advance(t, 0.01, w, sink);
-    reference.advance(t, 0.01, w, reference_sink);
+    advance(gps, sink, t, 0.01, w);
+    advance(reference, reference_sink, t, 0.01, w);
   }
   ASSERT_EQ(sink.writes.size(), reference_sink.writes.size());
   for (std::size_t i = 0; i < sink.writes.size(); ++i) EXPECT_EQ(sink.writes[i].text, reference_sink.writes[i].text);

@@ -93,6 +93,7 @@ TEST(GpsVectors, EpochWithFixFromTheTwin) {
   params.utc_at_t0_s = kVectorUtc - 5.0;  // the epoch at t = 5 s is 12:34:56
   RecordingSink sink;
   shim::NmeaGpsTwin gps(params, sensor, world.environment, 1, &sink);
+  gps.set_output(&sink);
   run(gps, world, sink, 0.0, 5.5);
   const auto epoch = sink.between(5.0, 5.5);
   ASSERT_EQ(epoch.size(), 3u);
@@ -111,6 +112,7 @@ TEST(GpsVectors, EpochWithoutFixFromTheTwin) {
   params.gps_epoch_time_before_first_fix = true;
   RecordingSink sink;
   shim::NmeaGpsTwin gps(params, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+  gps.set_output(&sink);
   run(gps, world, sink, 0.0, 12.5);
   const auto epoch = sink.between(12.0, 12.5);
   ASSERT_EQ(epoch.size(), 3u);
@@ -130,8 +132,10 @@ TEST(GpsVectors, Pubx40CommandsWithAndWithoutChecksumAcceptedNeverAnswered) {
     SerialWorld world = nmea_world();
     RecordingSink sink, reference_sink;
     shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+    gps.set_output(&sink);
     shim::NmeaGpsTwin reference(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1,
                                 &reference_sink);
+    reference.set_output(&reference_sink);
     std::string block;
     for (const char* line : with_checksum) {
       std::string l(line);
@@ -153,6 +157,7 @@ TEST(GpsVectors, IgnoredLinesChangeNothing) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::NmeaGpsTwin gps(shim::NmeaGpsParams{}, lauv_4fin().sensors.gps, world.environment, 1, &sink);
+  gps.set_output(&sink);
   send(gps, world,
        "$GNVTG,45.00,T,,M,3.888,N,7.200,K,A*1C\r\n"      // wrong talker (and not for a receiver)
        "$PUBX,40,VTG,0,0,0,1,0,0*5E\r\n"                 // bad checksum: dropped silently

@@ -74,6 +74,7 @@ TEST(Gx3Capture, SectionAEveryE9IsAnsweredWhole) {
   SerialWorld world;
   RecordingSink sink;
   shim::Microstrain3dmGx3Twin twin({}, {}, world.environment, 1, &sink);
+  twin.set_output(&sink);
   const Replay r = replay(lines, 'A', twin, world, sink, true, 0.5);
   EXPECT_EQ(r.replies, 15u);
 }
@@ -86,6 +87,7 @@ TEST(Gx3Capture, SectionsBAndCWithAnInstantReboot) {
   shim::Microstrain3dmGx3Params instant;
   instant.boot_time_s = 0.0;
   shim::Microstrain3dmGx3Twin twin(instant, {}, world.environment, 1, &sink);
+  twin.set_output(&sink);
   const Replay b = replay(lines, 'B', twin, world, sink, true, 0.0);
   EXPECT_EQ(b.silent, 1u);  // only the soft reset
   EXPECT_EQ(b.replies, 20u);  // E9, 6 E5, 6 E4, 7 CC

@@ -33,7 +33,9 @@ struct Gx3Bench {
   RecordingSink sink;
   shim::Microstrain3dmGx3Twin twin;
   explicit Gx3Bench(shim::Microstrain3dmGx3Params params = {}, sim::AhrsParams sensor = {})
-      : twin(params, sensor, world.environment, 3, &sink) {}
+      : twin(params, sensor, world.environment, 3, &sink) {
+    connect(twin, world, sink);
+  }
   Bytes send(const Bytes& command, double t_s) { return exchange(twin, world, sink, command, t_s, 0.02); }
 };
 

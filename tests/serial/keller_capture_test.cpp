@@ -45,6 +45,7 @@ TEST(KellerCapture, SectionAEveryActivationF48IsAnswered) {
   SerialWorld world = capture_world();
   RecordingSink sink;
   shim::KellerTwin twin({}, {}, world.environment, 1, &sink);
+  twin.set_output(&sink);
   bool first = true;
   for (const auto& r : a) {
     ASSERT_EQ(r.bytes, kF48);
@@ -103,6 +104,7 @@ TEST(KellerCapture, TenHzCycleKeepsUpAtTheCaptureTiming) {
   SerialWorld world = capture_world();
   RecordingSink sink;
   shim::KellerTwin twin({}, {}, world.environment, 1, &sink);
+  twin.set_output(&sink);
   exchange(twin, world, sink, kF48, 59.0);
   exchange(twin, world, sink, kF69, 59.1);
   for (const auto& r : requests_in(lines, 'C')) {

@@ -27,7 +27,9 @@ struct KellerBench {
   RecordingSink sink;
   shim::KellerTwin twin;
   explicit KellerBench(shim::KellerParams params = {}, sim::DepthSensorParams sensor = {}, double surface_degC = 15.5)
-      : world(with_temperature(surface_degC)), twin(params, sensor, world.environment, 7, &sink) {}
+      : world(with_temperature(surface_degC)), twin(params, sensor, world.environment, 7, &sink) {
+    connect(twin, world, sink);
+  }
   static SerialWorld with_temperature(double degC) {
     SerialWorld w;
     w.environment.surface_temperature_degC = degC;

@@ -23,7 +23,7 @@ void replay(shim::MicroModemTwin& modem, SerialWorld& world, RecordingSink& sink
     }
     world.truth.time_s = t;
     shim::DeviceWorld w = world.view();
-    modem.advance(t, dt, w, sink);
+    advance(modem, sink, t, dt, w);
   }
 }
 
@@ -54,6 +54,7 @@ TEST(UmodemCapture, SectionB_StartupHandshakeEveryCfgEchoedWithin4s) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
+  modem.set_output(&sink);
   replay(modem, world, sink, requests, 25.0);
   const auto echoes = sink.with_address("CACFG");
   ASSERT_EQ(echoes.size(), requests.size());
@@ -92,6 +93,7 @@ TEST(UmodemCapture, SectionA_RepeatedSrcEachAnswered) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
+  modem.set_output(&sink);
   replay(modem, world, sink, requests, 45.0);
   const auto echoes = sink.with_address("CACFG");
   ASSERT_EQ(echoes.size(), requests.size());
@@ -113,6 +115,7 @@ TEST(UmodemCapture, SectionD_NarrowBandPingsGetSnpntAtOnceAndSnttaAfterTheWindow
   shim::MicroModemParams params;
   params.timing_noise_s = 0.0;
   shim::MicroModemTwin modem(params, 1, &sink);
+  modem.set_output(&sink);
   replay(modem, world, sink, requests, 75.0);
   const auto pnt = sink.with_address("SNPNT");
   const auto tta = sink.with_address("SNTTA");
@@ -143,7 +146,9 @@ TEST(UmodemCapture, WholeFileBytewiseGivesTheSameReplies) {
   SerialWorld world = nmea_world();
   RecordingSink whole_sink, bytewise_sink;
   shim::MicroModemTwin whole(shim::MicroModemParams{}, 1, &whole_sink);
+  whole.set_output(&whole_sink);
   shim::MicroModemTwin bytewise(shim::MicroModemParams{}, 1, &bytewise_sink);
+  bytewise.set_output(&bytewise_sink);
   replay(whole, world, whole_sink, requests, 20.0);
   // The same requests, one byte per call.
   std::size_t next = 0;
@@ -151,7 +156,7 @@ TEST(UmodemCapture, WholeFileBytewiseGivesTheSameReplies) {
     const double t = static_cast<double>(k) * 0.01;
     while (next < requests.size() && requests[next].t_rel_s < t + 0.01) send_bytewise(bytewise, world, requests[next++].text, t);
     shim::DeviceWorld w = world.view();
-    bytewise.advance(t, 0.01, w, bytewise_sink);
+    advance(bytewise, bytewise_sink, t, 0.01, w);
   }
   ASSERT_EQ(whole_sink.writes.size(), bytewise_sink.writes.size());
   for (std::size_t i = 0; i < whole_sink.writes.size(); ++i) {

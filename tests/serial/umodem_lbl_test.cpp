@@ -42,6 +42,7 @@ TEST(UmodemLbl, ModemPingReplyAtTwoWayTravelTimePlusTurnaround) {
       params.beacon_modem_address[4] = 6;
       params.modem_turnaround_s = 0.035;
       shim::MicroModemTwin modem(params, 7, &sink);
+      modem.set_output(&sink);
       run(modem, world, sink, 0.0, 2.0);
       sink.clear();
       const double t_ping = 2.0;
@@ -74,6 +75,7 @@ TEST(UmodemLbl, NarrowBandTravelTimesAreSlantRangesFromTheTransducer) {
   shim::MicroModemParams params = exact_params();
   params.transducer_x_m = 1.0;  // 1 m forward of the CB, i.e. 1 m east here
   shim::MicroModemTwin modem(params, 3, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 5.0);
   sink.clear();
   send(modem, world, "$CCPNT,26000,5,5,2000,25000,27000,0,0,1\r\n", 5.0);
@@ -102,6 +104,7 @@ TEST(UmodemLbl, MovingVehicleHearsTheReplyWhereItIsWhenItArrives) {
   world.environment.lbl_beacons = {{0, sim::Vector3(1000, 0, 0)}};
   RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 3, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 1.0);
   const double v = 2.0, c = 1500.0, tat = 0.020;
   send(modem, world, "$CCPNT,26000,5,5,2000,25000,0,0,0,1\r\n", 1.0);
@@ -110,7 +113,7 @@ TEST(UmodemLbl, MovingVehicleHearsTheReplyWhereItIsWhenItArrives) {
     world.truth.position_ned_m.x() = v * (t - 1.0);
     world.truth.time_s = t;
     shim::DeviceWorld w = world.view();
-    modem.advance(t, 0.01, w, sink);
+    advance(modem, sink, t, 0.01, w);
   }
   const auto tta = sink.with_address("SNTTA");
   ASSERT_EQ(tta.size(), 1u);
@@ -129,6 +132,7 @@ TEST(UmodemLbl, OutOfReachOrTooLateForTheWindowLeavesTheFieldEmpty) {
                                    {2, sim::Vector3(0, -1400, 0)}};
   RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 3, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, "$CCPNT,26000,5,5,2000,25000,27000,28000,0,1\r\n", 1.0);
   run(modem, world, sink, 1.0, 4.0);
@@ -146,6 +150,7 @@ TEST(UmodemLbl, WrongQueryFrequencyOrUnknownChannelGetsNoReply) {
   world.environment.lbl_beacons = {{0, sim::Vector3(100, 0, 5)}};
   RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 3, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, "$CCPNT,24000,5,5,2000,25000,0,0,0,1\r\n", 1.0);  // transponders listen at 26 kHz
   send(modem, world, "$CCPNT,26000,5,5,2000,0,31000,0,0,1\r\n", 3.5);  // nobody at 31 kHz in this world
@@ -182,6 +187,7 @@ std::vector<Written> ping_many(const shim::MicroModemParams& params, std::uint64
   world.environment.lbl_beacons = {{0, sim::Vector3(450, 0, 5)}, {1, sim::Vector3(0, 675, 5)}};
   RecordingSink sink;
   shim::MicroModemTwin modem(params, seed, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 1.0, 0.05);
   for (int i = 0; i < n; ++i) {
     const double t = 1.0 + 3.5 * i;
@@ -257,6 +263,7 @@ TEST(UmodemLbl, HeartbeatEveryPeriodFromBoot) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 100.0);
   const auto rev = sink.with_address("CAREV");
   ASSERT_EQ(rev.size(), 20u);  // INIT at 0.5 s, then every 5 s
@@ -274,6 +281,7 @@ TEST(UmodemLbl, CommandsWhileBootingAreNotAnsweredAndResetBootsAgain) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
+  modem.set_output(&sink);
   send(modem, world, "$CCCFG,SRC,1*31\r\n", 0.2);
   run(modem, world, sink, 0.0, 2.0);
   EXPECT_TRUE(sink.with_address("CACFG").empty());
@@ -297,6 +305,7 @@ TEST(UmodemLbl, NvramSurvivesAPowerCycle) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, "$CCCFG,SRC,5\r\n", 1.0);
   run(modem, world, sink, 1.0, 2.0);
@@ -308,6 +317,7 @@ TEST(UmodemLbl, ConfigQueryClockAndUnknownCommands) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 1.0);
   sink.clear();
   send(modem, world, "$CCCFQ,TAT\r\n", 1.0);
@@ -339,6 +349,7 @@ TEST(UmodemLbl, ChecksummedAndUncheckedCommandsBothAccepted) {
   world.environment.lbl_beacons = {{0, sim::Vector3(150, 0, 5)}};
   RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 1.0);
   const std::string body = "CCPNT,26000,5,5,2000,25000,0,0,0,1";
   send(modem, world, nmea::sentence(body), 1.0);
@@ -356,6 +367,7 @@ TEST(UmodemLbl, LineNoiseNeverBreaksTheTwinOrItsOutput) {
   world.environment.lbl_beacons = {{0, sim::Vector3(450, 0, 5)}, {1, sim::Vector3(0, 675, 5)}};
   RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
+  modem.set_output(&sink);
   sim::Random noise(42);
   run(modem, world, sink, 0.0, 1.0);
   std::size_t cfg_sent = 0;
@@ -380,6 +392,7 @@ TEST(UmodemLbl, MiniPacketAfterAPingWaitsForTheAcousticChannel) {
   world.environment.lbl_beacons = {{0, sim::Vector3(450, 0, 5)}};
   RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, "$CCPNT,26000,5,5,2000,25000,0,0,0,1\r\n", 1.0);
   send(modem, world, "$CCMUC,1,15,11C2*33\r\n", 1.5);  // while the modem still listens
@@ -426,6 +439,7 @@ TEST(UmodemLbl, RevZeroStopsTheHeartbeat) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(shim::MicroModemParams{}, 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 1.0);
   send(modem, world, "$CCCFG,REV,0\r\n", 1.0);
   sink.clear();

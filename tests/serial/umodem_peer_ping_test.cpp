@@ -78,13 +78,13 @@ class TwoVehicles {
       const double t = t_from + static_cast<double>(k) * dt;
       place(t);
       shim::DeviceWorld wa = a_world.view();
-      a.advance(t, dt, wa, a_sink);
+      advance(a, a_sink, t, dt, wa);
       for (const auto& d : a.take_pings_delivered()) {
         delivered.push_back(d);
         b.hear_ping(d.source_address, d.destination_address, d.t_arrival_s);
       }
       shim::DeviceWorld wb = b_world.view();
-      b.advance(t, dt, wb, b_sink);
+      advance(b, b_sink, t, dt, wb);
     }
   }
 
@@ -328,7 +328,9 @@ TEST(UmodemPeerPing, PingedModemSaysCampaOnlyBootedAndAddressed) {
   RecordingSink sink;
   DecodedLines decoded;
   shim::MicroModemTwin modem(modem_params(2), 1, &sink);
+  modem.set_output(&sink);
   modem.set_decoded_sink(&decoded);
+  sink.decoded_sink = &decoded;  // the replies' lines, as they go out
   modem.hear_ping(1, 2, 0.2);  // still booting (0.5 s)
   modem.hear_ping(1, 3, 1.2);  // for another modem
   modem.hear_ping(1, 2, 3.456);

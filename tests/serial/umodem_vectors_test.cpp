@@ -40,6 +40,7 @@ TEST(UmodemVectors, ConfigurationEchoes_1_2_3) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 1.0);
   sink.clear();
   const std::pair<const char*, const char*> vectors[] = {{"$CCCFG,SRC,1*31", "$CACFG,SRC,1*33"},
@@ -75,6 +76,7 @@ TEST(UmodemVectors, NarrowBandPing_4_5_6_7) {
   // Puts the first ping at 10:15:30.25 on the modem clock, as in vector 6.
   params.utc_at_t0_s = kMidnight + 10 * 3600 + 15 * 60 + 30.25 - 100.0;
   shim::MicroModemTwin modem(params, 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 100.0);
   sink.clear();
 
@@ -108,6 +110,7 @@ TEST(UmodemVectors, ModemPing_8_9) {
   shim::MicroModemParams params = exact_params();
   params.beacon_modem_address[2] = 3;  // manta-rugged
   shim::MicroModemTwin modem(params, 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 10.0);
   sink.clear();
   send(modem, world, "$CCMPC,1,3\r\n", 10.0);  // vector 8 (DUNE sends it without checksum)
@@ -127,6 +130,7 @@ TEST(UmodemVectors, Heartbeat_10) {
   // First AUV heartbeat: boot (0.5 s) + one period (5 s) = 5.5 s, at 10:15:00 on the modem clock.
   params.utc_at_t0_s = kMidnight + 10 * 3600 + 15 * 60 - 5.5;
   shim::MicroModemTwin modem(params, 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 6.0);
   const auto rev = sink.with_address("CAREV");
   ASSERT_EQ(rev.size(), 2u);
@@ -140,6 +144,7 @@ TEST(UmodemVectors, RangeReportMiniPacket_11_12) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 20.0);
   sink.clear();
   send(modem, world, "$CCMUC,1,15,11C2*33\r\n", 20.0);
@@ -158,6 +163,7 @@ TEST(UmodemVectors, AcousticAbortAndItsAcknowledgement_13_14) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 30.0);
   sink.clear();
   modem.hear_minipacket(3, 1, 0x000A, 30.0);  // the ship sends an abort
@@ -199,6 +205,7 @@ TEST(UmodemVectors, FullPositionReport_15) {
   SerialWorld world = nmea_world();
   RecordingSink sink;
   shim::MicroModemTwin modem(exact_params(), 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 40.0);
   sink.clear();
   send(modem, world, "$CCTXD,1,0,0," + frame_hex + "\r\n$CCCYC,0,1,0,0,0,1\r\n", 40.0);
@@ -220,6 +227,7 @@ TEST(UmodemVectors, BadChecksumAnsweredWithCaerr_16_17) {
   shim::MicroModemParams params = exact_params();
   params.utc_at_t0_s = kMidnight + 10 * 3600 + 15 * 60 + 1 - 50.0;  // 10:15:01 at t = 50
   shim::MicroModemTwin modem(params, 1, &sink);
+  modem.set_output(&sink);
   run(modem, world, sink, 0.0, 50.0);
   sink.clear();
   send(modem, world, "$CCCFG,SRC,1*32\r\n", 50.0);

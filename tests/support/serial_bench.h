@@ -20,6 +20,7 @@
 #include "device_world.h"
 #include "serial_twin.h"
 #include "test_paths.h"
+#include "timed_queue.h"
 #include "vehicle_fixture.h"
 
 namespace lauv::test {
@@ -66,12 +67,25 @@ struct Written {
   std::string text;
 };
 
-class RecordingSink : public shim::TwinOutput, public shim::EventSink {
+// The bridge's port in small: what the twin decides is held until its step comes (a power
+// cycle can still lose it), then recorded as written, its decoded line to `decoded_sink`.
+class RecordingSink : public shim::TwinOutput, public shim::SerialOutput, public shim::EventSink {
  public:
-  using shim::TwinOutput::write;
-  void write(const std::uint8_t* data, std::size_t n, double t_send_s) override {
-    writes.push_back({t_send_s, Bytes(data, data + n), std::string(data, data + n)});
+  void send(double t_send_s, shim::SerialBlock block) override { held_.push(t_send_s, std::move(block)); }
+  std::size_t discard_unsent() override {
+    std::size_t n = 0;
+    for (const auto& [t, block] : held_) n += block.bytes.size();
+    held_.clear();
+    return n;
   }
+  // What is due before t_end_s goes out (the end of the step just advanced).
+  void release_before(double t_end_s) {
+    held_.pop_before(t_end_s, [this](double t_send_s, shim::SerialBlock block) {
+      if (decoded_sink != nullptr && !block.decoded.empty()) decoded_sink->decoded(t_send_s, false, block.decoded);
+      writes.push_back({t_send_s, block.bytes, std::string(block.bytes.begin(), block.bytes.end())});
+    });
+  }
+  bool holding() const { return !held_.empty(); }
   void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) override {
     events.push_back(fmt::format("{:.3f} {} {} {}", t_s, device, kind, detail));
   }
@@ -115,6 +129,10 @@ class RecordingSink : public shim::TwinOutput, public shim::EventSink {
   std::vector<Written> writes;
   std::vector<std::string> events;
   sim::ActuatorSetpoints* setpoints = nullptr;
+  shim::DecodedSink* decoded_sink = nullptr;
+
+ private:
+  shim::TimedQueue<shim::SerialBlock> held_;
 };
 
 // The world a twin sees: the vehicle at rest at position_ned_m, four fins centred.
@@ -169,12 +187,21 @@ inline long steps_between(double t_from_s, double t_to_s, double dt_s) {
 inline void connect(shim::SerialTwin& twin, SerialWorld& world, RecordingSink& sink) {
   sink.setpoints = &world.setpoints;
   twin.set_setpoint_output(&sink);
+  twin.set_output(&sink);
 }
+// One step as the bridge runs it: the twin's timers if one falls in it, then what is due in it.
 inline void step(shim::SerialTwin& twin, SerialWorld& world, RecordingSink& sink, double t_s, double dt_s) {
   connect(twin, world, sink);
   world.truth.time_s = t_s;
   shim::DeviceWorld w = world.view();
-  twin.advance(t_s, dt_s, w, sink);
+  if (twin.next_deadline_s() < t_s + dt_s) twin.advance(t_s, dt_s, w);
+  sink.release_before(t_s + dt_s);
+}
+// The same with the world given: the twin's timers (unconditionally), then what is due in the step.
+inline void advance(shim::SerialTwin& twin, RecordingSink& sink, double t_s, double dt_s, const shim::DeviceWorld& w) {
+  twin.set_output(&sink);
+  twin.advance(t_s, dt_s, w);
+  sink.release_before(t_s + dt_s);
 }
 inline void run(shim::SerialTwin& twin, SerialWorld& world, RecordingSink& sink, double t_from_s, double t_to_s,
                 double dt_s = 0.01) {
@@ -201,7 +228,9 @@ inline Bytes exchange(shim::SerialTwin& twin, SerialWorld& world, RecordingSink&
 class Bench {
  public:
   explicit Bench(shim::SerialTwin& twin, SerialWorld initial_world = SerialWorld(), double t0_s = 1.0, double dt_s = 0.01)
-      : world(std::move(initial_world)), twin_(twin), t0_s_(t0_s), dt_s_(dt_s) {}
+      : world(std::move(initial_world)), twin_(twin), t0_s_(t0_s), dt_s_(dt_s) {
+    connect(twin_, world, sink);
+  }
   double now() const { return t0_s_ + static_cast<double>(steps_) * dt_s_; }
   double dt() const { return dt_s_; }
   void send(const Bytes& bytes) {
