@@ -1,6 +1,7 @@
 # bridge: the daemon and its commands. Owns I/O, time, faults and logs.
-# Every YAML file read through one guard (size cap, no aliases): the config loaders and `lauv-hil ctl`.
-add_library(lauv_yaml_guard STATIC config/yaml_guard.cpp)
+# Every YAML file read through one guard (size cap, no aliases) and typed by one rule (the YAML 1.2
+# core schema): the config loaders, the scenario loader and `lauv-hil ctl`.
+add_library(lauv_yaml_guard STATIC config/yaml_guard.cpp config/yaml_core_schema.cpp)
 target_include_directories(lauv_yaml_guard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_yaml_guard PUBLIC yaml-cpp)
 

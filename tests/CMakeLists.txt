@@ -213,7 +213,7 @@ lauv_test(e2e_serial_devices_tests
 add_dependencies(e2e_serial_devices_tests lauv-hil)
 
 # Fault injection: the scenario loader and the engine in virtual time.
-lauv_test(fault_tests faults/scenario_loader_test.cpp faults/fault_engine_test.cpp)
+lauv_test(fault_tests faults/scenario_loader_test.cpp faults/fault_engine_test.cpp faults/value_rules_test.cpp)
 target_link_libraries(fault_tests PRIVATE lauv_bridge_runtime)
 
 # Fault injection end to end on vcan (inside User-Mode Linux where the kernel has no CAN).

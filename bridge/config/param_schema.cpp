@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "yaml_core_schema.h"
 #include "yaml_guard.h"
 
 namespace lauv::bridge {
@@ -61,54 +62,51 @@ std::string key_text(const YAML::Node& key, const std::string& file, const std::
 namespace {
 std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
-template <typename T>
-T scalar_as(const YAML::Node& node, const std::string& file, const std::string& path, const char* what) {
-  if (!node.IsScalar()) throw ConfigError(file, line_of(node), path, fmt::format("expected {}", what));
-  try {
-    return node.as<T>();
-  } catch (const YAML::Exception&) {
-    throw ConfigError(file, line_of(node), path, fmt::format("expected {}, got '{}'", what, node.Scalar()));
-  }
+// The one rule for values, whichever ParamRules a schema has: the YAML 1.2 core schema
+// (yaml_core_schema.h). A quoted value is read the same as a plain one.
+double core_number(const YAML::Node& n, const std::string& file, const std::string& path) {
+  if (!n.IsScalar()) throw ConfigError(file, line_of(n), path, "expected a number");
+  const CoreScalar c = core_scalar(n.Scalar());
+  if (c.kind != CoreKind::kInteger && c.kind != CoreKind::kFloat)
+    throw ConfigError(file, line_of(n), path, fmt::format("expected a number, got '{}'", n.Scalar()));
+  if (!std::isfinite(c.number)) throw ConfigError(file, line_of(n), path, fmt::format("expected a finite number, got '{}'", n.Scalar()));
+  return c.number;
 }
 
-double checked_number(const YAML::Node& node, const std::string& file, const std::string& path, double min, double max,
+double checked_number(const YAML::Node& n, const std::string& file, const std::string& path, double min, double max,
                       const std::string& unit) {
-  const double v = scalar_as<double>(node, file, path, "a number");
-  if (!std::isfinite(v) || v < min || v > max)
-    throw ConfigError(file, line_of(node), path, fmt::format("{} {} is out of range [{}, {}]", v, unit, min, max));
+  const double v = core_number(n, file, path);
+  if (v < min || v > max)
+    throw ConfigError(file, line_of(n), path, fmt::format("{}{} is out of range [{}, {}]", v, unit.empty() ? "" : " " + unit, min, max));
   return v;
 }
 
-// The scenario rules' readers.
-double scenario_number(const YAML::Node& n, const std::string& file, const std::string& path, double lo, double hi) {
-  double v = 0.0;
-  bool ok = n.IsScalar();
-  if (ok) {
-    const std::string& s = n.Scalar();
-    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    ok = r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(v);
-  }
-  if (!ok) throw ConfigError(file, line_of(n), path, "expected a number");
-  if (v < lo || v > hi) throw ConfigError(file, line_of(n), path, fmt::format("{} is out of range [{}, {}]", v, lo, hi));
-  return v;
+CoreScalar core_integer(const YAML::Node& n, const std::string& file, const std::string& path, const char* what) {
+  if (!n.IsScalar()) throw ConfigError(file, line_of(n), path, fmt::format("expected {}", what));
+  const CoreScalar c = core_scalar(n.Scalar());
+  if (c.kind != CoreKind::kInteger) throw ConfigError(file, line_of(n), path, fmt::format("expected {}, got '{}'", what, n.Scalar()));
+  return c;
 }
 
-int scenario_integer(const YAML::Node& n, const std::string& file, const std::string& path, int lo, int hi) {
-  const double v = scenario_number(n, file, path, lo, hi);
-  if (v != std::floor(v)) throw ConfigError(file, line_of(n), path, "expected a whole number");
-  return static_cast<int>(v);
+int checked_integer(const YAML::Node& n, const std::string& file, const std::string& path, int min, int max) {
+  const CoreScalar c = core_integer(n, file, path, "an integer");
+  if (!c.signed_value || *c.signed_value < min || *c.signed_value > max)
+    throw ConfigError(file, line_of(n), path, fmt::format("{} is out of range [{}, {}]", n.Scalar(), min, max));
+  return static_cast<int>(*c.signed_value);
 }
 
-std::string scenario_text(const YAML::Node& n, const std::string& file, const std::string& path) {
-  if (!n.IsScalar()) throw ConfigError(file, line_of(n), path, "expected a string");
-  return n.Scalar();
-}
-
-bool scenario_boolean(const YAML::Node& n, const std::string& file, const std::string& path) {
+bool core_boolean(const YAML::Node& n, const std::string& file, const std::string& path) {
   const std::string s = n.IsScalar() ? n.Scalar() : "";
-  if (s == "true" || s == "yes" || s == "on") return true;
-  if (s == "false" || s == "no" || s == "off") return false;
-  throw ConfigError(file, line_of(n), path, "expected true or false");
+  const CoreScalar c = core_scalar(s);
+  if (n.IsScalar() && c.kind == CoreKind::kBool) return c.boolean;
+  if (is_yaml11_boolean_word(s))
+    throw ConfigError(file, line_of(n), path, fmt::format("expected true or false, got '{}' (text in YAML 1.2: write true or false)", s));
+  throw ConfigError(file, line_of(n), path, n.IsScalar() ? fmt::format("expected true or false, got '{}'", s) : "expected true or false");
+}
+
+std::string scalar_text(const YAML::Node& n, const std::string& file, const std::string& path) {
+  if (!n.IsScalar()) throw ConfigError(file, line_of(n), path, "expected text");
+  return n.Scalar();
 }
 }  // namespace
 
@@ -134,36 +132,27 @@ ParamSchema::Entry& ParamSchema::add(const std::string& key, std::string summary
 
 ParamSchema& ParamSchema::number(const std::string& key, double* target, double min, double max, const std::string& unit,
                                  const std::string& description, double scale) {
-  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, fmt::format("number [{}] in [{}, {}]: {}", unit, min, max, description)).apply =
       [=](const YAML::Node& n, const std::string& file, const std::string& path) {
-        *target = (scenario ? scenario_number(n, file, path, min, max) : checked_number(n, file, path, min, max, unit)) * scale;
+        *target = checked_number(n, file, path, min, max, unit) * scale;
       };
   return *this;
 }
 
 ParamSchema& ParamSchema::number(const std::string& key, std::optional<double>* target, double min, double max,
                                  const std::string& unit, const std::string& description) {
-  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, fmt::format("number [{}] in [{}, {}]: {}", unit, min, max, description)).apply =
       [=](const YAML::Node& n, const std::string& file, const std::string& path) {
-        *target = scenario ? scenario_number(n, file, path, min, max) : checked_number(n, file, path, min, max, unit);
+        *target = checked_number(n, file, path, min, max, unit);
       };
   entries_.back().optional = true;
   return *this;
 }
 
 ParamSchema& ParamSchema::integer(const std::string& key, int* target, int min, int max, const std::string& description) {
-  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, fmt::format("integer in [{}, {}]: {}", min, max, description)).apply =
       [=](const YAML::Node& n, const std::string& file, const std::string& path) {
-        if (scenario) {
-          *target = scenario_integer(n, file, path, min, max);
-          return;
-        }
-        const long long v = scalar_as<long long>(n, file, path, "an integer");
-        if (v < min || v > max) throw ConfigError(file, line_of(n), path, fmt::format("{} is out of range [{}, {}]", v, min, max));
-        *target = static_cast<int>(v);
+        *target = checked_integer(n, file, path, min, max);
       };
   return *this;
 }
@@ -184,16 +173,17 @@ ParamSchema& ParamSchema::integer(const std::string& key, std::optional<int>* ta
 ParamSchema& ParamSchema::unsigned64(const std::string& key, std::uint64_t* target, const std::string& description) {
   add(key, fmt::format("unsigned integer: {}", description)).apply = [=](const YAML::Node& n, const std::string& file,
                                                                         const std::string& path) {
-    *target = scalar_as<std::uint64_t>(n, file, path, "an unsigned integer");
+    const CoreScalar c = core_integer(n, file, path, "an unsigned integer");
+    if (!c.unsigned_value) throw ConfigError(file, line_of(n), path, fmt::format("expected an unsigned integer, got '{}'", n.Scalar()));
+    *target = *c.unsigned_value;
   };
   return *this;
 }
 
 ParamSchema& ParamSchema::boolean(const std::string& key, bool* target, const std::string& description) {
-  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, fmt::format("true/false: {}", description)).apply = [=](const YAML::Node& n, const std::string& file,
                                                                  const std::string& path) {
-    *target = scenario ? scenario_boolean(n, file, path) : scalar_as<bool>(n, file, path, "true or false");
+    *target = core_boolean(n, file, path);
   };
   return *this;
 }
@@ -227,10 +217,9 @@ size_t allowed_index(const std::string& v, const std::vector<std::string>& allow
 
 ParamSchema& ParamSchema::text(const std::string& key, std::string* target, const std::string& description,
                                std::vector<std::string> allowed) {
-  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, text_summary(description, allowed)).apply = [=](const YAML::Node& n, const std::string& file,
                                                           const std::string& path) {
-    const auto v = scenario ? scenario_text(n, file, path) : scalar_as<std::string>(n, file, path, "text");
+    const auto v = scalar_text(n, file, path);
     allowed_index(v, allowed, n, file, path);
     *target = v;
   };
@@ -241,7 +230,7 @@ ParamSchema& ParamSchema::word(const std::string& key, std::vector<std::string> 
                                const std::string& description) {
   add(key, text_summary(description, allowed)).apply = [=](const YAML::Node& n, const std::string& file,
                                                           const std::string& path) {
-    select(allowed_index(scalar_as<std::string>(n, file, path, "text"), allowed, n, file, path));
+    select(allowed_index(scalar_text(n, file, path), allowed, n, file, path));
   };
   return *this;
 }
@@ -249,14 +238,11 @@ ParamSchema& ParamSchema::word(const std::string& key, std::vector<std::string> 
 ParamSchema& ParamSchema::choice(const std::string& key, std::vector<std::string> allowed,
                                  std::function<void(size_t)> select, const std::string& description) {
   const std::string summary = fmt::format("one of {}: {}", fmt::join(allowed, ", "), description);
-  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, summary).apply = [=](const YAML::Node& n, const std::string& file, const std::string& path) {
-    const auto v = scenario ? scenario_text(n, file, path) : scalar_as<std::string>(n, file, path, "text");
+    const auto v = scalar_text(n, file, path);
     const auto found = std::find(allowed.begin(), allowed.end(), v);
-    if (found == allowed.end() && scenario)
-      throw ConfigError(file, line_of(n), path, fmt::format("'{}' is not one of{}", v, allowed_words_hint(v, allowed)));
     if (found == allowed.end())
-      throw ConfigError(file, line_of(n), path, fmt::format("'{}' is not one of: {}", v, fmt::join(allowed, ", ")));
+      throw ConfigError(file, line_of(n), path, fmt::format("'{}' is not one of{}", v, allowed_words_hint(v, allowed)));
     select(static_cast<size_t>(found - allowed.begin()));
   };
   return *this;
@@ -264,14 +250,8 @@ ParamSchema& ParamSchema::choice(const std::string& key, std::vector<std::string
 
 ParamSchema& ParamSchema::vector3(const std::string& key, sim::Vector3* target, double min, double max,
                                   const std::string& unit, const std::string& description) {
-  const bool scenario = rules_ == ParamRules::kScenario;
   add(key, fmt::format("[x, y, z] [{}], each in [{}, {}]: {}", unit, min, max, description)).apply =
       [=](const YAML::Node& n, const std::string& file, const std::string& path) {
-        if (scenario) {
-          if (!n.IsSequence() || n.size() != 3) throw ConfigError(file, line_of(n), path, "expected a list of 3 numbers [x, y, z]");
-          for (size_t i = 0; i < 3; ++i) (*target)(static_cast<Eigen::Index>(i)) = scenario_number(n[i], file, path, min, max);
-          return;
-        }
         if (!n.IsSequence() || n.size() != 3)
           throw ConfigError(file, line_of(n), path, "expected a list of three numbers [x, y, z]");
         for (size_t i = 0; i < 3; ++i)

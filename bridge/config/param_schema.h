@@ -19,17 +19,17 @@
 
 namespace lauv::bridge {
 
-// How a file spells its values and how its errors read. Both rule sets are the ones the
-// shipped files and their tests have always been held to; making them one is a change in
-// what is accepted, not a refactoring, so it is left to be decided on its own.
+// How a file's keys are walked and how its errors read. Values are read by one rule in
+// both, the YAML 1.2 core schema (yaml_core_schema.h): numbers [-+]?digits[.digits][e±digits]
+// or a 0x/0o integer, finite; integers as integers (2.0 is not one); true/false only (YAML
+// 1.1's yes/no/on/off/y/n are refused with a hint); a quoted value is read as a plain one.
 enum class ParamRules {
-  // Configuration files: yaml-cpp's own conversions ("+1", hex and octal integers, y/n);
-  // keys in file order; a duplicate or missing key is an error; hints name the full path.
+  // Configuration files: keys in file order; a duplicate or missing key is an error; hints
+  // name the full path.
   kConfigFile,
-  // Scenario files and control-socket faults: numbers as std::from_chars reads them (no
-  // '+', no hex, finite), integers as whole numbers, true/yes/on and false/no/off; every key
-  // is checked before any value is read; values in declaration order (or apply_order());
-  // every key optional; hints list the allowed keys.
+  // Scenario files and control-socket faults: every key is checked before any value is
+  // read; values in declaration order (or apply_order()); every key optional; hints list the
+  // allowed keys.
   kScenario,
 };
 

@@ -1,13 +1,10 @@
 #include "yaml_to_json.h"
 
-#include <charconv>
 #include <cmath>
-#include <cstdint>
-#include <optional>
-#include <regex>
 
 #include <fmt/format.h>
 
+#include "config/yaml_core_schema.h"
 #include "config/yaml_guard.h"
 
 namespace lauv::bridge {
@@ -18,57 +15,21 @@ std::string where(const YAML::Node& node) {
   return mark.line >= 0 ? fmt::format("line {}", mark.line + 1) : std::string("(unknown line)");
 }
 
-template <typename Integer>
-std::optional<Integer> parse_integer(std::string_view digits, int base) {
-  Integer value{};
-  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value, base);
-  if (error != std::errc() || end != digits.data() + digits.size()) return std::nullopt;
-  return value;
-}
-
-// Core-schema integer: [-+]?[0-9]+ | 0x[0-9a-fA-F]+ | 0o[0-7]+.
-std::optional<nlohmann::json> integer_value(const std::string& text) {
-  static const std::regex decimal("[-+]?[0-9]+"), hex("0x[0-9a-fA-F]+"), octal("0o[0-7]+");
-  if (std::regex_match(text, hex)) {
-    if (auto v = parse_integer<std::uint64_t>(std::string_view(text).substr(2), 16)) return nlohmann::json(*v);
-    return std::nullopt;
-  }
-  if (std::regex_match(text, octal)) {
-    if (auto v = parse_integer<std::uint64_t>(std::string_view(text).substr(2), 8)) return nlohmann::json(*v);
-    return std::nullopt;
-  }
-  if (!std::regex_match(text, decimal)) return std::nullopt;
-  std::string_view digits = text;
-  if (digits.front() == '+') digits.remove_prefix(1);
-  if (auto v = parse_integer<std::int64_t>(digits, 10)) return nlohmann::json(*v);
-  if (auto v = parse_integer<std::uint64_t>(digits, 10)) return nlohmann::json(*v);
-  return std::nullopt;  // too big: a float below
-}
-
-bool is_float_text(const std::string& text) {
-  static const std::regex number("[-+]?(\\.[0-9]+|[0-9]+(\\.[0-9]*)?)([eE][-+]?[0-9]+)?");
-  return std::regex_match(text, number);
-}
-
-bool is_special_float(const std::string& text) {
-  static const std::regex special("[-+]?\\.(inf|Inf|INF)|\\.(nan|NaN|NAN)");
-  return std::regex_match(text, special);
-}
-
 nlohmann::json scalar_to_json(const YAML::Node& node) {
   const std::string& text = node.Scalar();
   if (node.Tag() != "?") return text;  // quoted ("!") or explicitly tagged: as written
-  if (text.empty() || text == "~" || text == "null" || text == "Null" || text == "NULL") return nullptr;
-  if (text == "true" || text == "True" || text == "TRUE") return true;
-  if (text == "false" || text == "False" || text == "FALSE") return false;
-  if (auto integer = integer_value(text)) return *integer;
-  if (is_float_text(text)) {
-    const double value = std::strtod(text.c_str(), nullptr);
-    if (!std::isfinite(value)) throw YamlConversionError(fmt::format("{}: {} is too large for JSON", where(node), text));
-    return value;
+  const CoreScalar c = core_scalar(text);
+  switch (c.kind) {
+    case CoreKind::kNull: return nullptr;
+    case CoreKind::kBool: return c.boolean;
+    case CoreKind::kInteger: return c.signed_value ? nlohmann::json(*c.signed_value) : nlohmann::json(*c.unsigned_value);
+    case CoreKind::kFloat:
+      if (std::isfinite(c.number)) return c.number;
+      if (std::isnan(c.number) || text.find_first_of("iI") != std::string::npos)
+        throw YamlConversionError(fmt::format("{}: {} cannot be written in JSON (no inf or nan there)", where(node), text));
+      throw YamlConversionError(fmt::format("{}: {} is too large for JSON", where(node), text));
+    case CoreKind::kText: return text;
   }
-  if (is_special_float(text))
-    throw YamlConversionError(fmt::format("{}: {} cannot be written in JSON (no inf or nan there)", where(node), text));
   return text;
 }
 

@@ -95,9 +95,9 @@ TEST(DaemonInputs, ScenarioCurrentAndLeakBeyondThePhysicsAreRefusedAtTheirLine) 
        "a current of 1000000 m/s is above 5 m/s"},
       {"{kind: current, params: {current_ned_m_s: [4, 4, 0]}}", "params.current_ned_m_s", "is above 5 m/s"},
       {"{kind: leak, params: {rate_N_s: 1e6, max_N: 50, position_m: [0, 0, 0]}}", "params.rate_N_s",
-       "1000000 is out of range [0, 100]"},
+       "1000000 N/s is out of range [0, 100]"},
       {"{kind: leak, params: {rate_N_s: 1, max_N: 1e9, position_m: [0, 0, 0]}}", "params.max_N",
-       "1000000000 is out of range [0, 500]"},
+       "1000000000 N is out of range [0, 500]"},
       {"{kind: leak, params: {rate_N_s: 1, max_N: 50, position_m: [30, 0, 0]}}", "params.position_m",
        "30 m is out of range [-2, 2]"},
   };
@@ -128,7 +128,7 @@ TEST(DaemonInputs, LiveFaultsAndSetGoThroughTheSameLimits) {
   write_file(dir + "/leak.yaml", "kind: leak\nparams:\n  rate_N_s: 1e6\n  max_N: 50\n  position_m: [0, 0, 0]\n");
   auto r = run_command(ctl(dir, "add-fault --file " + dir + "/leak.yaml"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("'params.rate_N_s': fault 'leak': 1000000 is out of range [0, 100]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'params.rate_N_s': fault 'leak': 1000000 N/s is out of range [0, 100]"), std::string::npos) << r.err;
   r = run_command(ctl(dir, "add-fault --json '{\"kind\": \"current\", \"params\": {\"current_ned_m_s\": [1e6, 0, 0]}}'"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("is above 5 m/s"), std::string::npos) << r.err;
