@@ -11,6 +11,9 @@ struct CanFrame {
   std::uint8_t len = 0;   // data length, 0..8
   bool extended = false;
   bool remote = false;
+  // An error frame as SocketCAN reports one (CAN_ERR_FLAG): id holds the error classes,
+  // data[0..7] their details (can_error_frame.h); len 8, extended.
+  bool error = false;
   std::array<std::uint8_t, 8> data{};
 };
 

@@ -110,6 +110,7 @@ CandumpFrameKind parse_candump_frame(std::string_view text, CanFrame& frame, std
     return CandumpFrameKind::kIdOutOfRange;
   }
   frame.id = id;
+  frame.error = error_frame;
   return error_frame ? CandumpFrameKind::kErrorFrame : CandumpFrameKind::kFrame;
 }
 
@@ -201,8 +202,9 @@ void append_candump_stamp(std::int64_t stamp_us, std::string& out) {
 
 void append_candump_frame(const CanFrame& frame, std::string& out) {
   static constexpr char kHex[] = "0123456789ABCDEF";
-  const int id_digits = frame.extended ? 8 : 3;
-  for (int shift = 4 * (id_digits - 1); shift >= 0; shift -= 4) out += kHex[(frame.id >> shift) & 0xFu];
+  const int id_digits = frame.extended || frame.error ? 8 : 3;
+  const std::uint32_t id = frame.error ? 0x20000000u | (frame.id & 0x1FFFFFFFu) : frame.id;  // candump -e: CAN_ERR_FLAG
+  for (int shift = 4 * (id_digits - 1); shift >= 0; shift -= 4) out += kHex[(id >> shift) & 0xFu];
   out += '#';
   if (frame.remote) {
     out += 'R';

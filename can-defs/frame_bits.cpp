@@ -92,4 +92,12 @@ WireBits wire_bits(const CanFrame& frame) {
   return w;
 }
 
+int bits_before_error(const CanFrame& frame, bool crc_error) {
+  const WireBits w = wire_bits(frame);
+  if (crc_error) return w.unstuffed_bits + w.stuff_bits + 3;  // through the CRC and ACK delimiters
+  // SOF, arbitration and control fields: 19 bits standard, 39 extended.
+  const int header = frame.extended ? 39 : 19;
+  return header + (w.stuff_bits * header + w.unstuffed_bits / 2) / w.unstuffed_bits;
+}
+
 }  // namespace lauv::can

@@ -26,6 +26,17 @@ inline constexpr int kTrailerBits = 1 + 1 + 1 + 7 + kIntermissionBits;
 
 WireBits wire_bits(const CanFrame& frame);
 
+// An error on the wire (ISO 11898-1 fault confinement), in bits: the frame up to where the
+// error is signalled, then the error frame. A bit or stuff error is taken at the first bit of
+// the data field (after the DLC for an empty frame), with the stuff bits before it in
+// proportion; a CRC error after the ACK delimiter, where every receiver flags it at once.
+// The error frame: a 6-bit flag, up to 6 more when the other nodes' flags follow (a bit or
+// stuff error: they see the first flag as a stuff violation; a CRC error: all flag together),
+// and the 8-bit delimiter; then the intermission.
+inline constexpr int kErrorFlagBits = 6, kErrorDelimiterBits = 8;
+int bits_before_error(const CanFrame& frame, bool crc_error);
+inline int error_frame_bits(bool crc_error) { return kErrorFlagBits + (crc_error ? 0 : kErrorFlagBits) + kErrorDelimiterBits; }
+
 // The frame's time on a bus of bit_rate_bps (SOF to the end of its intermission).
 inline double frame_time_s(const CanFrame& frame, double bit_rate_bps) {
   return static_cast<double>(wire_bits(frame).total_bits) / bit_rate_bps;

@@ -42,7 +42,7 @@ target_link_libraries(bridge_config_tests PRIVATE lauv_bridge_runtime)
 # The restbus replay's schedule (times, node filter, loop, malformed input).
 lauv_test(replay_schedule_tests bridge/replay_schedule_test.cpp)
 # The CAN bus's timing model (arbitration, queues, frame times), in virtual time.
-lauv_test(can_bus_tests bus/can_bus_model_test.cpp bus/can_response_time_test.cpp)
+lauv_test(can_bus_tests bus/can_bus_model_test.cpp bus/can_response_time_test.cpp bus/can_bus_errors_test.cpp)
 target_link_libraries(can_bus_tests PRIVATE lauv_can_bus lauv_bridge_analysis)
 target_link_libraries(replay_schedule_tests PRIVATE lauv_bridge_runtime lauv_bridge_analysis)
 # The device registry: one entry per twin, ids, short names, seeds, config paths.
@@ -194,6 +194,9 @@ add_test(NAME e2e_can_bus_timing COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_bus_timing.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
   $<TARGET_FILE:frame_bits_sum>)
 set_tests_properties(e2e_can_bus_timing PROPERTIES TIMEOUT 300)
+add_test(NAME e2e_can_bus_errors COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_bus_errors.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
+set_tests_properties(e2e_can_bus_errors PROPERTIES TIMEOUT 300)
 add_test(NAME e2e_can_error_storm COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_error_storm.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
 set_tests_properties(e2e_can_error_storm PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)

@@ -4,8 +4,11 @@
 // state (a held frame, a frozen reading, the current it replaced).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "can_error_frame.h"
 
 #include "fault_physics.h"
 #include "fault_traffic.h"
@@ -86,6 +89,12 @@ class FaultEffect {
   virtual void serial_injections(FaultEntry& e, FaultEngine& engine, const std::string& device, double t0_s, double t1_s,
                                  bool to_onboard, std::vector<ByteChunk>& out) {
     (void)e, (void)engine, (void)device, (void)t0_s, (void)t1_s, (void)to_onboard, (void)out;
+  }
+  // A transmission attempt of a frame of ours winning arbitration on the modelled bus: the
+  // error it fails with, if any (bus_error).
+  virtual std::optional<can::BusErrorType> can_bus_error(FaultEntry& e, FaultEngine& engine, const can::CanFrame& frame) {
+    (void)e, (void)engine, (void)frame;
+    return std::nullopt;
   }
   // Only for kinds whose row says `samples`.
   virtual void sample(FaultEntry& e, SampleView& s) { (void)e, (void)s; }

@@ -80,6 +80,17 @@ void FaultEngine::can_out(const can::CanFrame& frame, double t_s, double wall_s,
   for (const auto& x : extra) out.push_back(x);
 }
 
+std::optional<can::BusErrorType> FaultEngine::can_bus_error(const can::CanFrame& frame, double t_s, double wall_s) {
+  if (active_count_ == 0) return std::nullopt;
+  t_now_s_ = t_s;
+  wall_now_s_ = wall_s;
+  for (auto& e : entries_) {
+    if (e.state != FaultState::kActive) continue;
+    if (const auto error = e.effect->can_bus_error(e, *this, frame)) return error;
+  }
+  return std::nullopt;
+}
+
 void FaultEngine::can_in(const can::CanFrame& frame, double t_s, double wall_s, std::vector<FaultedFrame>& out) {
   t_now_s_ = t_s;
   wall_now_s_ = wall_s;

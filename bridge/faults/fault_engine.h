@@ -39,6 +39,7 @@ struct FaultRunInfo {
   std::map<std::string, int> serial_baud;   // each serial device's line speed, by id
   std::size_t serial_buffer_bytes = 4096;   // the lines' transmit/receive buffers
   std::uint32_t can_bitrate_bit_s = 500000;  // the DBC's BS_, else 500 kbit/s
+  bool can_bus_model = false;  // can.bus_timing classic: frames arbitrate and can fail on the modelled bus
 };
 
 enum class FaultState { kArmed, kActive, kFinished, kCleared };
@@ -102,6 +103,9 @@ class FaultEngine {
 
   // CAN frames from the twins at the moment they would leave (t_s, wall_s): what really goes.
   void can_out(const can::CanFrame& frame, double t_s, double wall_s, std::vector<FaultedFrame>& out);
+  // A transmission attempt of ours on the modelled bus at t_s (SOF): the bus error it fails
+  // with, if an active fault says so.
+  std::optional<can::BusErrorType> can_bus_error(const can::CanFrame& frame, double t_s, double wall_s);
   // Frames from the on-board side: what reaches the twins, and when.
   void can_in(const can::CanFrame& frame, double t_s, double wall_s, std::vector<FaultedFrame>& out);
   // Frames the faults put on the bus during [t0_s, t1_s).

@@ -5,6 +5,7 @@
 
 #include "kinds/baud_mismatch.h"
 #include "kinds/bias.h"
+#include "kinds/bus_error.h"
 #include "kinds/bus_off.h"
 #include "kinds/corrupt.h"
 #include "kinds/counter.h"
@@ -40,7 +41,7 @@ const std::vector<const FaultKind*>& fault_kinds() {
   static const std::vector<const FaultKind*> table{
       // On a link (CAN frames or serial bytes), filtered by target.
       &kDropFault, &kDelayFault, &kDuplicateFault, &kReorderFault, &kCorruptFault, &kInjectFault, &kFloodFault, &kSilenceFault,
-      &kBusOffFault, &kGarbageFault, &kBaudMismatchFault, &kSignalFault, &kCounterFault,
+      &kBusOffFault, &kBusErrorFault, &kGarbageFault, &kBaudMismatchFault, &kSignalFault, &kCounterFault,
       // In a device twin: what it samples or how it answers.
       &kFrozenFault, &kBiasFault, &kDriftFault, &kNoiseFault, &kSpikesFault, &kDropoutFault, &kRebootFault, &kErrorReplyFault,
       &kGpsNoFixFault,

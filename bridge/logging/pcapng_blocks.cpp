@@ -79,8 +79,9 @@ void append_can_interface(std::string& out, std::string_view interface_name, std
 }
 
 void append_socketcan_frame(std::string& out, const can::CanFrame& frame) {
-  std::uint32_t id = frame.id & (frame.extended ? kCanIdMask : 0x7FFu);
-  if (frame.extended) id |= kCanEffFlag;
+  std::uint32_t id = frame.id & (frame.extended || frame.error ? kCanIdMask : 0x7FFu);
+  if (frame.error) id |= kCanErrFlag;  // the classes in the ID, as SocketCAN hands it up
+  else if (frame.extended) id |= kCanEffFlag;
   if (frame.remote) id |= kCanRtrFlag;
   put_u32_be(out, id);
   const std::uint8_t len = std::min<std::uint8_t>(frame.len, 8);

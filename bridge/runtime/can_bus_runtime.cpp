@@ -124,6 +124,14 @@ void CanBusRuntime::start(bool quiet) {
   const auto info = read_can_interface_info(link_->interface());
   bus_timing_ = choose_bus_timing(bus_timing_configured_, info, link_->interface());
   if (!bus_timing_.classic) bus_model_.reset();
+  if (bus_model_) {
+    // Each attempt that wins arbitration passes the bus_error faults (at its SOF).
+    bus_model_->bus().set_error_source([this](const can::CanFrame& frame, int, double t_start_s) -> std::optional<can::BusErrorType> {
+      if (context_.faults == nullptr) return std::nullopt;
+      const double wall_s = context_.clock.realtime() ? context_.clock.wall_now_s() : kFastModeEpoch_s + t_start_s;
+      return context_.faults->can_bus_error(frame, t_start_s, wall_s);
+    });
+  }
   const std::string timing_text =
       bus_model_ ? fmt::format("{}: bus timing classic at {:g} bit/s ({}): frames queue per node, arbitrate by ID and take "
                                "their bit times",
@@ -353,8 +361,11 @@ void CanBusRuntime::to_bus(const TimedFrame& f) {
     return;
   }
   const std::uint64_t tag = next_bus_tag_++;
-  on_bus_.emplace(tag, f);
-  bus_model_->bus().release(f.replayed ? bus_model_->replay_node() : bus_model_->node_of(f.frame), f.frame, f.t_s, tag);
+  // A node whose queue is full (bus-off for long) refuses the frame, counted in its status.
+  if (bus_model_->bus().release(f.replayed ? bus_model_->replay_node() : bus_model_->node_of(f.frame), f.frame, f.t_s, tag))
+    on_bus_.emplace(tag, f);
+  else if (f.replayed)
+    count_replayed(false, f.t_s);
 }
 
 // The frames whose EOF has come by t_s go to the socket, stamped with it. Arbitration is
@@ -369,6 +380,11 @@ void CanBusRuntime::bus_model_advance(double t_s, double t_decided_until_s) {
   transmissions_.clear();
   bus_model_->bus().advance(t_s, t_known_s, transmissions_);
   for (const auto& t : transmissions_) {
+    if (t.error) {  // a failed attempt: its error frame in the logs; the frame is queued again
+      bus_model_->record(t);
+      log_bus_error(t);
+      continue;
+    }
     auto it = on_bus_.find(t.tag);
     if (it == on_bus_.end()) continue;
     TimedFrame f = it->second;
@@ -377,6 +393,35 @@ void CanBusRuntime::bus_model_advance(double t_s, double t_decided_until_s) {
     bus_model_->record(t);
     outgoing_.push_back(f);
   }
+  node_events_.clear();
+  bus_model_->bus().take_events(node_events_);
+  for (const auto& e : node_events_) log_node_state(e);
+}
+
+// candump -e's view of the bus: the error frame a controller reports for the failed attempt
+// (with the sending node's counters), stamped at the end of its error frame.
+void CanBusRuntime::log_bus_error(const CanTransmission& t) {
+  const double stamp_s = context_.clock.realtime() ? context_.clock.wall_now_s() : kFastModeEpoch_s + t.t_eof_s;
+  context_.logs.can_frame(stamp_s, link_->interface(), can::bus_error_frame(*t.error, t.tec, t.rec), true, t.t_eof_s);
+}
+
+void CanBusRuntime::log_node_state(const CanNodeEvent& e) {
+  const std::string& node = bus_model_->bus().node_name(e.node);
+  const char* kind = e.to == CanNodeState::kBusOff        ? "can_bus_off"
+                     : e.to == CanNodeState::kErrorPassive ? "can_error_passive"
+                                                           : "can_error_active";
+  context_.events.event(e.t_s, node, kind,
+                        fmt::format("{} controller {} -> {} (TEC {}, REC {}){}", node, to_string(e.from), to_string(e.to), e.tec,
+                                    e.rec,
+                                    e.to == CanNodeState::kBusOff ? ": it sends nothing until 128 x 11 recessive bits"
+                                    : e.from == CanNodeState::kBusOff ? ": recovered after 128 x 11 recessive bits"
+                                                                      : ""));
+  if (e.to == CanNodeState::kErrorActive && e.from != CanNodeState::kBusOff) return;  // candump -e has no frame for it
+  const can::ControllerStateFrame change = e.to == CanNodeState::kBusOff        ? can::ControllerStateFrame::kBusOff
+                                           : e.to == CanNodeState::kErrorPassive ? can::ControllerStateFrame::kErrorPassive
+                                                                                 : can::ControllerStateFrame::kRestarted;
+  const double stamp_s = context_.clock.realtime() ? context_.clock.wall_now_s() : kFastModeEpoch_s + e.t_s;
+  context_.logs.can_frame(stamp_s, link_->interface(), can::controller_state_frame(change, e.tec, e.rec), true, e.t_s);
 }
 
 void CanBusRuntime::flush_outgoing() {
@@ -497,6 +542,7 @@ void CanBusRuntime::describe_devices(FaultRunInfo& info) {
     info.can_nodes.push_back(twins_[i]->node());
   }
   if (dbc_.bitrate_bit_s() > 0) info.can_bitrate_bit_s = dbc_.bitrate_bit_s();
+  info.can_bus_model = bus_model_ != nullptr;
 }
 
 bool CanBusRuntime::reset_device(DeviceId device, double t_s) {

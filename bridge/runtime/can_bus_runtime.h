@@ -135,6 +135,8 @@ class CanBusRuntime : public BusRuntime, public shim::TwinOutput {
   void to_bus(const TimedFrame& f);
   void release_egress(double t_s);
   void bus_model_advance(double t_s, double t_decided_until_s);
+  void log_bus_error(const CanTransmission& t);   // a failed attempt's error frame (can.log, pcapng)
+  void log_node_state(const CanNodeEvent& e);     // a controller's state change (events, can.log)
   void flush_outgoing();
   void count_replayed(bool sent, double t_s);
 
@@ -151,6 +153,7 @@ class CanBusRuntime : public BusRuntime, public shim::TwinOutput {
   std::unordered_map<std::uint64_t, TimedFrame> on_bus_;  // by the tag the model hands back
   std::uint64_t next_bus_tag_ = 0;
   std::vector<CanTransmission> transmissions_;
+  std::vector<CanNodeEvent> node_events_;
   struct Route {
     shim::CanDeviceTwin* twin;
     DeviceId id;

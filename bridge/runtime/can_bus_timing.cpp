@@ -32,11 +32,13 @@ CanBusTimingModel::CanBusTimingModel(const can::Database& dbc, double bit_rate_b
     it->second = CanQueuePolicy::kFifo;
   }
   std::map<std::string, int> node;
-  for (const auto& [name, p] : policy) node[name] = bus_.add_node(name, p);
+  // An emulated controller holds kNodeQueueFrames (its mailboxes and its firmware's queue): a
+  // node bus-off for long refuses frames, counted. The faults' and the replay's are unbounded.
+  for (const auto& [name, p] : policy) node[name] = bus_.add_node(name, p, kNodeQueueFrames);
   for (const auto& m : dbc.messages())
     if (!m.extended) node_by_id_[m.id] = node.at(m.transmitter);
-  faults_node_ = bus_.add_node("faults");
-  replay_node_ = bus_.add_node("replay", CanQueuePolicy::kFifo);
+  faults_node_ = bus_.add_node("faults", CanQueuePolicy::kPriority, CanBusModel::kUnbounded, false);
+  replay_node_ = bus_.add_node("replay", CanQueuePolicy::kFifo, CanBusModel::kUnbounded, false);
 }
 
 int CanBusTimingModel::node_of(const can::CanFrame& frame) const {
@@ -47,6 +49,17 @@ int CanBusTimingModel::node_of(const can::CanFrame& frame) const {
 
 void CanBusTimingModel::record(const CanTransmission& t) {
   PerId& p = per_id_[t.frame.id];
+  const auto window = static_cast<long long>(std::floor(t.t_start_s / 0.1));
+  if (window != window_) {
+    window_ = window;
+    window_bits_ = 0;
+  }
+  window_bits_ += static_cast<std::uint64_t>(t.bits);
+  max_window_bits_ = std::max(max_window_bits_, window_bits_);
+  if (t.error) {  // a failed attempt: its bus time counts, its timing is the retransmission's
+    ++p.errors;
+    return;
+  }
   ++p.frames;
   const double queueing_s = t.t_start_s - t.t_release_s;
   p.queueing_sum_s += queueing_s;
@@ -55,13 +68,6 @@ void CanBusTimingModel::record(const CanTransmission& t) {
     p.queueing_max_at_s = t.t_release_s;
   }
   p.response_max_s = std::max(p.response_max_s, t.t_start_s + t.bits / bus_.bit_rate_bps() - t.t_release_s);
-  const auto window = static_cast<long long>(std::floor(t.t_start_s / 0.1));
-  if (window != window_) {
-    window_ = window;
-    window_bits_ = 0;
-  }
-  window_bits_ += static_cast<std::uint64_t>(t.bits);
-  max_window_bits_ = std::max(max_window_bits_, window_bits_);
 }
 
 nlohmann::ordered_json CanBusTimingModel::json(const BusTimingChoice& choice, double elapsed_s) const {
@@ -76,14 +82,31 @@ nlohmann::ordered_json CanBusTimingModel::json(const BusTimingChoice& choice, do
                            {"max_load_100ms", static_cast<double>(max_window_bits_) / (bus_.bit_rate_bps() * 0.1)},
                            {"waiting", bus_.waiting()},
                            {"requeued_behind_outside", c.requeued_behind_outside},
-                           {"outside_overlaps", c.outside_overlaps}};
+                           {"outside_overlaps", c.outside_overlaps},
+                           {"error_frames", c.error_frames}};
+  // Each node's controller: its fault-confinement state and counters (bus/can_bus_model.h).
+  nlohmann::ordered_json nodes = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < bus_.node_count(); ++i) {
+    const CanNodeStatus s = bus_.node_status(static_cast<int>(i));
+    nodes.push_back({{"node", bus_.node_name(static_cast<int>(i))},
+                     {"controller", static_cast<int>(i) != faults_node_ && static_cast<int>(i) != replay_node_},
+                     {"state", to_string(s.state)},
+                     {"tec", s.tec},
+                     {"rec", s.rec},
+                     {"tx_errors", s.tx_errors},
+                     {"bus_off_count", s.bus_off_count},
+                     {"queue_full_drops", s.queue_full_drops},
+                     {"queued", s.queued}});
+  }
+  j["nodes"] = std::move(nodes);
   nlohmann::ordered_json ids = nlohmann::ordered_json::object();
   for (const auto& [id, p] : per_id_)
     ids[fmt::format("0x{:03X}", id)] = {{"frames", p.frames},
                                         {"queueing_mean_s", p.frames ? p.queueing_sum_s / static_cast<double>(p.frames) : 0.0},
                                         {"queueing_max_s", p.queueing_max_s},
                                         {"queueing_max_at_s", p.queueing_max_at_s},
-                                        {"response_max_s", p.response_max_s}};
+                                        {"response_max_s", p.response_max_s},
+                                        {"errors", p.errors}};
   j["ids"] = std::move(ids);
   return j;
 }

@@ -34,6 +34,7 @@ class CanBusTimingModel {
   // fifo_nodes: DBC nodes whose queue is first in, first out (the config checked them against
   // the DBC; std::invalid_argument for one it does not have).
   CanBusTimingModel(const can::Database& dbc, double bit_rate_bps, const std::vector<std::string>& fifo_nodes);
+  static constexpr std::size_t kNodeQueueFrames = 32;
   CanBusModel& bus() { return bus_; }
   const CanBusModel& bus() const { return bus_; }
   // The node whose controller sends the frame: its DBC transmitter; frames no node of ours
@@ -52,6 +53,7 @@ class CanBusTimingModel {
     double queueing_max_s = 0.0;
     double queueing_max_at_s = 0.0;  // the release (virtual time) of the frame that waited longest
     double response_max_s = 0.0;
+    std::uint64_t errors = 0;  // failed attempts (bus_error)
   };
   CanBusModel bus_;
   std::unordered_map<std::uint32_t, int> node_by_id_;

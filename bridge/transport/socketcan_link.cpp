@@ -311,7 +311,7 @@ bool SocketCanLink::send(const can::CanFrame& frame) {
     return false;
   }
   can_frame raw{};
-  raw.can_id = frame.id | (frame.extended ? CAN_EFF_FLAG : 0u) | (frame.remote ? CAN_RTR_FLAG : 0u);
+  raw.can_id = frame.id | (frame.error ? CAN_ERR_FLAG : frame.extended ? CAN_EFF_FLAG : 0u) | (frame.remote ? CAN_RTR_FLAG : 0u);
   raw.len = frame.len;
   std::memcpy(raw.data, frame.data.data(), frame.len);
   const ssize_t n = ::write(descriptor_->native_handle(), &raw, sizeof raw);
@@ -327,7 +327,7 @@ bool SocketCanLink::send(const can::CanFrame& frame) {
 namespace {
 void to_raw(const can::CanFrame& f, can_frame& raw) {
   raw = can_frame{};
-  raw.can_id = f.id | (f.extended ? CAN_EFF_FLAG : 0u) | (f.remote ? CAN_RTR_FLAG : 0u);
+  raw.can_id = f.id | (f.error ? CAN_ERR_FLAG : f.extended ? CAN_EFF_FLAG : 0u) | (f.remote ? CAN_RTR_FLAG : 0u);
   raw.len = f.len;
   std::memcpy(raw.data, f.data.data(), f.len);
 }

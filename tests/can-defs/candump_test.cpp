@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "can_test_helpers.h"
+#include "can_error_frame.h"
 #include "candump.h"
 
 namespace lauv::can {
@@ -100,6 +101,11 @@ TEST(CandumpLine, ErrorFramesAreTheirOwnKind) {
   EXPECT_EQ(p.line.frame.id, 0x4u);  // CAN_ERR_CRTL
   EXPECT_EQ(p.line.frame.len, 8);
   EXPECT_EQ(p.line.frame.data[1], 0x04);  // CAN_ERR_CRTL_RX_WARNING
+  EXPECT_TRUE(p.line.frame.error);
+  // Written back as candump writes it: the flag in the 8-digit ID.
+  EXPECT_EQ(candump_frame_text(p.line.frame), "20000004#0004000000000000");
+  CanFrame crc = bus_error_frame(BusErrorType::kCrc, 16, 1);
+  EXPECT_EQ(candump_frame_text(crc), "20000288#0000000800001001");
 }
 
 TEST(CandumpLine, MalformedLinesSayWhy) {
