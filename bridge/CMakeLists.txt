@@ -110,6 +110,7 @@ add_library(lauv_bridge_analysis STATIC
   analysis/period_statistics.cpp
   analysis/bus_load.cpp
   analysis/can_response_time.cpp
+  analysis/bus_response_view.cpp
   analysis/pair_latency.cpp
   analysis/capture_analysis.cpp
   analysis/capture_report_output.cpp

@@ -124,7 +124,8 @@ std::string timing_report_table(const TimingReport& r) {
   }
   if (!r.counters.empty()) {
     out += "counters:";
-    for (const auto& [key, value] : r.counters.items()) out += fmt::format(" {}={}", key, value.dump());
+    for (const auto& [key, value] : r.counters.items())
+      if (key != "can_bus_timing") out += fmt::format(" {}={}", key, value.dump());  // (its own view: bus_response_view.h)
     out += "\n";
   }
   return out;

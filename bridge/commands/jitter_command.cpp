@@ -12,7 +12,9 @@
 #include "analysis/capture_report_output.h"
 #include "analysis/pair_latency.h"
 #include "analysis/period_plots.h"
+#include "analysis/bus_response_view.h"
 #include "analysis/timing_file.h"
+#include "config/data_paths.h"
 #include "dbc.h"
 #include "runtime/exit_status.h"
 
@@ -59,14 +61,30 @@ std::optional<std::string> timing_file_of(const std::string& input) {
 }
 
 void report_timing(const std::string& path, const Options& opt) {
-  if (!opt.dbc.empty() || !opt.png_dir.empty() || opt.bitrate_bit_s || !opt.pairs.empty() || opt.skip_bad) {
-    throw ArgumentError("--dbc, --png, --bitrate, --pair and --skip-bad apply to CAN captures, not to timing files");
+  if (!opt.png_dir.empty() || opt.bitrate_bit_s || !opt.pairs.empty() || opt.skip_bad) {
+    throw ArgumentError("--png, --bitrate, --pair and --skip-bad apply to CAN captures, not to timing files");
   }
   const analysis::TimingReport report = analysis::read_timing_file(path);
+  // A run with the bus model: its response times beside the DBC's bounds (--dbc, or the
+  // shipped one, as `bus-analysis` takes).
+  std::optional<can::Database> dbc;
+  analysis::BusResponseOptions bus;
+  if (report.counters.contains("can_bus_timing")) {
+    bus.dbc_name = opt.dbc.empty() ? require_data_file("can-defs/lauv.dbc") : opt.dbc;
+    try {
+      dbc = can::Database::load_file(bus.dbc_name);
+    } catch (const std::exception& e) {
+      throw ArgumentError(fmt::format("--dbc: {}", e.what()));
+    }
+    bus.dbc = &*dbc;
+  }
   if (opt.json) {
-    fmt::print("{}\n", analysis::timing_report_json(report).dump(2));
+    nlohmann::ordered_json j = analysis::timing_report_json(report);
+    if (const auto view = analysis::bus_response_json(report.counters, bus)) j["bus_response"] = *view;
+    fmt::print("{}\n", j.dump(2));
   } else {
     fmt::print("{}", analysis::timing_report_table(report));
+    if (const auto view = analysis::bus_response_table(report.counters, bus)) fmt::print("{}", *view);
   }
 }
 
@@ -121,7 +139,9 @@ void add_jitter_command(CLI::App& app, int& exit_code) {
                   "candump -l log, pcap or pcapng capture of SocketCAN frames (told by its magic), or a run's timing.json / "
                   "summary.json, or a run folder")
       ->required();
-  cmd->add_option("--dbc", opt->dbc, "DBC for message names and nominal cycle times (GenMsgCycleTime)");
+  cmd->add_option("--dbc", opt->dbc,
+                  "DBC for message names and nominal cycle times (GenMsgCycleTime); with a run's timing: the response-time "
+                  "bounds (default the shipped can-defs/lauv.dbc)");
   cmd->add_option("--png", opt->png_dir, "write per-message period histogram and period-over-time PNGs here (gnuplot)");
   cmd->add_flag("--json", opt->json, "one JSON document on stdout instead of the table");
   cmd->add_option("--bitrate", opt->bitrate_bit_s,

@@ -67,7 +67,9 @@ void CanBusTimingModel::record(const CanTransmission& t) {
     p.queueing_max_s = queueing_s;
     p.queueing_max_at_s = t.t_release_s;
   }
-  p.response_max_s = std::max(p.response_max_s, t.t_start_s + t.bits / bus_.bit_rate_bps() - t.t_release_s);
+  const double response_s = t.t_start_s + t.bits / bus_.bit_rate_bps() - t.t_release_s;
+  p.response_max_s = std::max(p.response_max_s, response_s);
+  p.response.record(response_s);
 }
 
 nlohmann::ordered_json CanBusTimingModel::json(const BusTimingChoice& choice, double elapsed_s) const {
@@ -105,6 +107,8 @@ nlohmann::ordered_json CanBusTimingModel::json(const BusTimingChoice& choice, do
                                         {"queueing_mean_s", p.frames ? p.queueing_sum_s / static_cast<double>(p.frames) : 0.0},
                                         {"queueing_max_s", p.queueing_max_s},
                                         {"queueing_max_at_s", p.queueing_max_at_s},
+                                        {"response_p50_s", p.response.quantile_s(0.5)},
+                                        {"response_p99_s", p.response.quantile_s(0.99)},
                                         {"response_max_s", p.response_max_s},
                                         {"errors", p.errors}};
   j["ids"] = std::move(ids);

@@ -16,6 +16,7 @@
 #include "bus/can_bus_model.h"
 #include "config/device_wiring.h"
 #include "dbc.h"
+#include "timing/latency_histogram.h"
 #include "transport/can_interface_info.h"
 
 namespace lauv::bridge {
@@ -54,6 +55,7 @@ class CanBusTimingModel {
     double queueing_max_at_s = 0.0;  // the release (virtual time) of the frame that waited longest
     double response_max_s = 0.0;
     std::uint64_t errors = 0;  // failed attempts (bus_error)
+    LatencyHistogram response;  // release to the end of the frame, every frame
   };
   CanBusModel bus_;
   std::unordered_map<std::uint32_t, int> node_by_id_;

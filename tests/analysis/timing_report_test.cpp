@@ -155,6 +155,44 @@ TEST(TimingReport, RoundTripThroughLauvHilJitter) {
   EXPECT_NE(table.out.find("steps=100"), std::string::npos) << table.out;
 }
 
+// A run with the bus model: each ID's measured response time beside the DBC's analytic bound;
+// one above it is flagged (here the heartbeat, 9 ms against its ~5 ms bound).
+TEST(TimingReport, TheBusModelsResponseTimesStandBesideTheirBounds) {
+  const std::string dir = fresh_dir("bus");
+  std::ofstream(dir + "/timing.json") << R"({"kind": "bridge_timing", "metrics": {"step_lateness": {"count": 1, "mean_s": 0,
+    "p50_s": 0, "p99_s": 0, "p999_s": 0, "max_s": 0}}, "counters": {"steps": 10, "can_bus_timing": {"mode": "classic",
+    "bit_rate_bps": 500000, "load": 0.064, "max_load_100ms": 0.08, "error_frames": 3,
+    "ids": {"0x020": {"frames": 500, "queueing_mean_s": 1e-5, "queueing_max_s": 3e-4, "response_p50_s": 2.5e-4,
+                      "response_p99_s": 5e-4, "response_max_s": 5.6e-4, "errors": 0},
+            "0x704": {"frames": 10, "queueing_mean_s": 1e-3, "queueing_max_s": 8e-3, "response_p50_s": 1e-3,
+                      "response_p99_s": 9e-3, "response_max_s": 9e-3, "errors": 3}},
+    "nodes": [{"node": "DEPTH", "controller": true, "state": "error-active", "tec": 21, "rec": 0, "bus_off_count": 0},
+              {"node": "faults", "controller": false, "state": "error-active", "tec": 0, "rec": 0, "bus_off_count": 0}]}}})";
+  const auto table = test::run_command(test::binary_path("lauv-hil") + " jitter " + dir);
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("CAN bus model (classic, 500000 bit/s): load 6.4 %, 100-ms peak 8.0 %, 3 error frames"),
+            std::string::npos)
+      << table.out;
+  EXPECT_NE(table.out.find("AHRS_Euler"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("EXCEEDED"), std::string::npos) << table.out;
+  EXPECT_EQ(table.out.find("can_bus_timing="), std::string::npos) << table.out;  // not dumped as a counter
+  EXPECT_NE(table.out.find("DEPTH error-active (TEC 21, REC 0, 0 bus-off)"), std::string::npos) << table.out;
+  EXPECT_EQ(table.out.find("faults error-active"), std::string::npos) << table.out;  // no controller of its own
+  const auto r = test::run_command(test::binary_path("lauv-hil") + " jitter " + dir + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out)["bus_response"];
+  ASSERT_EQ(j["ids"].size(), 2u);
+  EXPECT_EQ(j["ids"][0]["name"], "AHRS_Euler");
+  EXPECT_TRUE(j["ids"][0]["within_bound"].get<bool>());
+  EXPECT_GT(j["ids"][0]["bound_s"].get<double>(), 5.6e-4);
+  EXPECT_EQ(j["ids"][1]["name"], "DEPTH_Heartbeat");
+  EXPECT_FALSE(j["ids"][1]["within_bound"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["jitter_s"].get<double>(), 0.0004);
+  const auto bad = test::run_command(test::binary_path("lauv-hil") + " jitter " + dir + " --dbc /nonexistent.dbc");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--dbc:"), std::string::npos) << bad.err;
+}
+
 TEST(TimingReport, SummaryJsonOfOlderRunsIsReadToo) {
   const std::string dir = fresh_dir("summary");
   std::ofstream(dir + "/summary.json") << R"({"t_sim_s": 5.0, "steps": 500, "max_step_lateness_s": 0.004,

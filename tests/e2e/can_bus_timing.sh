@@ -4,7 +4,8 @@
 # frames overlap on the wire (each
 # frame's EOF stamp is at least its own bit time after the one before), the six heartbeats
 # released together at 1 s leave back to back in ID order, every ID's measured worst response
-# stays within `lauv-hil bus-analysis`'s bound, and the choice is in the summary; with the AHRS
+# stays within `lauv-hil bus-analysis`'s bound (and `lauv-hil jitter RUN` shows it so), and the
+# choice is in the summary; with the AHRS
 # as a FIFO node its heartbeat holds back its data; an unknown can.fifo_nodes entry is a config
 # error naming the DBC's nodes.
 # Usage: can_bus_timing.sh LAUV_HIL CONFIG FRAME_BITS_SUM
@@ -55,6 +56,12 @@ for key, measured in timing["ids"].items():
 assert checked >= 14, f"only {checked} periodic IDs measured"
 print(f"ok: {checked} periodic IDs within their analytic bounds; bus load {100*timing['load']:.1f} %")
 PY
+# The same run as `lauv-hil jitter` shows it: each ID's response times beside its bound, none above.
+"$lauv_hil" jitter "$dir/run" >"$dir/jitter.txt" || fail "jitter: $(<"$dir/jitter.txt")"
+grep -q "CAN bus model (classic, 500000 bit/s)" "$dir/jitter.txt" || fail "no bus model view: $(<"$dir/jitter.txt")"
+grep -q "AHRS_Euler" "$dir/jitter.txt" || fail "the view names no message: $(<"$dir/jitter.txt")"
+! grep -q "EXCEEDED" "$dir/jitter.txt" || fail "a response time above its bound: $(<"$dir/jitter.txt")"
+pass "lauv-hil jitter RUN: every ID's response time beside its analytic bound, none above"
 # A FIFO node: the AHRS twin hands its heartbeat to its controller before its data at 2 s;
 # lowest ID first its data goes before the heartbeat, first in first out the data waits behind it.
 "$lauv_hil" run --config "$config" --can vcan0 --fast --duration 3 --quiet --control none --log-dir "$dir/fifo" \

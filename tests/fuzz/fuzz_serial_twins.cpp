@@ -16,7 +16,7 @@
 #include "logging/run_logs.h"
 #include "logging/serial_traffic_log.h"
 #include "runtime/serial_devices.h"
-#include "timed_queue.h"
+#include "held_serial_output.h"
 #include "vehicle_simulation.h"
 
 namespace {
@@ -24,26 +24,16 @@ namespace {
 using namespace lauv;
 
 // The port's outbox in small: held until due, then counted; a power cycle loses what is held.
-class DiscardingByteSink : public shim::SerialOutput {
+class DiscardingByteSink : public test::HeldSerialOutput {
  public:
-  void send(double t_send_s, shim::SerialBlock block) override { held_.push(t_send_s, std::move(block)); }
-  std::size_t discard_unsent() override {
-    std::size_t n = 0;
-    for (const auto& [t, block] : held_) n += block.bytes.size();
-    held_.clear();
-    return n;
-  }
   void release_before(double t_end_s) {
-    held_.pop_before(t_end_s, [this](double t_s, const shim::SerialBlock& block) {
+    HeldSerialOutput::release_before(t_end_s, [this](double t_s, const shim::SerialBlock& block) {
       if (decoded != nullptr && !block.decoded.empty()) decoded->decoded(t_s, false, block.decoded);
       bytes += block.bytes.size();
     });
   }
   std::size_t bytes = 0;
   shim::DecodedSink* decoded = nullptr;
-
- private:
-  shim::TimedQueue<shim::SerialBlock> held_;
 };
 
 struct World {

@@ -20,7 +20,7 @@
 #include "device_world.h"
 #include "serial_twin.h"
 #include "test_paths.h"
-#include "timed_queue.h"
+#include "held_serial_output.h"
 #include "vehicle_fixture.h"
 
 namespace lauv::test {
@@ -69,23 +69,15 @@ struct Written {
 
 // The bridge's port in small: what the twin decides is held until its step comes (a power
 // cycle can still lose it), then recorded as written, its decoded line to `decoded_sink`.
-class RecordingSink : public shim::TwinOutput, public shim::SerialOutput, public shim::EventSink {
+class RecordingSink : public shim::TwinOutput, public HeldSerialOutput, public shim::EventSink {
  public:
-  void send(double t_send_s, shim::SerialBlock block) override { held_.push(t_send_s, std::move(block)); }
-  std::size_t discard_unsent() override {
-    std::size_t n = 0;
-    for (const auto& [t, block] : held_) n += block.bytes.size();
-    held_.clear();
-    return n;
-  }
   // What is due before t_end_s goes out (the end of the step just advanced).
   void release_before(double t_end_s) {
-    held_.pop_before(t_end_s, [this](double t_send_s, shim::SerialBlock block) {
+    HeldSerialOutput::release_before(t_end_s, [this](double t_send_s, const shim::SerialBlock& block) {
       if (decoded_sink != nullptr && !block.decoded.empty()) decoded_sink->decoded(t_send_s, false, block.decoded);
       writes.push_back({t_send_s, block.bytes, std::string(block.bytes.begin(), block.bytes.end())});
     });
   }
-  bool holding() const { return !held_.empty(); }
   void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) override {
     events.push_back(fmt::format("{:.3f} {} {} {}", t_s, device, kind, detail));
   }
@@ -130,9 +122,6 @@ class RecordingSink : public shim::TwinOutput, public shim::SerialOutput, public
   std::vector<std::string> events;
   sim::ActuatorSetpoints* setpoints = nullptr;
   shim::DecodedSink* decoded_sink = nullptr;
-
- private:
-  shim::TimedQueue<shim::SerialBlock> held_;
 };
 
 // The world a twin sees: the vehicle at rest at position_ned_m, four fins centred.
