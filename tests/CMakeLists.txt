@@ -111,6 +111,12 @@ target_link_libraries(e2e_mission_tests PRIVATE lauv_test_support)
 add_dependencies(e2e_mission_tests lauv-hil lauv-onboard-demo)
 add_test(NAME e2e_mission COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_mission_tests>)
 set_tests_properties(e2e_mission PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml)
+# A bit-error storm on DEPTH during the demo's mission: the demo stops on its lost depth data.
+add_executable(e2e_bus_error_mission_tests e2e/bus_error_mission_e2e_test.cpp)
+target_link_libraries(e2e_bus_error_mission_tests PRIVATE lauv_test_support)
+add_dependencies(e2e_bus_error_mission_tests lauv-hil lauv-onboard-demo)
+add_test(NAME e2e_bus_error_mission COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 -- $<TARGET_FILE:e2e_bus_error_mission_tests>)
+set_tests_properties(e2e_bus_error_mission PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
 
 # Restbus replay: a demo mission recorded, then flown again with its MCU frames replayed.
 add_executable(e2e_replay_tests e2e/replay_e2e_test.cpp)

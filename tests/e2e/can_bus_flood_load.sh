@@ -4,7 +4,8 @@
 #   at ~90 % load: the flood's own frames leave in their slots (they win every arbitration),
 #     the lowest-priority IDs (the heartbeats) wait far longer than without it, and every frame
 #     of every twin still goes (the same count per ID as the run without the flood);
-#     `lauv-hil jitter RUN` flags the heartbeats above the DBC-only analytic bound;
+#     `lauv-hil jitter RUN` flags the heartbeats above the DBC-only analytic bound, and
+#     `lauv-hil jitter can.log` shows AHRS_Euler's period jitter grown on the on-board side;
 #   at the flood's limit (the bus's worst case) with a second babbler, over 100 %: the
 #     low-priority nodes are starved, their 32-frame queues overflow (counted), AHRS_Euler
 #     barely gets through, and after the flood everything flows again.
@@ -65,6 +66,10 @@ cat >>"$dir/starve.yaml" <<YAML
 YAML
 run starve --scenario "$dir/starve.yaml"
 "$lauv_hil" jitter "$dir/load90" >"$dir/jitter.txt" || fail "jitter: $(<"$dir/jitter.txt")"
+# The on-board side's view: AHRS_Euler's periods in each capture, as `jitter` reads a can.log.
+for run in base load90; do
+  "$lauv_hil" jitter "$dir/$run/can.log" --json >"$dir/$run.periods.json" || fail "jitter $run: $(<"$dir/$run.periods.json")"
+done
 python3 - "$dir" "$rate90" "$max_rate" <<'PY'
 import collections, json, sys
 d, rate90, max_rate = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
@@ -106,6 +111,14 @@ assert "CAN bus model (classic, 500000 bit/s)" in jitter and "EXCEEDED" in jitte
 exceeded = [l.split()[1] for l in jitter.splitlines() if l.endswith("EXCEEDED")]
 assert any(name.endswith("_Heartbeat") for name in exceeded), exceeded
 print(f"ok: lauv-hil jitter flags {exceeded} above the DBC's analytic bounds")
+def euler_periods(run):
+    for m in json.load(open(f"{d}/{run}.periods.json"))["messages"]:
+        if m["id_hex"] == "020":
+            return m["period_s"]
+p_base, p_load = euler_periods("base"), euler_periods("load90")
+assert p_load["stddev"] > 3 * p_base["stddev"] and p_load["max"] > p_base["max"] + 2e-3, (p_base, p_load)
+print(f"ok: AHRS_Euler's period on the on-board side: stddev {p_base['stddev'] * 1e3:.3f} ms without the flood, "
+      f"{p_load['stddev'] * 1e3:.3f} ms with it (max {p_base['max'] * 1e3:.3f} -> {p_load['max'] * 1e3:.3f} ms)")
 starve = timing("starve")
 drops = {n["node"]: n["queue_full_drops"] for n in starve["nodes"] if n["queue_full_drops"] > 0}
 assert drops, f"no queue overflowed: {starve['nodes']}"
