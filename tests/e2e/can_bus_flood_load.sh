@@ -6,6 +6,8 @@
 #     of every twin still goes (the same count per ID as the run without the flood);
 #     `lauv-hil jitter RUN` flags the heartbeats above the DBC-only analytic bound, and
 #     `lauv-hil jitter can.log` shows AHRS_Euler's period jitter grown on the on-board side;
+#   with four periodic babblers (~88 %) every twin ID within the bound of the analysis told
+#     about them (`bus-analysis` on a copy of the DBC with them in it);
 #   at the flood's limit (the bus's worst case) with a second babbler, over 100 %: the
 #     low-priority nodes are starved, their 32-frame queues overflow (counted), AHRS_Euler
 #     barely gets through, and after the flood everything flows again.
@@ -65,6 +67,35 @@ cat >>"$dir/starve.yaml" <<YAML
     duration_s: 2
 YAML
 run starve --scenario "$dir/starve.yaml"
+# The analysis told about the babblers: three at 1 kHz and one at 250 Hz (~88 % with the twins),
+# from the start (the twins boot at 1 s, after the floods' first-step burst), as periodic
+# messages of a copy of the DBC.
+cat >"$dir/periodic.yaml" <<'YAML'
+name: periodic-babblers
+description: four periodic babblers the analysis is told about
+faults:
+YAML
+for spec in 001:1000 002:1000 003:1000 004:250; do
+  cat >>"$dir/periodic.yaml" <<YAML
+  - name: babble-${spec%%:*}
+    kind: flood
+    target: {link: can}
+    params: {frame: "${spec%%:*}#0000000000000000", rate_hz: ${spec##*:}}
+YAML
+done
+run periodic --scenario "$dir/periodic.yaml"
+dbc_source=$(dirname "$config")/../can-defs/lauv.dbc
+{
+  sed -n '1,/^BU_:/p' "$dbc_source"
+  for n in 1 2 3 4; do printf '\nBO_ %d BABBLE%d: 8 OBC\n SG_ Data : 0|8@1+ (1,0) [0|255] "" MCU\n' "$n" "$n"; done
+  sed -n '/^BU_:/,$p' "$dbc_source" | tail -n +2
+  for n in 1 2 3; do printf 'BA_ "GenMsgCycleTime" BO_ %d 1;\n' "$n"; done
+  printf 'BA_ "GenMsgCycleTime" BO_ 4 4;\n'
+} >"$dir/babblers.dbc"
+# (Exit 1: a babbler itself can miss its 1 ms period; the twins' messages are checked below.)
+status=0
+"$lauv_hil" bus-analysis --dbc "$dir/babblers.dbc" --json --jitter-ms 0.4 >"$dir/periodic.bounds.json" 2>"$dir/analysis.err" || status=$?
+[[ $status -le 1 ]] || fail "bus-analysis (exit $status): $(<"$dir/analysis.err")"
 "$lauv_hil" jitter "$dir/load90" >"$dir/jitter.txt" || fail "jitter: $(<"$dir/jitter.txt")"
 # The on-board side's view: AHRS_Euler's periods in each capture, as `jitter` reads a can.log.
 for run in base load90; do
@@ -111,6 +142,21 @@ assert "CAN bus model (classic, 500000 bit/s)" in jitter and "EXCEEDED" in jitte
 exceeded = [l.split()[1] for l in jitter.splitlines() if l.endswith("EXCEEDED")]
 assert any(name.endswith("_Heartbeat") for name in exceeded), exceeded
 print(f"ok: lauv-hil jitter flags {exceeded} above the DBC's analytic bounds")
+periodic = timing("periodic")
+bounds = {m["id"]: m for m in json.load(open(f"{d}/periodic.bounds.json"))["messages"]}
+checked, worst = 0, 0.0
+for key, m in periodic["ids"].items():
+    ident = int(key, 16)
+    if ident <= 4 or ident not in bounds:
+        continue  # the babblers themselves (their first step comes as a burst)
+    b = bounds[ident]
+    assert b["schedulable"], f"{b['name']}: no bound ({b})"
+    assert m["response_max_s"] <= b["response_s"], f"{b['name']}: {m['response_max_s']} s > its bound {b['response_s']} s"
+    worst = max(worst, m["response_max_s"] / b["response_s"])
+    checked += 1
+assert checked >= 14 and 0.80 <= periodic["load"] / 0.88 <= 1.1, (checked, periodic["load"])
+print(f"ok: with four periodic babblers ({100 * periodic['load']:.1f} % load) every twin ID ({checked}) stays within the "
+      f"analysis told about them (worst at {100 * worst:.0f} % of its bound)")
 def euler_periods(run):
     for m in json.load(open(f"{d}/{run}.periods.json"))["messages"]:
         if m["id_hex"] == "020":
