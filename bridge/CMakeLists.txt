@@ -92,6 +92,7 @@ add_library(lauv_bridge_runtime STATIC
   runtime/can_bus_runtime.cpp
   runtime/can_bus_timing.cpp
   runtime/run_report.cpp
+  runtime/terminal_line.cpp
   runtime/runner_control.cpp
   runtime/run_lifecycle.cpp
   runtime/serial_port_runtime.cpp

@@ -54,6 +54,9 @@ target_link_libraries(log_writer_tests PRIVATE lauv_bridge_runtime lauv_bridge_a
 lauv_test(cli_tests cli/trim_tables_test.cpp cli/sim_command_test.cpp cli/config_files_test.cpp cli/command_line_inputs_test.cpp
   cli/daemon_inputs_test.cpp cli/speedup_test.cpp cli/world_run_test.cpp cli/replay_inputs_test.cpp cli/run_folder_test.cpp cli/user_inputs_test.cpp
   cli/bus_analysis_test.cpp)
+# The status line on a pseudo-terminal (forkpty: libutil).
+lauv_test(cli_terminal_tests cli/status_line_test.cpp)
+target_link_libraries(cli_terminal_tests PRIVATE util lauv_bridge_runtime)
 add_dependencies(cli_tests lauv-hil lauv-onboard-serial)
 
 # Device names in fault targets and ctl with devices_on: both, through `lauv-hil run`/`ctl` on

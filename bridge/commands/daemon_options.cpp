@@ -23,7 +23,7 @@ void add_daemon_options(CLI::App& cmd, DaemonArgs& args, const std::string& dura
   cmd.add_option("--duration", args.duration_s,
                  "stop after this much virtual time [s] (default: until SIGINT/SIGTERM/SIGHUP" + duration_note + ")")
       ->check(finite_above(0.0, 1e9, "s"));
-  cmd.add_flag("--quiet", args.quiet, "no live status line (for services)");
+  cmd.add_flag("--quiet", args.quiet, "nothing on stderr but errors: no status line, no start lines (for services)");
   cmd.add_option("--scenario", args.scenarios,
                  "fault scenario YAML (repeatable): FILE, or NAME for config/scenarios/NAME.yaml (" + scenario_note + ")")
       ->transform(CLI::Validator(

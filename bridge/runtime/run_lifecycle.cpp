@@ -12,6 +12,7 @@
 #include "logging/run_folder.h"
 #include "runtime/exit_status.h"
 #include "runtime/hil_runner.h"
+#include "runtime/terminal_line.h"
 
 namespace lauv::bridge {
 
@@ -161,7 +162,7 @@ void HilRunner::on_clock_step() {
 
 // A warning on stderr (over the status line; not with --quiet) and the same as an event.
 void HilRunner::warn_all(const std::string& kind, const std::string& what) {
-  if (!options_.quiet) fmt::print(stderr, "{}lauv-hil: warning: {}\n", ::isatty(STDERR_FILENO) != 0 ? "\r\033[K" : "", what);
+  if (!options_.quiet) fmt::print(stderr, "{}lauv-hil: warning: {}\n", clear_status_prefix(stderr_style()), what);
   event_all(now_s(), kind, what);
 }
 

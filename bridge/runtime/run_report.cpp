@@ -10,6 +10,7 @@
 #include "angle_units.h"
 #include "hil_runner.h"
 #include "logging/log_text.h"
+#include "runtime/terminal_line.h"
 
 namespace lauv::bridge {
 
@@ -18,7 +19,7 @@ using sim::kDegPerRad;
 }
 
 void HilRunner::print_status(bool final_line) {
-  if (options_.quiet && !final_line) return;
+  if (options_.quiet) return;  // services: nothing but errors on stderr
   const double t = now_s();
   const double wall = clock_.real_elapsed_s();
   const WorldRunInfo info = run_info();
@@ -43,11 +44,13 @@ void HilRunner::print_status(bool final_line) {
       "t {:7.2f} s  rtf {:5.2f}  {}  late p99 {:.2f} ms  overruns {}{}", t, wall > 0 ? t / wall : 0.0, vehicles,
       timing.step_lateness().quantile_s(0.99) * 1e3, timing.overruns(),
       log_write_failures().empty() ? std::string() : fmt::format("  LOG WRITE ERRORS {}", log_write_failures().size()));
-  const bool tty = ::isatty(STDERR_FILENO) != 0;
-  if (tty && !final_line) {
-    fmt::print(stderr, "\r{}\033[K", line);
+  // In place on a terminal that can, cut to its width (a narrow window keeps one row); the
+  // last one whole, and every one whole on a pipe, a file or TERM=dumb.
+  const TerminalStyle style = stderr_style();
+  if (style.in_place && !final_line) {
+    fmt::print(stderr, "\r{}\033[K", fit_to_width(line, style.columns));
   } else {
-    fmt::print(stderr, "{}{}\n", tty ? "\r" : "", line);
+    fmt::print(stderr, "{}{}\n", clear_status_prefix(style), line);
   }
   std::fflush(stderr);
 }
@@ -101,7 +104,7 @@ void HilRunner::report_log_write_failures() {
   const auto& failures = log_write_failures();
   for (; reported_write_failures_ < failures.size(); ++reported_write_failures_) {
     const std::string& message = failures[reported_write_failures_].message;
-    fmt::print(stderr, "{}lauv-hil: error: {}\n", ::isatty(STDERR_FILENO) != 0 ? "\r\033[K" : "", log_text(message));
+    fmt::print(stderr, "{}lauv-hil: error: {}\n", clear_status_prefix(stderr_style()), log_text(message));
     event_all(now_s(), "log_write_error", message);
   }
   // Lines dropped because the log writer's queue was full (counted in summary.json).
@@ -109,7 +112,7 @@ void HilRunner::report_log_write_failures() {
   for (; reported_dropping_logs_ < dropped.size(); ++reported_dropping_logs_) {
     const std::string message = fmt::format("{}: the log writer's queue is full ({} bytes), lines dropped (counted in summary.json)",
                                             dropped[reported_dropping_logs_].path, default_log_writer().queue_cap_bytes());
-    fmt::print(stderr, "{}lauv-hil: warning: {}\n", ::isatty(STDERR_FILENO) != 0 ? "\r\033[K" : "", log_text(message));
+    fmt::print(stderr, "{}lauv-hil: warning: {}\n", clear_status_prefix(stderr_style()), log_text(message));
     event_all(now_s(), "log_lines_dropped", message);
   }
 }

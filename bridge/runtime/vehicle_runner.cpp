@@ -159,7 +159,7 @@ void VehicleRunner::start(bool quiet, bool realtime) {
                dbc_.source(), realtime ? "real-time" : "fast", logs_->folder());
   for (auto& runtime : runtimes_) runtime->start(quiet);
   logs_->event(0.0, "bridge", "start", fmt::format("seed {}", config_.simulation.seed));
-  if (!quiet || !faults_->faults().empty())
+  if (!quiet)
     fmt::print(stderr, "lauv-hil: {}seed {}{}\n", name_.empty() ? "" : name_ + ": ", config_.simulation.seed,
                faults_->faults().empty() ? "" : fmt::format(", {} faults armed (faults.log marks every frame they touch)", faults_->faults().size()));
   faults_->notify("start", 0.0);
