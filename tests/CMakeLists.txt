@@ -213,7 +213,7 @@ set_tests_properties(e2e_can_bus_flood_load PROPERTIES TIMEOUT 300)
 add_test(NAME e2e_can_bus_load_canbusload COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_bus_load_canbusload.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml
   $<TARGET_FILE:frame_bits_sum>)
-set_tests_properties(e2e_can_bus_load_canbusload PROPERTIES TIMEOUT 300)
+set_tests_properties(e2e_can_bus_load_canbusload PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)
 add_test(NAME e2e_can_error_storm COMMAND ${PROJECT_SOURCE_DIR}/tools/with-vcan -i vcan0 --
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/can_error_storm.sh $<TARGET_FILE:lauv-hil> ${PROJECT_SOURCE_DIR}/config/lauv.yaml)
 set_tests_properties(e2e_can_error_storm PROPERTIES TIMEOUT 300 RESOURCE_LOCK realtime_uml)

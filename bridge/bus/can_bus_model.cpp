@@ -216,8 +216,17 @@ double CanBusModel::next_deadline_s() const {
 void CanBusModel::advance(double t_s, double t_known_s, std::vector<CanTransmission>& out) {
   for (;;) {
     while (!placed_.empty() && placed_.front().t_eof_s <= t_s) {
-      handed_free_s_ = std::max(handed_free_s_, bus_free_after(placed_.front()));
-      out.push_back(placed_.front());
+      // Counted as the bus carried it: a frame placed but not yet at its EOF when the run
+      // stops was never on vcan.
+      const CanTransmission& done = placed_.front();
+      handed_free_s_ = std::max(handed_free_s_, bus_free_after(done));
+      if (done.error) {
+        ++counters_.error_frames;
+      } else {
+        ++counters_.frames;
+      }
+      counters_.bits += static_cast<std::uint64_t>(done.bits);
+      out.push_back(done);
       placed_.pop_front();
     }
     const double start_s = next_arbitration_s();
@@ -260,12 +269,10 @@ void CanBusModel::advance(double t_s, double t_known_s, std::vector<CanTransmiss
       const int before = can::bits_before_error(t.frame, crc);
       t.bits = before + can::error_frame_bits(crc) + can::kIntermissionBits;
       t.t_eof_s = start_s + static_cast<double>(before + can::error_frame_bits(crc)) / bit_rate_bps_;
-      ++counters_.error_frames;
       put_back(t);
     } else {
       t.bits = can::wire_bits(t.frame).total_bits;
       t.t_eof_s = start_s + static_cast<double>(t.bits - can::kIntermissionBits) / bit_rate_bps_;
-      ++counters_.frames;
     }
     bus_free_s_ = bus_free_after(t);
     on_bus_activity(start_s, bus_free_s_);
@@ -277,7 +284,6 @@ void CanBusModel::advance(double t_s, double t_known_s, std::vector<CanTransmiss
     if (tx.state == CanNodeState::kErrorPassive) tx.suspended_until_s = bus_free_s_ + static_cast<double>(kSuspendBits) / bit_rate_bps_;
     for (const auto& [outside_start_s, outside_free_s] : outside_busy_)
       if (start_s < outside_start_s && outside_start_s < bus_free_s_) ++counters_.outside_overlaps;  // ours won it: vcan has both
-    counters_.bits += static_cast<std::uint64_t>(t.bits);
     placed_.push_back(t);
   }
 }
@@ -292,13 +298,7 @@ void CanBusModel::outside_frame(const can::CanFrame& frame, double t_eof_s) {
   // Ours placed to start after it began lost that arbitration: they wait behind it. (A failed
   // attempt's frame is queued again already; the counters it moved stay moved.)
   while (!placed_.empty() && placed_.back().t_start_s >= start_s) {
-    if (placed_.back().error) {
-      --counters_.error_frames;
-    } else {
-      put_back(placed_.back());
-      --counters_.frames;
-    }
-    counters_.bits -= static_cast<std::uint64_t>(placed_.back().bits);
+    if (!placed_.back().error) put_back(placed_.back());
     placed_.pop_back();
     ++counters_.requeued_behind_outside;
   }

@@ -76,6 +76,7 @@ struct CanNodeStatus {
   std::size_t queued = 0;
 };
 
+// What the bus carried (a frame of ours counts when its EOF is handed out).
 struct CanBusCounters {
   std::uint64_t frames = 0;           // of ours, carried
   std::uint64_t outside_frames = 0;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs inside `with-vcan -i vcan0`: a whole fast run on vcan0 with the bus model, counted by
+# Runs inside `with-vcan -i vcan0`: a whole run on vcan0 with the bus model, counted by
 # can-utils' canbusload -e (its exact stuffed-bit count) on the same interface: the model's
 # total bits (summary.json bus.bus_timing.bits) equal canbusload's, frame for frame in sum, and
 # both equal can::wire_bits over the run's own can.log.
@@ -14,8 +14,10 @@ trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$dir"' EXIT
 canbusload -e vcan0@500000 >"$dir/load.out" &
 load_pid=$!
 wait_for 10 grep -q 'vcan0@500000' "$dir/load.out" || fail "canbusload did not start"
-"$lauv_hil" run --config "$config" --can vcan0 --fast --duration 20 --quiet --control none --log-dir "$dir/run" \
-  >"$dir/bridge.out" 2>&1 || fail "bridge: $(<"$dir/bridge.out")"
+# Real time at 4x (5 s of wall time): canbusload's socket keeps up with ~800 frames a second even
+# on a loaded machine, where a fast run's bursts could overflow it.
+"$lauv_hil" run --config "$config" --can vcan0 --realtime --speedup 4 --duration 20 --quiet --control none \
+  --log-dir "$dir/run" >"$dir/bridge.out" 2>&1 || fail "bridge: $(<"$dir/bridge.out")"
 sent=$(grep -c ' T$' "$dir/run/can.log")
 load_has_all() { [[ $(awk '$1 == "vcan0@500000" { f += $2 } END { print f + 0 }' "$dir/load.out") -ge $sent ]]; }
 wait_for 10 load_has_all || fail "canbusload counted fewer frames than the run sent ($sent)"

@@ -110,8 +110,8 @@ TEST(InputsEndToEnd, ALogThatCannotBeWrittenFailsTheRunNamingIt) {
   fs::create_directories(dir + "/run");
   fs::create_symlink("/dev/full", dir + "/run/truth.csv");
   const CommandResult r = run_command(fmt::format(
-      "'{}' run --config '{}' --set serial.tty_dir={}/tty --fast --duration 3 --quiet --control none --log-dir {}/run",
-      lauv_hil(), source_path("config/lauv-serial.yaml"), dir, dir));
+      "'{}' run --config '{}' --set serial.tty_dir={}/tty --fast --duration 3 --control none --log-dir {}/run",
+      lauv_hil(), source_path("config/lauv-serial.yaml"), dir, dir));  // (not --quiet: the status line is checked)
   EXPECT_EQ(r.exit_code, 1) << r.err;
   const std::string message = fmt::format("cannot write {}/run/truth.csv: No space left on device", dir);
   EXPECT_NE(r.err.find("lauv-hil: error: " + message), std::string::npos) << r.err;
