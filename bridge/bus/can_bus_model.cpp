@@ -155,9 +155,10 @@ void CanBusModel::on_bus_activity(double t_start_s, double t_free_s) {
     if (n.state != CanNodeState::kBusOff || t_free_s <= n.recovery_counted_until_s) continue;
     // The idle time before the frame, in whole sequences, then the frame's recessive tail.
     const double gap_bits = std::max(0.0, (t_start_s - n.recovery_counted_until_s) * bit_rate_bps_);
-    n.recovery_sequences += static_cast<int>(gap_bits / kRecessiveSequenceBits + 1e-9);
-    if (n.recovery_sequences >= kRecoverySequences) continue;  // recovered before it: advance() says so
-    ++n.recovery_sequences;
+    const int in_gap = static_cast<int>(gap_bits / kRecessiveSequenceBits + 1e-9);
+    // Back within the idle time: left as it is, recovery_s() is that moment (advance() says so).
+    if (in_gap >= kRecoverySequences - n.recovery_sequences) continue;
+    n.recovery_sequences += in_gap + 1;
     n.recovery_counted_until_s = t_free_s;
   }
 }

@@ -150,6 +150,30 @@ TEST(CanBusErrors, ABusOffNodeSendsNothingWhileTheOthersDoAndTheirFramesSlowItsR
   EXPECT_EQ(sent, 41u);  // every frame got through in the end
 }
 
+// An outside frame long after a node went bus-off on an idle bus: the node was back 128 x 11
+// bit times after its error delimiter, not when the frame came (nor earlier).
+TEST(CanBusErrors, ANodeBackWithinIdleTimeBeforeAnOutsideFrameRecoversAtItsOwnTime) {
+  CanBusModel bus(kRate);
+  const int lbl = bus.add_node("LBL");
+  int attempts = 0;
+  bus.set_error_source(fail_first(lbl, 32, can::BusErrorType::kCrc, attempts));
+  bus.release(lbl, frame(0x060), 0.0, 1);
+  std::vector<CanTransmission> out;
+  bus.advance(kInf, 0.0095, out);  // the 32 attempts (~7.9 ms); nothing known beyond 9.5 ms
+  ASSERT_EQ(attempts, 32);
+  ASSERT_EQ(bus.node_status(lbl).state, CanNodeState::kBusOff);  // (back only at ~10.7 ms)
+  const double off_s = out.back().t_eof_s;
+  bus.outside_frame(frame(0x010), 0.05);  // the on-board computer's, 50 ms later
+  bus.advance(kInf, kInf, out);
+  std::vector<CanNodeEvent> events;
+  bus.take_events(events);
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back().from, CanNodeState::kBusOff);
+  EXPECT_NEAR(events.back().t_s, off_s + 128 * 11 / kRate, 1e-12);
+  EXPECT_NEAR(out.back().t_start_s, events.back().t_s, 1e-12);  // the frame goes at once (the bus is idle then)
+  EXPECT_FALSE(out.back().error);
+}
+
 TEST(CanBusErrors, AFullQueueRefusesTheFrameAndCountsIt) {
   CanBusModel bus(kRate);
   const int lbl = bus.add_node("LBL", CanQueuePolicy::kPriority, 32);
