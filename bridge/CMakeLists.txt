@@ -94,6 +94,7 @@ add_library(lauv_bridge_runtime STATIC
   runtime/run_report.cpp
   runtime/terminal_line.cpp
   runtime/runner_control.cpp
+  runtime/runner_web.cpp
   runtime/run_lifecycle.cpp
   runtime/serial_port_runtime.cpp
   runtime/event_rate_limiter.cpp
@@ -136,6 +137,20 @@ add_library(lauv_bridge_control STATIC
 target_include_directories(lauv_bridge_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_bridge_control PUBLIC lauv_bridge_text Boost::headers nlohmann_json::nlohmann_json lauv_yaml_guard yaml-cpp fmt::fmt)
 
+# The live view (`run --web`): HTTP + WebSocket on the daemon's loop (Boost.Beast), the token
+# and origin rules, what the page is fed; its page is web/page/ (installed to share/lauv-hil/web).
+add_library(lauv_bridge_web STATIC
+  web/web_access.cpp
+  web/web_static_files.cpp
+  web/web_http_session.cpp
+  web/web_socket_session.cpp
+  web/web_server.cpp
+  web/vehicle_feed.cpp
+)
+target_include_directories(lauv_bridge_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lauv_bridge_web PUBLIC lauv_bridge_control lauv_bridge_text lauv_firmware_shim Boost::headers
+  nlohmann_json::nlohmann_json fmt::fmt)
+
 add_library(lauv_bridge_commands STATIC
   commands/cli_checks.cpp
   commands/trim_command.cpp
@@ -155,5 +170,5 @@ target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_config lauv_bridge
 
 add_executable(lauv-hil main.cpp)
 target_link_libraries(lauv-hil PRIVATE lauv_bridge_commands lauv_version)
-# The runner answers the control socket.
-target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_control)
+# The runner answers the control socket and serves the live view.
+target_link_libraries(lauv_bridge_runtime PUBLIC lauv_bridge_control lauv_bridge_web)

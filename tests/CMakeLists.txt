@@ -79,6 +79,16 @@ lauv_test(control_tests
 target_link_libraries(control_tests PRIVATE lauv_bridge_control)
 add_dependencies(control_tests lauv-hil)
 
+# The live view (run --web): its access rules, what it is fed, its server on real sockets.
+lauv_test(web_tests
+  web/web_access_test.cpp
+  web/vehicle_feed_test.cpp
+  web/web_server_test.cpp
+  control/control_test_support.cpp
+)
+target_include_directories(web_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(web_tests PRIVATE lauv_bridge_web)
+
 # The Python control client (tools/python/lauv_hil_ctl.py, installed with the package): its pytest
 # example of a HIL test against a real `lauv-hil run` on ptys.
 # Debian's python3 (where python3-pytest and the installed client live), not another one on PATH.

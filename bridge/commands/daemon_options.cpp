@@ -48,6 +48,19 @@ void add_daemon_options(CLI::App& cmd, DaemonArgs& args, const std::string& dura
                  "control socket path (default <run folder>/control.sock, owner-only; 'none': no socket)");
   cmd.add_option("--control-tcp", args.control_tcp, "also listen for control on loopback TCP, HOST:PORT (port 0: any)")
       ->check(CLI::Validator([](std::string& text) { return parse_host_port(text).error; }, "HOST:PORT"));
+  auto* web = cmd.add_option("--web", args.web,
+                             "serve the live view in a browser on [HOST:]PORT (loopback; port 0: any): the URL with its "
+                             "access token is printed at start and written to <run folder>/web-url")
+                  ->transform(CLI::Validator(
+                      [](std::string& text) {
+                        // A bare port is on loopback.
+                        if (!text.empty() && text.find_first_not_of("0123456789") == std::string::npos) text = "127.0.0.1:" + text;
+                        return parse_host_port(text).error;
+                      },
+                      "[HOST:]PORT"));
+  cmd.add_flag("--web-allow-remote", args.web_allow_remote,
+               "let --web listen on an address other than loopback (whoever has the token can pause the vehicle and inject faults)")
+      ->needs(web);
 }
 
 void apply_daemon_options(const DaemonArgs& args, RunOptions& run) {
@@ -59,6 +72,8 @@ void apply_daemon_options(const DaemonArgs& args, RunOptions& run) {
   run.scenario_files = args.scenarios;
   run.control_socket = args.control_socket;
   run.control_tcp = args.control_tcp;
+  run.web = args.web;
+  run.web_allow_remote = args.web_allow_remote;
   // Before the runner opens its logs (log_file.h).
   set_traffic_log_rotation(LogRotation{static_cast<std::uint64_t>(args.log_max_mb * 1024.0 * 1024.0), args.log_keep});
 }

@@ -23,6 +23,8 @@ struct DaemonArgs {
   std::vector<std::string> scenarios;
   std::string control_socket;
   std::string control_tcp;
+  std::string web;  // [HOST:]PORT
+  bool web_allow_remote = false;
   double log_max_mb = 0.0;  // 0: the traffic logs grow without bound
   int log_keep = 4;
 };

@@ -143,6 +143,23 @@ std::string magnetic_model_search_dir() {
   return "share/lauv-hil/magnetic";
 }
 
+std::string web_page_dir(std::vector<std::string>* searched) {
+  std::vector<std::string> dirs;
+  if (const std::string data = env_or_empty("LAUV_HIL_DATA"); !data.empty()) dirs.push_back((fs::path(data) / "web").string());
+  if (const std::string share = install_data_dir(); !share.empty()) dirs.push_back((fs::path(share) / "web").string());
+  if (const std::string source = build_source_tree(); !source.empty())
+    dirs.push_back((fs::path(source) / "bridge" / "web" / "page").string());
+  if (searched != nullptr) *searched = dirs;
+  for (const std::string& dir : dirs)
+    if (is_file(fs::path(dir) / "index.html")) return dir;
+  return "";
+}
+
+std::string chart_js_path() {
+  if (const std::string env = env_or_empty("LAUV_HIL_CHART_JS"); !env.empty()) return env;
+  return "/usr/share/javascript/chart.js/chart.min.js";
+}
+
 std::string tool_command(const std::string& name) {
   if (const std::string source = build_source_tree(); !source.empty()) return (fs::path(source) / "tools" / name).string();
   return "lauv-hil-" + name;

@@ -45,6 +45,14 @@ std::string resolve_scenario_argument(const std::string& given);
 // the model; none: the install one (the loader's error names it).
 std::string magnetic_model_search_dir();
 
+// The live view's page (`run --web`): the first folder holding index.html of $LAUV_HIL_DATA/web,
+// PREFIX/share/lauv-hil/web and (from the build's bin/) the source tree's bridge/web/page.
+// `searched` gets every candidate, for the error when none holds it ("": none).
+std::string web_page_dir(std::vector<std::string>* searched = nullptr);
+// Chart.js for the page: $LAUV_HIL_CHART_JS, else Debian's libjs-chart.js
+// (/usr/share/javascript/chart.js/chart.min.js).
+std::string chart_js_path();
+
 // The folder the running executable is in ("" when /proc/self/exe cannot be read).
 std::string executable_dir();
 

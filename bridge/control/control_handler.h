@@ -23,7 +23,9 @@ class ControlHandler {
  public:
   virtual ~ControlHandler() = default;
   // `command` is one of control_commands() other than "help"; `arguments` is always an
-  // object (empty when the request had no "args").
-  virtual nlohmann::ordered_json handle(const std::string& command, const nlohmann::json& arguments) = 0;
+  // object (empty when the request had no "args"). `origin` says who asked ("control socket",
+  // "control socket (tcp 127.0.0.1:PORT)", "web view (127.0.0.1:PORT)"): an action's event names it.
+  virtual nlohmann::ordered_json handle(const std::string& command, const nlohmann::json& arguments,
+                                        const std::string& origin) = 0;
 };
 }  // namespace lauv::bridge

@@ -170,7 +170,7 @@ std::string error_reply_line(const nlohmann::json& id, std::string_view message)
   return dump_line(reply);
 }
 
-ControlReply answer_request_line(std::string_view line, ControlHandler& handler) {
+ControlReply answer_request_line(std::string_view line, ControlHandler& handler, const std::string& origin) {
   nlohmann::json id;
   ParsedRequest request;
   try {
@@ -186,7 +186,7 @@ ControlReply answer_request_line(std::string_view line, ControlHandler& handler)
         return {error_reply_line(id, "\"help\" takes no arguments"), RequestOutcome::kBadRequest};
       return {ok_reply_line(id, help_result()), RequestOutcome::kAnswered};
     }
-    return {ok_reply_line(id, handler.handle(request.command, request.arguments)), RequestOutcome::kAnswered};
+    return {ok_reply_line(id, handler.handle(request.command, request.arguments, origin)), RequestOutcome::kAnswered};
   } catch (const ControlError& e) {
     return {error_reply_line(id, e.what()), RequestOutcome::kBadRequest};
   } catch (const std::exception& e) {

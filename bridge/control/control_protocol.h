@@ -48,7 +48,8 @@ struct ControlReply {
 
 // Validates one request line and answers it (help here, the rest through the handler).
 // Never throws.
-ControlReply answer_request_line(std::string_view line, ControlHandler& handler);
+// `origin`: who sent it (ControlHandler::handle).
+ControlReply answer_request_line(std::string_view line, ControlHandler& handler, const std::string& origin = "control socket");
 // The reply to a line that passed kMaxRequestLineBytes (its id is unknown).
 ControlReply overlong_line_reply();
 

@@ -145,7 +145,7 @@ void ControlServer::accept_unix() {
                                                     boost::asio::local::stream_protocol::socket socket) {
         if (alive.expired() || error == boost::asio::error::operation_aborted || !unix_acceptor_.is_open()) return;
         if (error) return retry_later(unix_retry_timer_, &ControlServer::accept_unix);
-        start_session(ControlSession::Socket(std::move(socket)));
+        start_session(ControlSession::Socket(std::move(socket)), "control socket");
         accept_unix();
       });
 }
@@ -157,7 +157,11 @@ void ControlServer::accept_tcp() {
     if (error) return retry_later(tcp_retry_timer_, &ControlServer::accept_tcp);
     boost::system::error_code ignored;
     socket.set_option(boost::asio::ip::tcp::no_delay(true), ignored);  // replies are small and awaited
-    start_session(ControlSession::Socket(std::move(socket)));
+    const auto peer = socket.remote_endpoint(ignored);
+    std::string origin = "control socket";
+    if (!ignored) origin += peer.address().is_v6() ? fmt::format(" (tcp [{}]:{})", peer.address().to_string(), peer.port())
+                                                   : fmt::format(" (tcp {}:{})", peer.address().to_string(), peer.port());
+    start_session(ControlSession::Socket(std::move(socket)), std::move(origin));
     accept_tcp();
   });
 }
@@ -170,11 +174,11 @@ void ControlServer::retry_later(boost::asio::steady_timer& timer, void (ControlS
   });
 }
 
-void ControlServer::start_session(ControlSession::Socket socket) {
+void ControlServer::start_session(ControlSession::Socket socket, std::string origin) {
   set_close_on_exec(socket.native_handle());
   ++context_->counters.connections;
   std::erase_if(sessions_, [](const std::weak_ptr<ControlSession>& s) { return s.expired(); });
-  auto session = std::make_shared<ControlSession>(std::move(socket), context_);
+  auto session = std::make_shared<ControlSession>(std::move(socket), context_, std::move(origin));
   sessions_.push_back(session);
   session->start();
 }

@@ -40,7 +40,7 @@ class ControlServer {
  private:
   void accept_unix();
   void accept_tcp();
-  void start_session(ControlSession::Socket socket);
+  void start_session(ControlSession::Socket socket, std::string origin);
   void drop_oldest_unread_sessions();
   // After an accept error other than cancellation (EMFILE...): try again a bit later.
   void retry_later(boost::asio::steady_timer& timer, void (ControlServer::*accept)());

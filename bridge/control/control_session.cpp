@@ -13,8 +13,8 @@ bool is_blank(std::string_view line) {
 
 }  // namespace
 
-ControlSession::ControlSession(Socket socket, std::shared_ptr<ControlSessionContext> context)
-    : socket_(std::move(socket)), context_(std::move(context)), framer_(kMaxRequestLineBytes) {}
+ControlSession::ControlSession(Socket socket, std::shared_ptr<ControlSessionContext> context, std::string origin)
+    : socket_(std::move(socket)), context_(std::move(context)), origin_(std::move(origin)), framer_(kMaxRequestLineBytes) {}
 
 void ControlSession::start() { read_more(); }
 
@@ -73,7 +73,7 @@ void ControlSession::answer_some() {
 }
 
 void ControlSession::answer(std::string_view line) {
-  const ControlReply reply = answer_request_line(line, context_->handler);
+  const ControlReply reply = answer_request_line(line, context_->handler, origin_);
   ++context_->counters.requests;
   if (reply.outcome == RequestOutcome::kBadRequest) ++context_->counters.bad_requests;
   if (reply.outcome == RequestOutcome::kInternalError) ++context_->counters.internal_errors;

@@ -53,7 +53,8 @@ class ControlSession : public std::enable_shared_from_this<ControlSession> {
  public:
   using Socket = boost::asio::generic::stream_protocol::socket;
 
-  ControlSession(Socket socket, std::shared_ptr<ControlSessionContext> context);
+  // origin: who this client is, for the events of its actions ("control socket", "control socket (tcp HOST:PORT)").
+  ControlSession(Socket socket, std::shared_ptr<ControlSessionContext> context, std::string origin);
   void start();
   // Closes the connection; handlers still queued end without touching the handler.
   void stop();
@@ -72,6 +73,7 @@ class ControlSession : public std::enable_shared_from_this<ControlSession> {
 
   Socket socket_;
   std::shared_ptr<ControlSessionContext> context_;
+  std::string origin_;
   LineFramer framer_;
   std::array<char, 4096> read_buffer_{};
   std::deque<FramedLine> lines_;    // framed, not yet answered

@@ -31,6 +31,7 @@ void RunLogs::can_frame(double wall_time_s, const std::string& iface, const can:
   line_ += '\n';
   can_.append_stamped(stamp_us, line_);
   if (pcap_) pcap_->frame(stamp_us, sim_time_s, iface, frame, received);
+  if (tap_ != nullptr) tap_->can_frame(wall_time_s, frame, received, sim_time_s);
 }
 
 void RunLogs::open_pcap(const std::string& path) { pcap_ = std::make_unique<CanPcapLog>(path, kCanLogReorderWindow_us); }
@@ -51,6 +52,7 @@ void RunLogs::event(double t_s, const std::string& device, const std::string& ki
   nlohmann::ordered_json j{{"t_sim", t_s}, {"t_wall", t_wall}, {"device", log_text(device)}, {"event", log_text(kind)}};
   if (!detail.empty()) j["detail"] = log_text(detail);
   events_.append_now(json_text(j) + "\n");
+  if (tap_ != nullptr) tap_->event(t_s, device, kind, detail);
 }
 
 void RunLogs::flush() {

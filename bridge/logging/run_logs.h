@@ -21,6 +21,15 @@ namespace lauv::bridge {
 // place (StampOrderWindow): received frames come in up to a loop stall after their kernel stamp.
 inline constexpr std::int64_t kCanLogReorderWindow_us = 1'000'000;
 
+// What a live view (run --web) sees of a vehicle's frames and events as they are logged. Called
+// on the loop's thread, in the logging path: it must be quick and never block.
+class LiveLogTap {
+ public:
+  virtual ~LiveLogTap() = default;
+  virtual void can_frame(double wall_time_s, const can::CanFrame& frame, bool received, double sim_time_s) = 0;
+  virtual void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) = 0;
+};
+
 class RunLogs : public shim::EventSink {
  public:
   explicit RunLogs(const std::string& folder);
@@ -37,6 +46,8 @@ class RunLogs : public shim::EventSink {
   // The wall time an event carries, from its virtual time (real time: CLOCK_REALTIME now;
   // fast mode: the fixed epoch + t_sim). Unset: CLOCK_REALTIME.
   void set_wall_clock(std::function<double(double t_sim_s)> wall_clock) { wall_clock_ = std::move(wall_clock); }
+  // The live view's tap (null: none, the default).
+  void set_live_tap(LiveLogTap* tap) { tap_ = tap; }
   // Hands the staged lines to the writer thread.
   void flush();
   // Hands over, writes can.log's held lines and waits until everything handed to the writer
@@ -56,6 +67,7 @@ class RunLogs : public shim::EventSink {
   LogFile events_;
   std::unique_ptr<CanPcapLog> pcap_;
   std::function<double(double)> wall_clock_;
+  LiveLogTap* tap_ = nullptr;
   std::string line_;  // the loop's scratch for one can.log line
 };
 

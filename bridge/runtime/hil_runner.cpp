@@ -57,6 +57,7 @@ void HilRunner::step() {
 // vehicles, and world.csv.
 void HilRunner::after_physics(const std::vector<sim::WorldContact>& contacts, double t_s) {
   contacts_.report(contacts, t_s, vehicles_, world_logs_.get());
+  if (web_) feed_web(t_s);
   if (!is_world()) return;
   acoustics_.exchange(vehicles_);
   for (const auto& v : vehicles_) world_logs_->vehicle_row(t_s, v->name(), v->simulation().state());

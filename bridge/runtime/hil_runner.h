@@ -25,6 +25,8 @@
 #include "time/clock.h"
 #include "time/clock_step_watch.h"
 #include "time/realtime_setup.h"
+#include "web/vehicle_feed.h"
+#include "web/web_server.h"
 #include "world_simulation.h"
 
 namespace lauv::bridge {
@@ -41,6 +43,8 @@ struct RunOptions {
   std::vector<std::string> scenario_files;  // fault scenarios (config/scenarios/*.yaml)
   std::string control_socket;  // empty: <run folder>/control.sock; "none": no control socket
   std::string control_tcp;     // "127.0.0.1:PORT" to listen on loopback TCP too (empty: no)
+  std::string web;             // --web [HOST:]PORT: the live view (empty: none)
+  bool web_allow_remote = false;  // --web-allow-remote: a non-loopback --web address
   RealtimeRequest rt;          // --rt (SCHED_FIFO, mlockall), --rt-priority, --cpu
   // `lauv-hil replay`: recorded frames on the CAN bus of a world of one (null: none).
   std::shared_ptr<ReplaySchedule> replay;
@@ -73,7 +77,7 @@ struct RunOptions {
 // A wake: every step whose end has come (a catch-up after a late wake is bounded, so
 // signals, links and control get their turn), then everything due by the horizon (real
 // time: now; fast mode: the next step's end), then the timer again.
-class HilRunner : public ControlHandler {
+class HilRunner : public ControlHandler, public WebBackend {
  public:
   HilRunner(WorldConfig world, RunOptions options);
   HilRunner(BridgeConfig config, RunOptions options);  // a world of one (--config)
@@ -82,7 +86,10 @@ class HilRunner : public ControlHandler {
   int run();
 
   // ControlHandler: the control socket's commands (runner_control.cpp).
-  nlohmann::ordered_json handle(const std::string& command, const nlohmann::json& arguments) override;
+  nlohmann::ordered_json handle(const std::string& command, const nlohmann::json& arguments, const std::string& origin) override;
+  // WebBackend: the live view's messages (runner_web.cpp).
+  std::string hello_message() override;
+  std::string snapshot_message() override;
 
  private:
   // A catch-up yields to the other handlers (signals, links, control) every kMaxStepsPerWake
@@ -111,6 +118,13 @@ class HilRunner : public ControlHandler {
   void warn_all(const std::string& kind, const std::string& what);
   void set_paused(bool paused);
   void open_control();
+  // runner_web.cpp: the live view (--web).
+  void open_web();
+  void arm_web_timer();
+  void close_web();
+  void feed_web(double t_s);
+  std::string web_message(bool take);
+  nlohmann::ordered_json web_status_json() const;  // null without --web
   void check_output_paths() const;                          // run_paths.cpp
   std::string pcap_path_of(const std::string& vehicle) const;
   std::optional<std::string> claim_tty_folders();
@@ -158,6 +172,11 @@ class HilRunner : public ControlHandler {
   AcousticExchange acoustics_{nullptr};
   SolverMessageReport solver_messages_;
   std::unique_ptr<ControlServer> control_;
+  std::string request_origin_;  // who sent the control request being handled
+  std::unique_ptr<WebServer> web_;
+  std::vector<std::unique_ptr<VehicleFeed>> web_feeds_;  // one per vehicle, with --web
+  std::unique_ptr<boost::asio::steady_timer> web_timer_;
+  std::uint64_t web_updates_ = 0;
   RealtimeOutcome rt_outcome_;  // what --rt / --cpu applied, and what the OS refused
   long long steps_done_ = 0;
   double max_lateness_s_ = 0.0;

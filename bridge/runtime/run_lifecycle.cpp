@@ -59,7 +59,8 @@ HilRunner::HilRunner(WorldConfig world, RunOptions options)
   add_scenarios();
 }
 
-HilRunner::~HilRunner() = default;
+// The live view's taps point into web_feeds_: gone before the vehicles' logs.
+HilRunner::~HilRunner() { close_web(); }
 
 // --scenario files: in a world of one every fault is the vehicle's; in a world each names
 // its vehicle (target.vehicle), or the error names the file and line.
@@ -99,6 +100,7 @@ int HilRunner::run() {
     fmt::print(stderr, "lauv-hil: world {} ({} vehicles), logs in {}\n", world_config_.file, vehicles_.size(), folder_);
   for (auto& v : vehicles_) v->start(options_.quiet, options_.realtime);
   open_control();
+  open_web();
   signals_.async_wait([this](const boost::system::error_code& ec, int signal_number) {
     if (!ec) stop(fmt::format("signal {}", signal_number));
   });
@@ -130,6 +132,7 @@ int HilRunner::run() {
   arm_next_wake();
   io_.run();
   running_ = false;
+  close_web();
   clock_step_watch_.stop();
   flush_logs(true);
   for (auto& v : vehicles_) v->write_timing(run_info());

@@ -64,6 +64,7 @@ void HilRunner::write_summaries() {
       nlohmann::ordered_json world_part = nlohmann::ordered_json::object();
       if (is_world()) world_part["world"] = {{"file", log_text(world_config_.file)}, {"vehicles", vehicles_.size()}};
       world_part["physics_solver_messages"] = solver_messages_.count();
+      if (web_) world_part["web"] = web_status_json();
       v->write_summary(info, world_part);
     }
     if (is_world()) {

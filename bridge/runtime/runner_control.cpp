@@ -39,9 +39,22 @@ void HilRunner::check_command_table() {
     if (!is_control_command(entry.name)) throw std::logic_error(fmt::format("handler '{}' is not a control command", entry.name));
 }
 
-nlohmann::ordered_json HilRunner::handle(const std::string& command, const nlohmann::json& args) {
-  for (const auto& entry : command_table())
-    if (command == entry.name) return (this->*entry.handler)(args);
+namespace {
+// Commands that change the run: each one's request is an event naming who sent it.
+bool is_action(const std::string& command) {
+  return command == "add-fault" || command == "clear-fault" || command == "pause" || command == "resume" || command == "set";
+}
+}  // namespace
+
+nlohmann::ordered_json HilRunner::handle(const std::string& command, const nlohmann::json& args, const std::string& origin) {
+  for (const auto& entry : command_table()) {
+    if (command != entry.name) continue;
+    request_origin_ = origin;
+    nlohmann::ordered_json result = (this->*entry.handler)(args);
+    // After it was carried out: a refused request (ControlError) changed nothing.
+    if (is_action(command)) event_all(now_s(), "control_action", fmt::format("{}: {} {}", log_text(origin), command, log_text(args.dump())));
+    return result;
+  }
   throw ControlError(fmt::format("unknown command '{}'", command));
 }
 
@@ -65,7 +78,11 @@ VehicleRunner& HilRunner::vehicle_for(const nlohmann::json& args) {
 
 nlohmann::ordered_json HilRunner::cmd_status(const nlohmann::json& args) {
   const double wall = clock_.real_elapsed_s();
-  if (!is_world() || (args.is_object() && args.contains("vehicle"))) return vehicle_for(args).status_json(run_info(), wall);
+  if (!is_world() || (args.is_object() && args.contains("vehicle"))) {
+    nlohmann::ordered_json status = vehicle_for(args).status_json(run_info(), wall);
+    if (web_) status["web"] = web_status_json();
+    return status;
+  }
   // A world without a vehicle named: the world and every vehicle.
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const auto& v : vehicles_) list.push_back(v->status_json(run_info(), wall));
@@ -92,9 +109,9 @@ nlohmann::ordered_json HilRunner::cmd_add_fault(const nlohmann::json& args) {
       args["fault"].contains("target") && args["fault"]["target"].is_object() && args["fault"]["target"].contains("vehicle")) {
     nlohmann::json routed = args;
     routed["vehicle"] = args["fault"]["target"]["vehicle"];
-    return vehicle_for(routed).cmd_add_fault(args);
+    return vehicle_for(routed).cmd_add_fault(args, request_origin_);
   }
-  return vehicle_for(args).cmd_add_fault(args);
+  return vehicle_for(args).cmd_add_fault(args, request_origin_);
 }
 
 nlohmann::ordered_json HilRunner::cmd_pause(const nlohmann::json&) {

@@ -37,7 +37,7 @@ nlohmann::ordered_json VehicleRunner::cmd_faults(const nlohmann::json&) {
   return {{"t_sim_s", simulation().state().time_s}, {"faults", list}};
 }
 
-nlohmann::ordered_json VehicleRunner::cmd_add_fault(const nlohmann::json& args) {
+nlohmann::ordered_json VehicleRunner::cmd_add_fault(const nlohmann::json& args, const std::string& origin) {
   const double t_now = simulation().state().time_s;
   const bool one = args.contains("fault"), many = args.contains("faults");
   if (one == many) throw ControlError("add-fault takes args {\"fault\": {...}} or {\"faults\": [...]}");
@@ -45,7 +45,7 @@ nlohmann::ordered_json VehicleRunner::cmd_add_fault(const nlohmann::json& args) 
   if (one ? !body.is_object() : !body.is_array()) throw ControlError(one ? "\"fault\" must be an object" : "\"faults\" must be a list");
   std::vector<FaultSpec> specs;
   try {
-    specs = parse_faults(YAML::Load(body.dump()), "control socket", dbc_);  // JSON is YAML: one parser
+    specs = parse_faults(YAML::Load(body.dump()), origin, dbc_);  // JSON is YAML: one parser
   } catch (const ConfigError& e) {
     throw ControlError(e.what());
   }

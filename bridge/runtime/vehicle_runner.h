@@ -63,6 +63,7 @@ class VehicleRunner : public DeviceWorldSource {
   FaultEngine& faults() { return *faults_; }
   const can::Database& dbc() const { return dbc_; }
   const CanBusRuntime* can() const { return can_; }
+  const sim::ActuatorSetpoints& setpoints() const { return setpoints_; }  // the latest the twins commanded
 
   // Arms the faults of these scenario files, and the faults given (a world file's).
   void add_scenarios(const std::vector<std::string>& files);
@@ -110,7 +111,8 @@ class VehicleRunner : public DeviceWorldSource {
   nlohmann::ordered_json cmd_devices(const nlohmann::json& arguments);
   nlohmann::ordered_json cmd_links(const nlohmann::json& arguments);
   nlohmann::ordered_json cmd_faults(const nlohmann::json& arguments);
-  nlohmann::ordered_json cmd_add_fault(const nlohmann::json& arguments);
+  // origin: who asked ("control socket", "web view (127.0.0.1:PORT)"): the faults' origin.
+  nlohmann::ordered_json cmd_add_fault(const nlohmann::json& arguments, const std::string& origin);
   nlohmann::ordered_json cmd_clear_fault(const nlohmann::json& arguments);
   nlohmann::ordered_json cmd_set_current(const nlohmann::json& value);
 

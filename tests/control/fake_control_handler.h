@@ -16,17 +16,18 @@ namespace lauv::test {
 struct HandledCall {
   std::string command;
   nlohmann::json arguments;
+  std::string origin;
 };
 
 class FakeControlHandler : public bridge::ControlHandler {
  public:
   using Responder = std::function<nlohmann::ordered_json(const std::string&, const nlohmann::json&)>;
 
-  nlohmann::ordered_json handle(const std::string& command, const nlohmann::json& arguments) override {
+  nlohmann::ordered_json handle(const std::string& command, const nlohmann::json& arguments, const std::string& origin) override {
     Responder respond;
     {
       const std::lock_guard lock(mutex_);
-      calls_.push_back({command, arguments});
+      calls_.push_back({command, arguments, origin});
       respond = respond_;
     }
     if (respond) return respond(command, arguments);

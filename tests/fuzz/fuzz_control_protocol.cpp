@@ -17,7 +17,7 @@ namespace {
 // the validation in front of it and the reply that goes back).
 class EchoHandler : public lauv::bridge::ControlHandler {
  public:
-  nlohmann::ordered_json handle(const std::string& command, const nlohmann::json& arguments) override {
+  nlohmann::ordered_json handle(const std::string& command, const nlohmann::json& arguments, const std::string&) override {
     if (command == "clear-fault" && arguments.contains("id")) throw lauv::bridge::ControlError("no fault " + arguments["id"].dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     return {{"command", command}, {"arguments", arguments}};
   }
