@@ -31,6 +31,9 @@ install(TARGETS lauv-rt-probe RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/la
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${LAUV_DATA_DESTINATION}/config
   PATTERN magnetic EXCLUDE)  # NOAA's source coefficients; the converted model goes to magnetic/
 install(FILES ${PROJECT_SOURCE_DIR}/can-defs/lauv.dbc DESTINATION ${LAUV_DATA_DESTINATION}/can-defs)
+# The live view's page (run --web); Chart.js comes from Debian's libjs-chart.js.
+install(FILES ${PROJECT_SOURCE_DIR}/bridge/web/page/index.html ${PROJECT_SOURCE_DIR}/bridge/web/page/app.js
+  ${PROJECT_SOURCE_DIR}/bridge/web/page/style.css DESTINATION ${LAUV_DATA_DESTINATION}/web)
 install(FILES ${PROJECT_BINARY_DIR}/share/magnetic/wmm2025.wmm ${PROJECT_BINARY_DIR}/share/magnetic/wmm2025.wmm.cof
   DESTINATION ${LAUV_DATA_DESTINATION}/magnetic)
 
@@ -101,7 +104,8 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # iproute2: the daemon reads the CAN interface's bitrate and state with `ip`; lauv-hil-with-vcan makes vcans.
 # python3: the control client module (lauv_hil_ctl) in dist-packages.
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "iproute2, python3")
+# libjs-chart.js: the live view's charts (run --web serves /usr/share/javascript/chart.js/chart.min.js).
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "iproute2, python3, libjs-chart.js")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "can-utils")
 # gnuplot-nox: --png and lauv-hil-plot-mission; rt-tests, jq, bsdextrautils: lauv-hil-jitter-baseline and
 # lauv-hil-rt-report; user-mode-linux, kmod: lauv-hil-with-vcan on a kernel without vcan.

@@ -36,6 +36,9 @@ class EventSink {
  public:
   virtual ~EventSink() = default;
   virtual void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) = 0;
+  // A reading the device put on the wire (quantity: depth_m, roll_deg, pitch_deg, heading_deg),
+  // in the units the on-board side reads it in: for a live view beside the truth; not logged.
+  virtual void measured(double /*t_s*/, const std::string& /*device*/, const char* /*quantity*/, double /*value*/) {}
 };
 
 // A change of the actuator set-points a twin commands, from its time on: only what it names.
@@ -87,6 +90,9 @@ class DeviceTwin {
   DeviceTwin(std::string name, EventSink* events) : name_(std::move(name)), events_(events) {}
   void log_event(double t_s, const std::string& kind, const std::string& detail) {
     if (events_ != nullptr) events_->event(t_s, name_, kind, detail);
+  }
+  void report_measurement(double t_s, const char* quantity, double value) {
+    if (events_ != nullptr) events_->measured(t_s, name_, quantity, value);
   }
   void command_setpoints(const SetpointChange& change, double t_s) {
     if (setpoint_output_ != nullptr) setpoint_output_->set_setpoints(change, t_s);

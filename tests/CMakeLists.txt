@@ -96,6 +96,12 @@ find_program(LAUV_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT LAUV_SYSTEM_PYTHON3)
   set(LAUV_SYSTEM_PYTHON3 python3)
 endif()
+# The live view in a real headless browser (chromium + python3-selenium) against a real-time run
+# flown by lauv-onboard-serial; real time: never beside another real-time test.
+add_test(NAME web_live_view_browser
+  COMMAND ${LAUV_SYSTEM_PYTHON3} -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/web/test_live_view_browser.py)
+set_tests_properties(web_live_view_browser PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;LAUV_HIL=$<TARGET_FILE:lauv-hil>;LAUV_ONBOARD_SERIAL=$<TARGET_FILE:lauv-onboard-serial>;PYTHONDONTWRITEBYTECODE=1")
 add_test(NAME python_ctl_client COMMAND ${LAUV_SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set_tests_properties(python_ctl_client PROPERTIES TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;LAUV_HIL=$<TARGET_FILE:lauv-hil>;PYTHONDONTWRITEBYTECODE=1")

@@ -28,6 +28,7 @@ class LiveLogTap {
   virtual ~LiveLogTap() = default;
   virtual void can_frame(double wall_time_s, const can::CanFrame& frame, bool received, double sim_time_s) = 0;
   virtual void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) = 0;
+  virtual void measured(double t_s, const std::string& device, const char* quantity, double value) = 0;
 };
 
 class RunLogs : public shim::EventSink {
@@ -43,6 +44,9 @@ class RunLogs : public shim::EventSink {
   void open_pcap(const std::string& path);
   void truth(double sim_time_s, double wall_time_s, const sim::VehicleState& s, const sim::ActuatorState& a);
   void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) override;
+  void measured(double t_s, const std::string& device, const char* quantity, double value) override {
+    if (tap_ != nullptr) tap_->measured(t_s, device, quantity, value);
+  }
   // The wall time an event carries, from its virtual time (real time: CLOCK_REALTIME now;
   // fast mode: the fixed epoch + t_sim). Unset: CLOCK_REALTIME.
   void set_wall_clock(std::function<double(double t_sim_s)> wall_clock) { wall_clock_ = std::move(wall_clock); }

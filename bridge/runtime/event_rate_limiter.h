@@ -18,6 +18,9 @@ class EventRateLimiter : public shim::EventSink {
   static constexpr int kMaxPerSecond = 50;
   explicit EventRateLimiter(shim::EventSink& out) : out_(out) {}
   void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) override;
+  void measured(double t_s, const std::string& device, const char* quantity, double value) override {
+    out_.measured(t_s, device, quantity, value);  // not events: never limited
+  }
   std::uint64_t suppressed() const { return suppressed_; }
 
  private:

@@ -62,12 +62,7 @@ nlohmann::ordered_json IdPeriods::json(std::uint32_t id, const std::string& name
           {"hist", hist}};
 }
 
-VehicleFeed::VehicleFeed(const can::Database* dbc) : dbc_(dbc) {
-  if (dbc_ == nullptr) return;
-  // A user's DBC may lack them: then nothing is reported from it.
-  depth_message_ = dbc_->find_message("DEPTH_Data");
-  euler_message_ = dbc_->find_message("AHRS_Euler");
-}
+VehicleFeed::VehicleFeed(const can::Database* dbc) : dbc_(dbc) {}
 
 void VehicleFeed::after_step(double t_s, const sim::VehicleState& truth, const sim::ActuatorState& actuators,
                              const sim::ActuatorSetpoints& setpoints) {
@@ -95,20 +90,14 @@ void VehicleFeed::after_step(double t_s, const sim::VehicleState& truth, const s
 void VehicleFeed::can_frame(double wall_time_s, const can::CanFrame& frame, bool received, double) {
   if (received || frame.error || frame.remote) return;  // the bridge's own frames only
   periods_[frame.id | (frame.extended ? 0x8000'0000u : 0u)].add(wall_time_s);
-  decode_reported(frame);
 }
 
-void VehicleFeed::decode_reported(const can::CanFrame& frame) {
-  const auto value = [&](const can::MessageDef* m, const char* signal) -> std::optional<double> {
-    if (m == nullptr || frame.extended != m->extended || frame.id != m->id || frame.len < m->length) return std::nullopt;
-    const can::SignalDef* s = m->find_signal(signal);
-    if (s == nullptr) return std::nullopt;
-    return can::decode(*s, frame.data.data());
-  };
-  if (const auto d = value(depth_message_, "Depth")) reported_.reported_depth_m = *d;
-  if (const auto r = value(euler_message_, "Roll")) reported_.reported_roll_deg = *r * sim::kDegPerRad;
-  if (const auto p = value(euler_message_, "Pitch")) reported_.reported_pitch_deg = *p * sim::kDegPerRad;
-  if (const auto y = value(euler_message_, "Yaw")) reported_.reported_heading_deg = compass_deg(*y);
+void VehicleFeed::measured(double, const std::string&, const char* quantity, double value) {
+  const std::string_view q(quantity);
+  if (q == "depth_m") reported_.reported_depth_m = value;
+  else if (q == "roll_deg") reported_.reported_roll_deg = value;
+  else if (q == "pitch_deg") reported_.reported_pitch_deg = value;
+  else if (q == "heading_deg") reported_.reported_heading_deg = compass_deg(value / sim::kDegPerRad);
 }
 
 void VehicleFeed::event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) {

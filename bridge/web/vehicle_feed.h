@@ -1,6 +1,6 @@
 // What the live view shows of one vehicle over time: the last 60 s of its truth and
-// actuators, sampled every 0.1 s of virtual time; what its twins last put on the wire
-// (decoded from the CAN frames the bridge sent, with the DBC); the period of every CAN ID the
+// actuators, sampled every 0.1 s of virtual time; what its twins last put on the wire (their
+// reported depth and attitude, on either bus); the period of every CAN ID the
 // bridge sends; the new lines of its events log. Fed on the loop's thread (the log tap and one
 // call per step); read by the runner when it builds the page's messages (bridge/web/page/PROTOCOL.md).
 // Bounded: the samples by history, the events between two updates by kMaxEventsPerUpdate.
@@ -43,7 +43,7 @@ class VehicleFeed : public LiveLogTap {
   static constexpr double kHistory_s = 60.0;
   static constexpr std::size_t kMaxEventsPerUpdate = 200;
 
-  // dbc: the vehicle's CAN database (null: no CAN bus).
+  // dbc: the vehicle's CAN database, for the IDs' names (null: no CAN bus).
   explicit VehicleFeed(const can::Database* dbc);
 
   // After every physics step: a sample when its 0.1 s has come.
@@ -53,6 +53,7 @@ class VehicleFeed : public LiveLogTap {
   // LiveLogTap
   void can_frame(double wall_time_s, const can::CanFrame& frame, bool received, double sim_time_s) override;
   void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) override;
+  void measured(double t_s, const std::string& device, const char* quantity, double value) override;
 
   // Every sample held (the hello), or those after the last take_new_samples() (an update).
   nlohmann::ordered_json all_samples() const;
@@ -80,11 +81,8 @@ class VehicleFeed : public LiveLogTap {
   };
   static nlohmann::ordered_json sample_json(const Sample& s);
   static nlohmann::ordered_json event_json(const EventLine& e);
-  void decode_reported(const can::CanFrame& frame);
 
   const can::Database* dbc_;
-  const can::MessageDef* depth_message_ = nullptr;  // DEPTH_Data
-  const can::MessageDef* euler_message_ = nullptr;  // AHRS_Euler
   std::deque<Sample> samples_;
   std::uint64_t samples_taken_ = 0;  // over the run
   std::uint64_t samples_sent_ = 0;   // the first not yet in an update

@@ -3,6 +3,9 @@
 #include <cmath>
 
 namespace lauv::shim {
+namespace {
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+}  // namespace
 
 AhrsTwin::AhrsTwin(const can::Database& dbc, const SensorDeviceParams& params, const sim::AhrsParams& sensor,
                    const sim::EnvironmentParams& env, std::uint64_t seed, EventSink* events)
@@ -32,6 +35,9 @@ void AhrsTwin::fill_periodic(const Periodic& p, double t_send_s, const DeviceWor
     can::encode(m.signal("Roll"), s.euler.phi_rad, d);
     can::encode(m.signal("Pitch"), s.euler.theta_rad, d);
     can::encode(m.signal("Yaw"), s.euler.psi_rad, d);
+    report_measurement(t_send_s, "roll_deg", s.euler.phi_rad * kDegPerRad);
+    report_measurement(t_send_s, "pitch_deg", s.euler.theta_rad * kDegPerRad);
+    report_measurement(t_send_s, "heading_deg", s.euler.psi_rad * kDegPerRad);
   } else if (&m == &rates_) {
     can::encode(m.signal("RollRate"), s.angular_rate_rad_s.x(), d);
     can::encode(m.signal("PitchRate"), s.angular_rate_rad_s.y(), d);
@@ -63,6 +69,7 @@ void DepthSensorTwin::fill_periodic(const Periodic&, double t_send_s, const Devi
   can::encode(data_.signal("Pressure"), s.pressure_Pa, d);
   can::encode(data_.signal("Temperature"), s.temperature_degC, d);
   can::encode(data_.signal("Depth"), s.depth_m, d);
+  report_measurement(t_send_s, "depth_m", s.depth_m);
 }
 
 GpsTwin::GpsTwin(const can::Database& dbc, const SensorDeviceParams& params, const sim::GpsParams& sensor,

@@ -255,6 +255,8 @@ void KellerTwin::handle_request(const std::uint8_t* frame, std::size_t n, double
           decoded = decoded_text("F73 reply {}={:.5f} bar ({:.4f} m)", channel_name(channel), reported,
                                  static_cast<double>(reported) * kPaPerBar / (kStandardGravity_m_s2 * 1025.0));
       }
+      if (channel == static_cast<std::uint8_t>(KellerChannel::kP1) || channel == static_cast<std::uint8_t>(KellerChannel::kCh0))
+        report_measurement(t_s, "depth_m", static_cast<double>(reported) * kPaPerBar / (kStandardGravity_m_s2 * 1025.0));
       reply(keller_f73_reply(address, reported), t_s, std::move(decoded));
       return;
     }

@@ -146,13 +146,16 @@ void Microstrain3dmGx3Twin::handle_command(const std::uint8_t* command, double t
       last_sample_s_ = t_s;
       const Gx3Measurement m = measurement(s, t_s);
       decoded_request(t_s, "CC poll");
+      // DUNE's Euler angles from the matrix (R = I): roll atan2(M23, M33), pitch -asin(M13), yaw atan2(M12, M11).
+      const auto& o = m.orientation;
+      constexpr double kDeg = 180.0 / 3.14159265358979323846;
+      const double roll = std::atan2(o[5], o[8]) * kDeg, pitch = -std::asin(std::clamp(o[2], -1.0f, 1.0f)) * kDeg,
+                   yaw = std::atan2(o[1], o[0]) * kDeg;
+      report_measurement(t_s, "roll_deg", roll);
+      report_measurement(t_s, "pitch_deg", pitch);
+      report_measurement(t_s, "heading_deg", yaw);  // magnetic when the device is set so, as on the wire
       std::string decoded;
       if (decoding()) {
-        // DUNE's Euler angles from the matrix (R = I): roll atan2(M23, M33), pitch -asin(M13), yaw atan2(M12, M11).
-        const auto& o = m.orientation;
-        constexpr double kDeg = 180.0 / 3.14159265358979323846;
-        const double roll = std::atan2(o[5], o[8]) * kDeg, pitch = -std::asin(std::clamp(o[2], -1.0f, 1.0f)) * kDeg,
-                     yaw = std::atan2(o[1], o[0]) * kDeg;
         decoded = decoded_text(
             "CC accel=({:+.4f},{:+.4f},{:+.4f}) g rate=({:+.4f},{:+.4f},{:+.4f}) rad/s mag=({:+.3f},{:+.3f},{:+.3f}) G "
             "euler=({:+.2f},{:+.2f},{:+.2f}) deg timer={}",

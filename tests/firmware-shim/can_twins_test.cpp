@@ -57,6 +57,10 @@ TEST(CanTwins, AhrsReportsTruthWithinTheSignalResolution) {
   EXPECT_NEAR(signal_of(e, "AHRS_Euler", "Roll"), -0.2, 0.5e-4);
   EXPECT_NEAR(signal_of(e, "AHRS_Euler", "Pitch"), 0.1, 0.5e-4);
   EXPECT_NEAR(signal_of(e, "AHRS_Euler", "Yaw"), 2.5, 0.5e-4);
+  // What it encoded, as it tells a live view (degrees).
+  EXPECT_NEAR(sink.measurements.at("ahrs/roll_deg"), -0.2 * 180 / M_PI, 1e-6);
+  EXPECT_NEAR(sink.measurements.at("ahrs/pitch_deg"), 0.1 * 180 / M_PI, 1e-6);
+  EXPECT_NEAR(sink.measurements.at("ahrs/heading_deg"), 2.5 * 180 / M_PI, 1e-6);
   const auto r = sink.of(lauv_dbc().message("AHRS_Rates")).back();
   EXPECT_NEAR(signal_of(r, "AHRS_Rates", "YawRate"), 0.03, 0.5e-4);
   const auto a = sink.of(lauv_dbc().message("AHRS_Accel")).back();
@@ -154,6 +158,7 @@ TEST(CanTwins, DepthSensorReportsPressureFromDepth) {
   const auto f = sink.of(lauv_dbc().message("DEPTH_Data")).back();
   EXPECT_NEAR(signal_of(f, "DEPTH_Data", "Pressure"), 101325.0 + 1025 * 9.81 * 12.0, 1.0);
   EXPECT_NEAR(signal_of(f, "DEPTH_Data", "Depth"), 12.0, 0.01);
+  EXPECT_NEAR(sink.measurements.at("depth_sensor/depth_m"), signal_of(f, "DEPTH_Data", "Depth"), 0.01);
   EXPECT_NEAR(signal_of(f, "DEPTH_Data", "Temperature"), 18.0 - 0.05 * 12.0, 0.02);
 }
 

@@ -2,6 +2,7 @@
 // records what the twins send and when.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,10 @@ class RecordingSink : public shim::TwinOutput, public shim::EventSink {
   void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) override {
     events.push_back(fmt::format("{:.3f} {} {} {}", t_s, device, kind, detail));
   }
+  void measured(double, const std::string& device, const char* quantity, double value) override {
+    measurements[device + "/" + quantity] = value;  // the latest
+  }
+  std::map<std::string, double> measurements;
   std::vector<SentFrame> of(const can::MessageDef& m) const {
     std::vector<SentFrame> out;
     for (const auto& f : frames)

@@ -40,7 +40,7 @@ done
 expect_eq "Package" "lauv-hil" "$(dpkg-deb -f "$deb" Package)"
 expect_eq "Version" "$version" "$(dpkg-deb -f "$deb" Version)"
 depends=$(dpkg-deb -f "$deb" Depends)
-for lib in libode8 libyaml-cpp0.7 libgeographiclib23 libfmt9 libstdc++6 libc6 iproute2 python3; do
+for lib in libode8 libyaml-cpp0.7 libgeographiclib23 libfmt9 libstdc++6 libc6 iproute2 python3 libjs-chart.js; do
   expect_contains "Depends" "$lib" "$depends"
 done
 

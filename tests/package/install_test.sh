@@ -16,6 +16,7 @@ cmake --install "$build" --prefix "$prefix" >/dev/null || { echo "FAIL: cmake --
 for f in bin/lauv-hil bin/lauv-onboard-demo bin/lauv-onboard-serial bin/lauv-candump-decode \
   share/lauv-hil/config/lauv.yaml share/lauv-hil/config/lauv-serial.yaml share/lauv-hil/config/dune-lauv-hil.ini \
   share/lauv-hil/config/scenarios/fin-jam.yaml share/lauv-hil/can-defs/lauv.dbc share/lauv-hil/magnetic/wmm2025.wmm \
+  share/lauv-hil/web/index.html share/lauv-hil/web/app.js share/lauv-hil/web/style.css \
   share/lauv-hil/magnetic/wmm2025.wmm.cof share/man/man1/lauv-hil.1.gz share/bash-completion/completions/lauv-hil \
   lib/systemd/system/lauv-hil@.service lib/python3/dist-packages/lauv_hil_ctl.py; do
   [[ -s $prefix/$f ]] || fail "installed $f missing or empty"

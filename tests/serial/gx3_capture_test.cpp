@@ -55,6 +55,9 @@ Replay replay(const std::vector<CaptureLine>& lines, char section, shim::Microst
       if (s) {
         EXPECT_NEAR(s->phi_rad, world.truth.euler.phi_rad, 1e-6);
         EXPECT_NEAR(s->theta_rad, world.truth.euler.theta_rad, 1e-6);
+        // What it tells a live view: the attitude DUNE decodes from this reply, in degrees.
+        EXPECT_NEAR(sink.measurements.at("ahrs/roll_deg"), s->phi_rad * 180 / M_PI, 1e-4);
+        EXPECT_NEAR(sink.measurements.at("ahrs/pitch_deg"), s->theta_rad * 180 / M_PI, 1e-4);
         EXPECT_NEAR(s->acceleration_m_s2[2], -world.environment.gravity_m_s2 * std::cos(world.truth.euler.phi_rad) * std::cos(world.truth.euler.theta_rad),
                     1e-5);
       }

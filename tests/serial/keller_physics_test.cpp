@@ -64,6 +64,8 @@ TEST(KellerPhysics, AfterZeroingDunesDepthIsTheTrueDepth) {
     const float p1 = k.p1_bar();
     EXPECT_NEAR(p1, z * 1025.0 * 9.80665 / 1e5, 1e-6 * std::max(1.0, z)) << z;
     EXPECT_NEAR(dune_depth_m(p1), z, 2e-5 * std::max(1.0, z)) << z;
+    // What it tells a live view: the depth DUNE makes of the reply (its 1025 kg/m^3, standard gravity).
+    EXPECT_NEAR(k.sink.measurements.at("keller/depth_m"), dune_depth_m(p1), 1e-5 * std::max(1.0, z)) << z;
     EXPECT_NEAR(p1 / z, 1.0 / 9.948451, 1e-6) << "9.948451 m per bar";
   }
 }

@@ -11,6 +11,7 @@
 #include <initializer_list>
 #include <sstream>
 #include <stdexcept>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -78,6 +79,9 @@ class RecordingSink : public shim::TwinOutput, public HeldSerialOutput, public s
       writes.push_back({t_send_s, block.bytes, std::string(block.bytes.begin(), block.bytes.end())});
     });
   }
+  void measured(double, const std::string& device, const char* quantity, double value) override {
+    measurements[device + "/" + quantity] = value;
+  }
   void event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) override {
     events.push_back(fmt::format("{:.3f} {} {} {}", t_s, device, kind, detail));
   }
@@ -120,6 +124,7 @@ class RecordingSink : public shim::TwinOutput, public HeldSerialOutput, public s
 
   std::vector<Written> writes;
   std::vector<std::string> events;
+  std::map<std::string, double> measurements;  // "device/quantity": the latest reading the twin reported
   sim::ActuatorSetpoints* setpoints = nullptr;
   shim::DecodedSink* decoded_sink = nullptr;
 };

@@ -66,30 +66,24 @@ TEST(VehicleFeed, SamplesEveryTenthOfASecondAndKeepsSixtySeconds) {
   EXPECT_EQ(feed.take_new_samples().size(), 601u);
 }
 
-TEST(VehicleFeed, ReportsWhatTheTwinsPutOnTheWire) {
-  const can::Database dbc = shipped_dbc();
-  VehicleFeed feed(&dbc);
-  const can::MessageDef& depth = dbc.message("DEPTH_Data");
-  const can::MessageDef& euler = dbc.message("AHRS_Euler");
-  can::CanFrame d{depth.id, depth.length};
-  can::encode(depth.signal("Depth"), 2.5, d.data.data());
-  can::CanFrame e{euler.id, euler.length};
-  can::encode(euler.signal("Roll"), 0.05, e.data.data());
-  can::encode(euler.signal("Pitch"), -0.1, e.data.data());
-  can::encode(euler.signal("Yaw"), -M_PI / 2, e.data.data());
-  feed.can_frame(100.0, d, true, 0.0);  // received from the on-board side: not a twin's report
+TEST(VehicleFeed, ShowsWhatTheTwinsPutOnTheWire) {
+  VehicleFeed feed(nullptr);
   steps(feed, 0.0, 0.0);
-  EXPECT_TRUE(feed.take_new_samples()[0]["reported"].empty());
-  feed.can_frame(100.0, d, false, 0.05);
-  feed.can_frame(100.0, e, false, 0.05);
+  EXPECT_TRUE(feed.take_new_samples()[0]["reported"].empty());  // nothing reported yet
+  feed.measured(0.05, "keller", "depth_m", 2.5);
+  feed.measured(0.05, "ahrs", "roll_deg", 3.0);
+  feed.measured(0.05, "ahrs", "pitch_deg", -6.0);
+  feed.measured(0.05, "ahrs", "heading_deg", -90.0);
+  feed.measured(0.05, "ahrs", "no_such_quantity", 1.0);
   steps(feed, 0.01, 0.1);
   const nlohmann::ordered_json samples = feed.take_new_samples();
   ASSERT_FALSE(samples.empty());
   const auto& reported = samples.back()["reported"];
-  EXPECT_NEAR(reported["depth_m"].get<double>(), 2.5, 0.01);
-  EXPECT_NEAR(reported["roll_deg"].get<double>(), 0.05 * 180 / M_PI, 0.01);
-  EXPECT_NEAR(reported["pitch_deg"].get<double>(), -0.1 * 180 / M_PI, 0.01);
-  EXPECT_NEAR(reported["heading_deg"].get<double>(), 270.0, 0.01);  // a compass's 0..360
+  EXPECT_EQ(reported.size(), 4u);
+  EXPECT_DOUBLE_EQ(reported["depth_m"].get<double>(), 2.5);
+  EXPECT_DOUBLE_EQ(reported["roll_deg"].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(reported["pitch_deg"].get<double>(), -6.0);
+  EXPECT_NEAR(reported["heading_deg"].get<double>(), 270.0, 1e-9);  // a compass's 0..360
 }
 
 TEST(VehicleFeed, HistogramsEachIdsPeriodAroundItsMean) {
