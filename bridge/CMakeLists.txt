@@ -151,6 +151,23 @@ target_include_directories(lauv_bridge_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_bridge_web PUBLIC lauv_bridge_control lauv_bridge_text lauv_firmware_shim Boost::headers
   nlohmann_json::nlohmann_json fmt::fmt)
 
+# Campaigns (`lauv-hil campaign`): missions x faults x seeds, each job judged by its verdicts,
+# run here or on Slurm, one report.
+add_library(lauv_bridge_campaign STATIC
+  campaign/verdict.cpp
+  campaign/campaign_report.cpp
+  campaign/campaign_report_html.cpp
+  campaign/campaign_file.cpp
+  campaign/campaign_plan.cpp
+  campaign/child_process.cpp
+  campaign/campaign_job.cpp
+  campaign/local_executor.cpp
+  campaign/slurm_executor.cpp
+)
+target_include_directories(lauv_bridge_campaign PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lauv_bridge_campaign PUBLIC lauv_bridge_config lauv_data_paths lauv_yaml_guard lauv_bridge_control
+  lauv_bridge_runtime yaml-cpp fmt::fmt nlohmann_json::nlohmann_json)
+
 add_library(lauv_bridge_commands STATIC
   commands/cli_checks.cpp
   commands/trim_command.cpp
@@ -163,10 +180,11 @@ add_library(lauv_bridge_commands STATIC
   commands/bus_analysis_command.cpp
   commands/replay_command.cpp
   commands/startup_signals.cpp
+  commands/campaign_command.cpp
 )
 target_include_directories(lauv_bridge_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_control)
-target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_config lauv_bridge_runtime lauv_bridge_analysis CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(lauv_bridge_commands PUBLIC lauv_bridge_config lauv_bridge_runtime lauv_bridge_analysis lauv_bridge_campaign CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(lauv-hil main.cpp)
 target_link_libraries(lauv-hil PRIVATE lauv_bridge_commands lauv_version)

@@ -9,6 +9,7 @@
 #include <fmt/ranges.h>
 
 #include "commands/bus_analysis_command.h"
+#include "commands/campaign_command.h"
 #include "commands/config_command.h"
 #include "commands/ctl_command.h"
 #include "commands/jitter_command.h"
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
   lauv::bridge::add_jitter_command(app, exit_code);
   lauv::bridge::add_replay_command(app, exit_code);
   lauv::bridge::add_bus_analysis_command(app, exit_code);
+  lauv::bridge::add_campaign_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

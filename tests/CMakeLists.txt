@@ -89,6 +89,20 @@ lauv_test(web_tests
 target_include_directories(web_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(web_tests PRIVATE lauv_bridge_web)
 
+# Campaigns: the verdicts on a job's logs, the report.
+lauv_test(campaign_tests
+  campaign/verdict_test.cpp
+  campaign/campaign_report_test.cpp
+)
+target_link_libraries(campaign_tests PRIVATE lauv_bridge_campaign)
+# `lauv-hil campaign` as a user runs it (fast jobs, and real-time ones with lauv-onboard-serial).
+lauv_realtime_test(campaign_cli_tests campaign/campaign_cli_test.cpp)
+add_dependencies(campaign_cli_tests lauv-hil lauv-onboard-serial)
+# `campaign submit` on a real single-node Slurm started by the test (tools/slurm-local), its
+# verdicts equal to the local executor's; skipped (77) without slurm-wlm and munge.
+add_test(NAME campaign_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign/slurm_campaign_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(campaign_slurm PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77)
+
 # The Python control client (tools/python/lauv_hil_ctl.py, installed with the package): its pytest
 # example of a HIL test against a real `lauv-hil run` on ptys.
 # Debian's python3 (where python3-pytest and the installed client live), not another one on PATH.
@@ -102,6 +116,11 @@ add_test(NAME web_live_view_browser
   COMMAND ${LAUV_SYSTEM_PYTHON3} -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/web/test_live_view_browser.py)
 set_tests_properties(web_live_view_browser PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;LAUV_HIL=$<TARGET_FILE:lauv-hil>;LAUV_ONBOARD_SERIAL=$<TARGET_FILE:lauv-onboard-serial>;PYTHONDONTWRITEBYTECODE=1")
+# A campaign's report.html in headless Chromium: it loads, every plot draws, the numbers are report.json's.
+add_test(NAME campaign_report_browser
+  COMMAND ${LAUV_SYSTEM_PYTHON3} -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/campaign/test_campaign_report_browser.py)
+set_tests_properties(campaign_report_browser PROPERTIES TIMEOUT 300
+  ENVIRONMENT "LAUV_CAMPAIGN_REPORT=$<TARGET_FILE:lauv-hil> campaign report;PYTHONDONTWRITEBYTECODE=1")
 add_test(NAME python_ctl_client COMMAND ${LAUV_SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set_tests_properties(python_ctl_client PROPERTIES TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;LAUV_HIL=$<TARGET_FILE:lauv-hil>;PYTHONDONTWRITEBYTECODE=1")

@@ -25,6 +25,9 @@ if(LAUV_BUILD_BENCHMARKS)
   # The CAN bus model's cost per frame (classic bus timing), and a frame's exact bits.
   add_executable(lauv-bench-can-bus bench/can_bus_bench.cpp)
   target_link_libraries(lauv-bench-can-bus PRIVATE lauv_can_bus benchmark::benchmark)
+  # The campaign report (report.json, .csv, .html) of 1000 judged jobs.
+  add_executable(lauv-bench-campaign-report bench/campaign_report_bench.cpp)
+  target_link_libraries(lauv-bench-campaign-report PRIVATE lauv_bridge_campaign benchmark::benchmark)
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/candump-decode/CMakeLists.txt)

@@ -225,6 +225,20 @@ std::string apply_config_override(YAML::Node root, const ConfigOverride& o) {
     const YAML::Node child = node[parts[i]];
     node.reset(child);
   }
+  if (node.IsMap() && node[parts.back()] && node[parts.back()].IsSequence()) {
+    // A list (a vector: environment.current_ned_m_s=[0.3, 0, 0]) is replaced by the list given;
+    // the schema checks its length and values as it would in the file.
+    YAML::Node list;
+    try {
+      list = YAML::Load(o.value);
+    } catch (const YAML::Exception&) {
+    }
+    if (!list.IsSequence()) throw ConfigError::in_override(o.key, o.value, "names a list: give one, e.g. [0.3, 0, 0]");
+    for (const auto& item : list)
+      if (!item.IsScalar()) throw ConfigError::in_override(o.key, o.value, "takes a list of single values");
+    node[parts.back()] = list;
+    return claimed.empty() ? o.key : claimed;
+  }
   if (!node.IsMap() || (node[parts.back()] && !node[parts.back()].IsScalar()))
     throw ConfigError::in_override(o.key, o.value, "names a key that is not a single value");
   // A new node: the one it replaces keeps its line in the file, which would be named in errors.

@@ -177,6 +177,7 @@ class HilRunner : public ControlHandler, public WebBackend {
   std::vector<std::unique_ptr<VehicleFeed>> web_feeds_;  // one per vehicle, with --web
   std::unique_ptr<boost::asio::steady_timer> web_timer_;
   std::uint64_t web_updates_ = 0;
+  nlohmann::ordered_json web_scenarios_;  // the shipped scenarios, read when the web view opens
   RealtimeOutcome rt_outcome_;  // what --rt / --cpu applied, and what the OS refused
   long long steps_done_ = 0;
   double max_lateness_s_ = 0.0;

@@ -2,7 +2,12 @@
 // VehicleFeed after every step, and builds the page's messages (bridge/web/page/PROTOCOL.md)
 // from the same replies `ctl status|devices|links|faults` gives. Nothing of it exists
 // without --web; with it and no page connected, only the 0.1-s samples are taken.
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -69,6 +74,7 @@ void HilRunner::open_web() {
     throw std::runtime_error("--web: the page (index.html) is in none of:" + places);
   }
   web.chart_js = chart_js_path();
+  web_scenarios_ = shipped_scenarios();  // read once: a page's hello never reads the disk
   for (auto& v : vehicles_) {
     web_feeds_.push_back(std::make_unique<VehicleFeed>(v->can() != nullptr ? &v->dbc() : nullptr));
     v->logs().set_live_tap(web_feeds_.back().get());
@@ -78,10 +84,16 @@ void HilRunner::open_web() {
   // The URL holds the token: printed for the user (even with --quiet: nobody could open the
   // page otherwise) and in the run folder, owner-only; the event names the port, not the token.
   fmt::print(stderr, "lauv-hil: web view {}\n", web_->url());
+  // Created owner-only (never readable by others, not even for a moment) and never through a link.
   const std::string url_file = folder_ + "/web-url";
-  if (std::ofstream out(url_file); out) {
-    std::filesystem::permissions(url_file, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
-    out << web_->url() << "\n";
+  const int fd = ::open(url_file.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+  if (fd >= 0) {
+    const std::string line = web_->url() + "\n";
+    const bool written = ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size());
+    ::close(fd);
+    if (!written) fmt::print(stderr, "lauv-hil: warning: cannot write {}\n", url_file);
+  } else {
+    fmt::print(stderr, "lauv-hil: warning: cannot create {}: {}\n", url_file, std::strerror(errno));
   }
   event_all(0.0, "web", fmt::format("{}:{}", where.host, web_->port()));
   web_timer_ = std::make_unique<boost::asio::steady_timer>(io_);
@@ -93,7 +105,12 @@ void HilRunner::arm_web_timer() {
   web_timer_->async_wait([this](const boost::system::error_code& error) {
     if (error || stopping_ || !web_) return;
     // Built only for pages that are there: an update costs the replies of four commands.
-    if (web_->pages() > 0) web_->broadcast(web_message(true));
+    // Without one the feeds move on alone, so a page that comes gets no backlog.
+    if (web_->pages() > 0) {
+      web_->broadcast(web_message(true));
+    } else {
+      for (auto& feed : web_feeds_) feed->skip_to_now();
+    }
     arm_web_timer();
   });
 }
@@ -136,7 +153,7 @@ std::string HilRunner::hello_message() {
                                        {"world", log_text(world_config_.file)},
                                        {"run_folder", folder_}}},
                                      {"vehicles", vehicles},
-                                     {"scenarios", shipped_scenarios()},
+                                     {"scenarios", web_scenarios_},
                                      {"fault_kinds", kinds}};
   return hello.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }

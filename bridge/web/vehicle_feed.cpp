@@ -42,12 +42,17 @@ nlohmann::ordered_json IdPeriods::json(std::uint32_t id, const std::string& name
   double sum = 0.0;
   for (std::size_t i = 0; i < count; ++i) sum += periods_s[i];
   const double mean = count > 0 ? sum / static_cast<double>(count) : 0.0;
+  // The histogram is centred on the median: one long gap (a pause, a bus-off) moves the mean
+  // far from every other period, not the median.
+  std::vector<double> sorted(periods_s.begin(), periods_s.begin() + static_cast<std::ptrdiff_t>(count));
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(count / 2), sorted.end());
+  const double median = count > 0 ? sorted[count / 2] : 0.0;
   double square_sum = 0.0;
   std::vector<std::uint64_t> hist(kBins, 0);
   constexpr double bin_s = 2.0 * kHalfRange_s / kBins;
   for (std::size_t i = 0; i < count; ++i) {
-    const double deviation = periods_s[i] - mean;
-    square_sum += deviation * deviation;
+    square_sum += (periods_s[i] - mean) * (periods_s[i] - mean);
+    const double deviation = periods_s[i] - median;
     const int bin = static_cast<int>(std::floor((deviation + kHalfRange_s) / bin_s));
     ++hist[static_cast<std::size_t>(std::clamp(bin, 0, kBins - 1))];  // outside the range: the end bins
   }
@@ -57,6 +62,7 @@ nlohmann::ordered_json IdPeriods::json(std::uint32_t id, const std::string& name
           {"name", name},
           {"frames", frames},
           {"period_mean_s", mean},
+          {"period_median_s", median},
           {"period_stddev_s", count > 1 ? std::sqrt(square_sum / static_cast<double>(count - 1)) : 0.0},
           {"hist_edges_s", edges},
           {"hist", hist}};
@@ -68,8 +74,13 @@ void VehicleFeed::after_step(double t_s, const sim::VehicleState& truth, const s
                              const sim::ActuatorSetpoints& setpoints) {
   if (t_s + 1e-9 < next_sample_s_) return;
   next_sample_s_ = (std::floor(t_s / kSamplePeriod_s + 1e-6) + 1.0) * kSamplePeriod_s;
-  Sample s = reported_;
+  Sample s;
   s.t_s = rounded(t_s, 1e-3);
+  const auto fresh = [&](const Reading& r) { return t_s - r.t_s <= kReportedFresh_s ? r.value : std::nullopt; };
+  s.reported_depth_m = fresh(reported_depth_m_);
+  s.reported_roll_deg = fresh(reported_roll_deg_);
+  s.reported_pitch_deg = fresh(reported_pitch_deg_);
+  s.reported_heading_deg = fresh(reported_heading_deg_);
   s.depth_m = truth.depth_m();
   s.roll_deg = truth.euler.phi_rad * sim::kDegPerRad;
   s.pitch_deg = truth.euler.theta_rad * sim::kDegPerRad;
@@ -92,12 +103,17 @@ void VehicleFeed::can_frame(double wall_time_s, const can::CanFrame& frame, bool
   periods_[frame.id | (frame.extended ? 0x8000'0000u : 0u)].add(wall_time_s);
 }
 
-void VehicleFeed::measured(double, const std::string&, const char* quantity, double value) {
+void VehicleFeed::measured(double t_s, const std::string&, const char* quantity, double value) {
   const std::string_view q(quantity);
-  if (q == "depth_m") reported_.reported_depth_m = value;
-  else if (q == "roll_deg") reported_.reported_roll_deg = value;
-  else if (q == "pitch_deg") reported_.reported_pitch_deg = value;
-  else if (q == "heading_deg") reported_.reported_heading_deg = compass_deg(value / sim::kDegPerRad);
+  if (q == "depth_m") reported_depth_m_ = {value, t_s};
+  else if (q == "roll_deg") reported_roll_deg_ = {value, t_s};
+  else if (q == "pitch_deg") reported_pitch_deg_ = {value, t_s};
+  else if (q == "heading_deg") reported_heading_deg_ = {compass_deg(value / sim::kDegPerRad), t_s};
+}
+
+void VehicleFeed::skip_to_now() {
+  samples_sent_ = samples_taken_;
+  new_events_.clear();
 }
 
 void VehicleFeed::event(double t_s, const std::string& device, const std::string& kind, const std::string& detail) {

@@ -27,7 +27,7 @@ namespace lauv::bridge {
 struct IdPeriods {
   static constexpr std::size_t kWindow = 256;
   static constexpr int kBins = 20;
-  static constexpr double kHalfRange_s = 0.005;  // the histogram covers mean ± 5 ms
+  static constexpr double kHalfRange_s = 0.005;  // the histogram covers median ± 5 ms
   std::uint64_t frames = 0;
   double last_wall_s = -1.0;
   std::array<double, kWindow> periods_s{};
@@ -42,6 +42,8 @@ class VehicleFeed : public LiveLogTap {
   static constexpr double kSamplePeriod_s = 0.1;
   static constexpr double kHistory_s = 60.0;
   static constexpr std::size_t kMaxEventsPerUpdate = 200;
+  // A reading older than this is not shown beside the truth: the twin went quiet.
+  static constexpr double kReportedFresh_s = 2.0;
 
   // dbc: the vehicle's CAN database, for the IDs' names (null: no CAN bus).
   explicit VehicleFeed(const can::Database* dbc);
@@ -63,6 +65,8 @@ class VehicleFeed : public LiveLogTap {
   // The last events (up to 50), for a page that connects.
   nlohmann::ordered_json recent_events() const;
   std::uint64_t events_skipped() const { return events_skipped_; }
+  // No page to send them to: what is new is passed over (the history stays for a hello).
+  void skip_to_now();
   // Per CAN ID the bridge sent, in ID order.
   nlohmann::ordered_json id_periods_json() const;
   std::size_t sample_count() const { return samples_.size(); }
@@ -74,6 +78,10 @@ class VehicleFeed : public LiveLogTap {
     double rpm = 0.0, rpm_set = 0.0;
     std::vector<double> fins_deg, fins_set_deg;
     std::optional<double> reported_depth_m, reported_roll_deg, reported_pitch_deg, reported_heading_deg;
+  };
+  struct Reading {
+    std::optional<double> value;
+    double t_s = 0.0;
   };
   struct EventLine {
     double t_s;
@@ -87,7 +95,7 @@ class VehicleFeed : public LiveLogTap {
   std::uint64_t samples_taken_ = 0;  // over the run
   std::uint64_t samples_sent_ = 0;   // the first not yet in an update
   double next_sample_s_ = 0.0;
-  Sample reported_;  // only its reported_* fields
+  Reading reported_depth_m_, reported_roll_deg_, reported_pitch_deg_, reported_heading_deg_;
   std::deque<EventLine> new_events_;
   std::deque<EventLine> recent_events_;
   std::uint64_t events_skipped_ = 0;

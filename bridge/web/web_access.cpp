@@ -55,47 +55,34 @@ bool same_token(std::string_view a, std::string_view b) {
   return difference == 0;
 }
 
-std::string web_token_cookie_name(int port) { return fmt::format("lauv_hil_token_{}", port); }
-
 std::optional<std::string> query_value(std::string_view query, std::string_view name) { return value_in(query, '&', name); }
 
-std::optional<std::string> cookie_value(std::string_view cookie_header, std::string_view name) {
-  return value_in(cookie_header, ';', name);
-}
-
-WebAccess check_web_access(const WebRequestHeaders& request, std::string_view token, int port) {
+WebAccess check_web_access(const WebRequestHeaders& request, std::string_view token, int port, bool any_host) {
   WebAccess access;
   const std::size_t question = request.target.find('?');
   access.path = std::string(request.target.substr(0, question));
   const std::string_view query = question == std::string_view::npos ? std::string_view() : request.target.substr(question + 1);
-
+  const auto refuse = [&](int status, WebRefusal why, std::string reason) {
+    access.status = status;
+    access.refusal = why;
+    access.reason = std::move(reason);
+    return access;
+  };
+  if (!any_host) {
+    const std::string p = fmt::format(":{}", port);
+    const bool loopback_name = request.host == "127.0.0.1" + p || request.host == "localhost" + p || request.host == "[::1]" + p;
+    if (!loopback_name) return refuse(403, WebRefusal::kHost, "this view answers to 127.0.0.1, localhost or [::1] at its port only");
+  }
   // A page of another site must not drive this one (a WebSocket is not bound by the
   // same-origin policy): the origin, when the browser sends one, is this server.
-  if (!request.origin.empty() && request.origin != fmt::format("http://{}", request.host)) {
-    access.status = 403;
-    access.reason = fmt::format("origin '{}' is not this server's (http://{})", request.origin, request.host);
-    return access;
-  }
+  if (!request.origin.empty() && request.origin != fmt::format("http://{}", request.host))
+    return refuse(403, WebRefusal::kOrigin, "a page of another origin may not use this view");
   std::optional<std::string> given = query_value(query, "token");
-  if (given) {
-    access.token_in_query = true;
-  } else if (auto from_cookie = cookie_value(request.cookie, web_token_cookie_name(port))) {
-    given = std::move(from_cookie);
-  } else if (request.authorization.substr(0, 7) == "Bearer ") {
-    given = std::string(trim(request.authorization.substr(7)));
-  }
-  if (!given) {
-    access.status = 401;
-    access.reason = "this view needs the run's access token: open the URL lauv-hil printed at start (.../?token=...)";
-    access.token_in_query = false;
-    return access;
-  }
-  if (!same_token(*given, token)) {
-    access.status = 403;
-    access.reason = "wrong access token (each run has its own: see the URL lauv-hil printed at start)";
-    access.token_in_query = false;
-    return access;
-  }
+  if (!given && request.authorization.substr(0, 7) == "Bearer ") given = std::string(trim(request.authorization.substr(7)));
+  if (!given)
+    return refuse(401, WebRefusal::kNoToken, "this view needs the run's access token: open the URL lauv-hil printed at start (.../?token=...)");
+  if (!same_token(*given, token))
+    return refuse(403, WebRefusal::kWrongToken, "wrong access token (each run has its own: see the URL lauv-hil printed at start)");
   return access;
 }
 

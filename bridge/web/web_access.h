@@ -16,29 +16,30 @@ std::string random_web_token();
 // Equal without an early exit: the time does not tell how much of a guess was right.
 bool same_token(std::string_view a, std::string_view b);
 
-// The cookie that carries the token after the first page load; one per port, so two runs
-// on one host do not overwrite each other's.
-std::string web_token_cookie_name(int port);
-
 struct WebRequestHeaders {
   std::string_view target;         // "/path?query"
   std::string_view host;           // Host:
   std::string_view origin;         // Origin: ("" when absent)
-  std::string_view cookie;         // Cookie:
   std::string_view authorization;  // Authorization: ("Bearer TOKEN")
 };
 
+enum class WebRefusal { kNone, kNoToken, kWrongToken, kOrigin, kHost };
+
 struct WebAccess {
-  int status = 200;         // 200, or 401 (no token), 403 (wrong token, foreign origin)
-  std::string reason;       // why not, for the reply's body and the counters
-  bool token_in_query = false;  // ?token= was right: the reply sets the cookie
-  std::string path;         // the target without its query, percent-decoding not needed (plain ASCII paths)
+  int status = 200;     // 200, or 401 (no token), 403 (wrong token, foreign origin or host)
+  WebRefusal refusal = WebRefusal::kNone;
+  std::string reason;   // why not, for the reply's body
+  std::string path;     // the target without its query (plain ASCII paths: no decoding)
 };
 
-WebAccess check_web_access(const WebRequestHeaders& request, std::string_view token, int port);
+// The token comes in the query (?token=: the page's own URLs carry it, put there by the server)
+// or as "Authorization: Bearer" (scripts); never in a cookie, which a browser would send to
+// every port of the host. `any_host`: --web-allow-remote; otherwise the Host header must name a
+// loopback address or localhost at this port (a page of another site that made its name
+// resolve to 127.0.0.1 — DNS rebinding — sends its own name).
+WebAccess check_web_access(const WebRequestHeaders& request, std::string_view token, int port, bool any_host = false);
 
-// The value of `name` in a query string ("a=1&token=x") or a Cookie header ("a=1; b=2").
+// The value of `name` in a query string ("a=1&token=x").
 std::optional<std::string> query_value(std::string_view query, std::string_view name);
-std::optional<std::string> cookie_value(std::string_view cookie_header, std::string_view name);
 
 }  // namespace lauv::bridge

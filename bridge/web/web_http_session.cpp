@@ -12,7 +12,9 @@ namespace lauv::bridge {
 namespace {
 
 namespace http = boost::beast::http;
-constexpr auto kRequestTimeout = std::chrono::seconds(30);
+// The whole of one request (headers and body) must arrive within this; an idle keep-alive
+// connection is closed after it too.
+constexpr auto kRequestTimeout = std::chrono::seconds(10);
 constexpr std::uint32_t kMaxHeaderBytes = 16 * 1024;
 constexpr std::uint64_t kMaxBodyBytes = 64 * 1024;
 
@@ -64,15 +66,22 @@ void WebHttpSession::answer(http::request<http::string_body>& request) {
   ++context_->counters.http_requests;
   const std::string target(request.target());
   const std::string host = field(request, http::field::host), origin = field(request, http::field::origin),
-                    cookie = field(request, http::field::cookie), authorization = field(request, http::field::authorization);
-  const WebAccess access = check_web_access({target, host, origin, cookie, authorization}, context_->options.token, context_->port);
-  const bool keep_alive = request.keep_alive();
+                    authorization = field(request, http::field::authorization);
+  const WebAccess access =
+      check_web_access({target, host, origin, authorization}, context_->options.token, context_->port, context_->options.allow_remote);
+  const bool head = request.method() == http::verb::head;
+  // A refused client gets its answer and the connection closes: it cannot hold a slot.
   if (access.status != 200) {
-    (access.status == 401                       ? context_->counters.refused_no_token
-     : access.reason.rfind("origin", 0) == 0    ? context_->counters.refused_origin
-                                                : context_->counters.refused_wrong_token)++;
-    return reply(static_cast<unsigned>(access.status), "text/plain; charset=utf-8", access.reason + "\n", keep_alive);
+    switch (access.refusal) {
+      case WebRefusal::kNoToken: ++context_->counters.refused_no_token; break;
+      case WebRefusal::kWrongToken: ++context_->counters.refused_wrong_token; break;
+      case WebRefusal::kOrigin:
+      case WebRefusal::kHost: ++context_->counters.refused_origin; break;
+      case WebRefusal::kNone: break;
+    }
+    return reply(static_cast<unsigned>(access.status), "text/plain; charset=utf-8", access.reason + "\n", false, head);
   }
+  const bool keep_alive = request.keep_alive();
   if (access.path == "/ws" && boost::beast::websocket::is_upgrade(request)) {
     if (context_->open_pages() >= context_->options.max_clients) {
       ++context_->counters.refused_too_many;
@@ -86,33 +95,35 @@ void WebHttpSession::answer(http::request<http::string_body>& request) {
     page->start(std::move(request));
     return;
   }
-  if (request.method() != http::verb::get && request.method() != http::verb::head)
-    return reply(405, "text/plain; charset=utf-8", "only GET here; actions go through the page's WebSocket\n", keep_alive);
-  std::string set_cookie;
-  if (access.token_in_query)
-    set_cookie = fmt::format("{}={}; Path=/; HttpOnly; SameSite=Strict", web_token_cookie_name(context_->port), context_->options.token);
-  if (access.path == "/api/snapshot")
-    return reply(200, "application/json", context_->backend.snapshot_message(), keep_alive, set_cookie);
-  if (const WebFile* file = context_->files.find(access.path))
-    return reply(200, file->content_type, file->body, keep_alive, set_cookie, false);
+  if (request.method() != http::verb::get && !head)
+    return reply(405, "text/plain; charset=utf-8", "only GET here; actions go through the page's WebSocket\n", false);
+  if (access.path == "/api/snapshot") return reply(200, "application/json", context_->backend.snapshot_message(), keep_alive, head);
+  if (const WebFile* file = context_->files.find(access.path)) {
+    // The page carries the token in its own URLs (app.js?token=...), the server writes it in.
+    std::string body = file->body;
+    if (access.path == "/" || access.path == "/index.html")
+      for (std::size_t at = body.find("{{TOKEN}}"); at != std::string::npos; at = body.find("{{TOKEN}}", at))
+        body.replace(at, 9, context_->options.token);
+    return reply(200, file->content_type, std::move(body), keep_alive, head);
+  }
   ++context_->counters.not_found;
-  reply(404, "text/plain; charset=utf-8", fmt::format("no {} here (the page is /)\n", access.path), keep_alive);
+  reply(404, "text/plain; charset=utf-8", fmt::format("no {} here (the page is /)\n", access.path), keep_alive, head);
 }
 
-void WebHttpSession::reply(unsigned status, const std::string& content_type, std::string body, bool keep_alive,
-                           const std::string& set_cookie, bool no_store) {
+void WebHttpSession::reply(unsigned status, const std::string& content_type, std::string body, bool keep_alive, bool head) {
   auto response = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(status), 11);
   response->set(http::field::server, "lauv-hil");
   response->set(http::field::content_type, content_type);
-  response->set(http::field::cache_control, no_store ? "no-store" : "no-cache");
+  // Every answer holds the token or run data: never cached, never a Referer to elsewhere.
+  response->set(http::field::cache_control, "no-store");
+  response->set("Referrer-Policy", "no-referrer");
   // The page loads nothing from elsewhere, and no other site may frame it.
-  response->set("Content-Security-Policy",
-                "default-src 'self'; connect-src 'self'; img-src 'self' data:; frame-ancestors 'none'");
+  response->set("Content-Security-Policy", "default-src 'self'; connect-src 'self'; img-src 'self' data:; frame-ancestors 'none'");
   response->set("X-Content-Type-Options", "nosniff");
-  if (!set_cookie.empty()) response->set(http::field::set_cookie, set_cookie);
   response->keep_alive(keep_alive);
   response->body() = std::move(body);
   response->prepare_payload();
+  if (head) response->body().clear();  // the length of what GET would send, no body
   http::async_write(stream_, *response,
                     [self = shared_from_this(), response, keep_alive](const boost::system::error_code& error, std::size_t) {
                       if (error || !keep_alive) return self->close();

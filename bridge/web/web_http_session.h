@@ -1,7 +1,8 @@
 // One HTTP connection to the live view: requests in turn (keep-alive), each checked for the
 // token and origin, answered from the page's files or /api/snapshot, or handed over to a
 // WebSocketSession when it is the upgrade to /ws. Header and body sizes and the time a request
-// may take are bounded, so a slow or hostile client holds one connection slot at most 30 s.
+// may take are bounded, so a slow or hostile client holds one connection slot at most 10 s,
+// and a refused one not beyond its answer.
 #pragma once
 
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
@@ -26,8 +27,7 @@ class WebHttpSession : public std::enable_shared_from_this<WebHttpSession> {
   void read_next();
   void on_read(const boost::system::error_code& error);
   void answer(boost::beast::http::request<boost::beast::http::string_body>& request);
-  void reply(unsigned status, const std::string& content_type, std::string body, bool keep_alive,
-             const std::string& set_cookie = "", bool no_store = true);
+  void reply(unsigned status, const std::string& content_type, std::string body, bool keep_alive, bool head = false);
   void close();
 
   boost::beast::tcp_stream stream_;

@@ -37,11 +37,16 @@ void WebSocketSession::send_update(std::shared_ptr<const std::string> message) {
   if (queued_updates_ >= kMaxQueuedUpdates) {
     ++dropped_;
     ++context_->counters.updates_dropped;
+    // A page that has not taken one write in this long is gone in all but name: free its slot.
+    if (writing_ && std::chrono::steady_clock::now() - write_started_ > kMaxWriteStall) {
+      ++context_->counters.slow_pages_closed;
+      stop();
+    }
     return;
   }
   if (dropped_ > 0 && message->compare(0, kUpdatePrefix.size(), kUpdatePrefix) == 0) {
-    // This page's own count of what it missed.
-    auto own = std::make_shared<std::string>(fmt::format(R"({}"page_dropped":{},)", kUpdatePrefix, dropped_));
+    // This page's own count of what it missed (the runner's updates begin with kUpdatePrefix).
+    auto own = std::make_shared<std::string>(fmt::format(R"({}"dropped":{},)", kUpdatePrefix, dropped_));
     own->append(*message, kUpdatePrefix.size());
     message = std::move(own);
   }
@@ -49,13 +54,16 @@ void WebSocketSession::send_update(std::shared_ptr<const std::string> message) {
 }
 
 void WebSocketSession::queue(std::shared_ptr<const std::string> text, bool update) {
-  // One reply bigger than the cap still goes out; a backlog of them does not.
-  if (!outbox_.empty() && queued_bytes_ + text->size() > kMaxQueuedBytes) {
-    ++context_->counters.slow_pages_closed;
-    stop();
-    return;
+  // Updates are bounded by count (send_update); replies by bytes: one bigger than the cap still
+  // goes out, a backlog of them does not.
+  if (!update) {
+    if (queued_reply_bytes_ > 0 && queued_reply_bytes_ + text->size() > kMaxQueuedReplyBytes) {
+      ++context_->counters.slow_pages_closed;
+      stop();
+      return;
+    }
+    queued_reply_bytes_ += text->size();
   }
-  queued_bytes_ += text->size();
   if (update) ++queued_updates_;
   outbox_.push_back({std::move(text), update});
   if (!writing_) write_next();
@@ -64,13 +72,16 @@ void WebSocketSession::queue(std::shared_ptr<const std::string> text, bool updat
 void WebSocketSession::write_next() {
   if (stopped_ || outbox_.empty()) return;
   writing_ = true;
+  write_started_ = std::chrono::steady_clock::now();
   ws_.text(true);
-  ws_.async_write(boost::asio::buffer(*outbox_.front().text),
-                  [self = shared_from_this()](const boost::system::error_code& error, std::size_t) {
+  // The handler holds the text: a stop() that empties the outbox mid-write leaves it alive.
+  std::shared_ptr<const std::string> text = outbox_.front().text;
+  ws_.async_write(boost::asio::buffer(*text),
+                  [self = shared_from_this(), text](const boost::system::error_code& error, std::size_t) {
                     self->writing_ = false;
                     if (error || self->stopped_) return self->stop();
                     const Outgoing& done = self->outbox_.front();
-                    self->queued_bytes_ -= done.text->size();
+                    if (!done.update) self->queued_reply_bytes_ -= done.text->size();
                     if (done.update) {
                       --self->queued_updates_;
                       ++self->context_->counters.updates_sent;
@@ -103,7 +114,7 @@ void WebSocketSession::stop() {
   if (stopped_) return;
   stopped_ = true;
   outbox_.clear();
-  queued_bytes_ = 0;
+  queued_reply_bytes_ = 0;
   queued_updates_ = 0;
   // No close handshake: a page being dropped may not read it either.
   boost::system::error_code ignored;

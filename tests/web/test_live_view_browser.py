@@ -51,16 +51,15 @@ def http_status(url, headers=None):
         return error.code, error.read().decode()
 
 
-def websocket_upgrade(port, cookie, origin=None, rcvbuf=None):
+def websocket_upgrade(port, token, origin=None, rcvbuf=None):
     """A WebSocket handshake by hand; returns (status, socket) with the socket still open."""
     s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     if rcvbuf:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf)
     s.settimeout(10)
     s.connect(("127.0.0.1", port))
-    lines = ["GET /ws HTTP/1.1", "Host: 127.0.0.1:{}".format(port), "Upgrade: websocket", "Connection: Upgrade",
-             "Sec-WebSocket-Version: 13", "Sec-WebSocket-Key: " + base64.b64encode(os.urandom(16)).decode(),
-             "Cookie: " + cookie]
+    lines = ["GET /ws?token={} HTTP/1.1".format(token), "Host: 127.0.0.1:{}".format(port), "Upgrade: websocket", "Connection: Upgrade",
+             "Sec-WebSocket-Version: 13", "Sec-WebSocket-Key: " + base64.b64encode(os.urandom(16)).decode()]
     if origin:
         lines.append("Origin: " + origin)
     s.sendall(("\r\n".join(lines) + "\r\n\r\n").encode())
@@ -139,11 +138,10 @@ def test_the_page_shows_the_run_and_drives_it(flying):
     status, body = http_status(base + "/api/snapshot")
     assert status == 401 and "vehicles" not in body
     assert http_status(base + "/api/snapshot?token=" + "0" * 64)[0] == 403
-    cookie = "lauv_hil_token_{}={}".format(port, token)
-    status, s = websocket_upgrade(port, cookie, origin="http://evil.example")
+    status, s = websocket_upgrade(port, token, origin="http://evil.example")
     s.close()
     assert status == 403
-    status, s = websocket_upgrade(port, "lauv_hil_token_{}=wrong".format(port))
+    status, s = websocket_upgrade(port, "wrong")
     s.close()
     assert status == 403
 
@@ -218,10 +216,10 @@ def test_the_page_shows_the_run_and_drives_it(flying):
         # A page that never reads, and 20 pages coming and going: updates dropped and counted,
         # the daemon's memory bounded, the browser's page still served.
         rss_before = rss_kib(run.process.pid)
-        status, stalled = websocket_upgrade(port, cookie, rcvbuf=4096)
+        status, stalled = websocket_upgrade(port, token, rcvbuf=4096)
         assert status == 101
         for _ in range(20):
-            status, s = websocket_upgrade(port, cookie)
+            status, s = websocket_upgrade(port, token)
             assert status == 101
             s.close()
         wait_until(lambda: run.client.status()["web"]["updates_dropped"] > 20, 60, "updates dropped for the stalled page")
@@ -235,6 +233,9 @@ def test_the_page_shows_the_run_and_drives_it(flying):
                    30, "the browser still updated beside the stalled page")
         stalled.close()
 
+        body = driver.find_element(By.TAG_NAME, "body")
+        print("page redraw of every chart: last {} ms, max {} ms, at {} samples".format(
+            body.get_attribute("data-draw-ms"), body.get_attribute("data-draw-ms-max"), body.get_attribute("data-draw-samples")))
         screenshot = os.environ.get("LAUV_WEB_SCREENSHOT") or str(tmp_path / "web-view.png")
         driver.save_screenshot(screenshot)
         errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]

@@ -86,31 +86,52 @@ TEST(VehicleFeed, ShowsWhatTheTwinsPutOnTheWire) {
   EXPECT_NEAR(reported["heading_deg"].get<double>(), 270.0, 1e-9);  // a compass's 0..360
 }
 
-TEST(VehicleFeed, HistogramsEachIdsPeriodAroundItsMean) {
+TEST(VehicleFeed, HistogramsEachIdsPeriodAroundItsMedian) {
   const can::Database dbc = shipped_dbc();
   VehicleFeed feed(&dbc);
   const can::MessageDef& euler = dbc.message("AHRS_Euler");
   can::CanFrame e{euler.id, euler.length};
   double t = 1000.0;
-  for (int i = 0; i < 300; ++i) {  // 20 ms, every other one 1.2 ms late and the next as early
-    t += 0.020 + ((i % 2 == 0) ? 0.0012 : -0.0012);
+  for (int i = 0; i < 300; ++i) {  // 20 ms; every 4th 1.2 ms late; one 10-s gap (a pause)
+    t += i == 150 ? 10.0 : 0.020 + ((i % 4 == 0) ? 0.0012 : 0.0);
     feed.can_frame(t, e, false, 0.0);
   }
+  feed.can_frame(t, e, true, 0.0);  // received from the bus: not the bridge's period
   const nlohmann::ordered_json ids = feed.id_periods_json();
   ASSERT_EQ(ids.size(), 1u);
   const auto& id = ids[0];
   EXPECT_EQ(id["name"], "AHRS_Euler");
   EXPECT_EQ(id["frames"], 300);
-  EXPECT_NEAR(id["period_mean_s"].get<double>(), 0.020, 1e-5);
-  EXPECT_NEAR(id["period_stddev_s"].get<double>(), 0.0012, 1e-4);
+  EXPECT_NEAR(id["period_median_s"].get<double>(), 0.020, 1e-9);
+  EXPECT_GT(id["period_mean_s"].get<double>(), 0.05);  // the gap moves the mean...
   const auto& hist = id["hist"];
   ASSERT_EQ(hist.size(), 20u);
   std::uint64_t total = 0;
   for (const auto& n : hist) total += n.get<std::uint64_t>();
   EXPECT_EQ(total, 256u);  // the last 256 periods
-  // ±1.2 ms: the bins [-1.5, -1.0) ms and [1.0, 1.5) ms, half each.
-  EXPECT_EQ(hist[7].get<int>(), 128);
-  EXPECT_EQ(hist[12].get<int>(), 128);
+  // ...not the histogram: on time in [0, 0.5) ms, 1.2 ms late in [1.0, 1.5) ms, the gap in the last bin.
+  EXPECT_EQ(hist[10].get<int>(), 191);
+  EXPECT_EQ(hist[12].get<int>(), 64);
+  EXPECT_EQ(hist[19].get<int>(), 1);
+}
+
+TEST(VehicleFeed, AQuietTwinsLastReadingIsNotShown) {
+  VehicleFeed feed(nullptr);
+  feed.measured(0.0, "keller", "depth_m", 1.0);
+  steps(feed, 0.0, 1.0);
+  EXPECT_TRUE(feed.take_new_samples().back()["reported"].contains("depth_m"));
+  steps(feed, 1.01, 3.0);  // no reading for 3 s
+  EXPECT_FALSE(feed.take_new_samples().back()["reported"].contains("depth_m"));
+}
+
+TEST(VehicleFeed, WithoutAPageNothingPilesUp) {
+  VehicleFeed feed(nullptr);
+  steps(feed, 0.0, 1.0);
+  for (int i = 0; i < 300; ++i) feed.event(0.5, "gps", "fix", "");
+  feed.skip_to_now();
+  EXPECT_TRUE(feed.take_new_samples().empty());
+  EXPECT_TRUE(feed.take_new_events().empty());
+  EXPECT_EQ(feed.all_samples().size(), 11u);  // the history stays, for a page's hello
 }
 
 TEST(VehicleFeed, PassesEventsOnceAndBoundsABurst) {

@@ -10,10 +10,11 @@ namespace {
 
 constexpr const char* kToken = "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff";
 
-WebAccess check(std::string_view target, std::string_view origin = "", std::string_view cookie = "",
-                std::string_view authorization = "") {
-  return check_web_access({target, "127.0.0.1:8123", origin, cookie, authorization}, kToken, 8123);
+WebAccess check(std::string_view target, std::string_view origin = "", std::string_view authorization = "",
+                std::string_view host = "127.0.0.1:8123") {
+  return check_web_access({target, host, origin, authorization}, kToken, 8123);
 }
+const std::string kQuery = std::string("?token=") + kToken;
 
 TEST(WebToken, IsSixtyFourHexDigitsAndNewEachTime) {
   std::set<std::string> seen;
@@ -35,50 +36,52 @@ TEST(WebToken, ComparesWholeTokens) {
   EXPECT_FALSE(same_token("", kToken));
 }
 
-TEST(WebAccess, ReadsQueryAndCookieValues) {
+TEST(WebAccess, ReadsQueryValues) {
   EXPECT_EQ(query_value("a=1&token=xyz&b=2", "token").value(), "xyz");
   EXPECT_FALSE(query_value("tokens=1", "token"));
-  EXPECT_EQ(cookie_value("x=1; lauv_hil_token_8123=abc ;y=2", "lauv_hil_token_8123").value(), "abc");
-  EXPECT_FALSE(cookie_value("lauv_hil_token_8124=abc", "lauv_hil_token_8123"));
-  EXPECT_EQ(web_token_cookie_name(8123), "lauv_hil_token_8123");
 }
 
 TEST(WebAccess, NoTokenIsUnauthorised) {
   const WebAccess a = check("/");
   EXPECT_EQ(a.status, 401);
+  EXPECT_EQ(a.refusal, WebRefusal::kNoToken);
   EXPECT_NE(a.reason.find("token"), std::string::npos);
   EXPECT_EQ(check("/ws").status, 401);
   EXPECT_EQ(check("/api/snapshot?x=1").status, 401);
-  // Another run's cookie on the same host is not this run's.
-  EXPECT_EQ(check("/", "", std::string("lauv_hil_token_9999=") + kToken).status, 401);
 }
 
 TEST(WebAccess, WrongTokenIsForbidden) {
   EXPECT_EQ(check("/?token=123").status, 403);
-  EXPECT_EQ(check("/app.js", "", "lauv_hil_token_8123=nope").status, 403);
-  EXPECT_EQ(check("/api/snapshot", "", "", "Bearer nope").status, 403);
+  EXPECT_EQ(check("/?token=123").refusal, WebRefusal::kWrongToken);
+  EXPECT_EQ(check("/api/snapshot", "", "Bearer nope").status, 403);
 }
 
 TEST(WebAccess, TheTokenOpensEveryPath) {
-  const WebAccess query = check(std::string("/?token=") + kToken);
-  EXPECT_EQ(query.status, 200);
-  EXPECT_TRUE(query.token_in_query);  // the reply sets the cookie
-  EXPECT_EQ(query.path, "/");
-  const WebAccess cookie = check("/app.js", "", std::string("other=1; lauv_hil_token_8123=") + kToken);
-  EXPECT_EQ(cookie.status, 200);
-  EXPECT_FALSE(cookie.token_in_query);
-  EXPECT_EQ(cookie.path, "/app.js");
-  EXPECT_EQ(check("/api/snapshot", "", "", std::string("Bearer ") + kToken).status, 200);
+  const WebAccess page = check("/" + kQuery);
+  EXPECT_EQ(page.status, 200);
+  EXPECT_EQ(page.path, "/");
+  EXPECT_EQ(check("/app.js" + kQuery).path, "/app.js");
+  EXPECT_EQ(check("/ws" + kQuery, "http://127.0.0.1:8123").status, 200);
+  EXPECT_EQ(check("/api/snapshot", "", std::string("Bearer ") + kToken).status, 200);
+  EXPECT_EQ(check("/" + kQuery, "", "", "localhost:8123").status, 200);
+  EXPECT_EQ(check("/" + kQuery, "", "", "[::1]:8123").status, 200);
 }
 
 TEST(WebAccess, AForeignOriginIsForbiddenEvenWithTheToken) {
-  const std::string cookie = std::string("lauv_hil_token_8123=") + kToken;
-  EXPECT_EQ(check("/ws", "http://127.0.0.1:8123", cookie).status, 200);
-  const WebAccess foreign = check("/ws", "http://evil.example", cookie);
+  const WebAccess foreign = check("/ws" + kQuery, "http://evil.example");
   EXPECT_EQ(foreign.status, 403);
-  EXPECT_NE(foreign.reason.find("origin"), std::string::npos);
-  EXPECT_EQ(check("/ws", "http://127.0.0.1:8124", cookie).status, 403);  // another port is another origin
-  EXPECT_EQ(check("/ws", "null", cookie).status, 403);
+  EXPECT_EQ(foreign.refusal, WebRefusal::kOrigin);
+  EXPECT_EQ(check("/ws" + kQuery, "http://127.0.0.1:8124").status, 403);  // another port is another origin
+  EXPECT_EQ(check("/ws" + kQuery, "null").status, 403);
+}
+
+TEST(WebAccess, AnotherHostNameIsForbiddenUnlessRemoteIsAllowed) {
+  // A page whose own name was made to resolve to 127.0.0.1 (DNS rebinding) sends that name.
+  const WebAccess rebound = check("/" + kQuery, "", "", "evil.example:8123");
+  EXPECT_EQ(rebound.status, 403);
+  EXPECT_EQ(rebound.refusal, WebRefusal::kHost);
+  EXPECT_EQ(check("/" + kQuery, "", "", "127.0.0.1:9999").status, 403);
+  EXPECT_EQ(check_web_access({"/" + kQuery, "hil-bench.lan:8123", "", ""}, kToken, 8123, true).status, 200);
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ class FakeBackend : public WebBackend {
 struct HttpResult {
   int status = 0;
   std::string body;
-  std::string set_cookie;
+  std::string content_length;
 };
 
 long rss_kib() {
@@ -57,7 +57,7 @@ class WebServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const std::string dir = temp_.path();
-    std::ofstream(dir + "/index.html") << "<!doctype html><title>lauv-hil</title>";
+    std::ofstream(dir + "/index.html") << "<!doctype html><title>lauv-hil</title><meta content=\"{{TOKEN}}\">";
     std::ofstream(dir + "/app.js") << "console.log('app');";
     std::ofstream(dir + "/style.css") << "body{}";
     std::ofstream(dir + "/chart.js") << "/* chart */";
@@ -97,23 +97,24 @@ class WebServerTest : public ::testing::Test {
     }
     return done();
   }
-  std::string cookie() const { return fmt::format("lauv_hil_token_{}={}", port_, token_); }
+  std::string with_token(const std::string& path) const { return path + "?token=" + token_; }
   std::string host() const { return fmt::format("127.0.0.1:{}", port_); }
 
-  HttpResult get(const std::string& target, const std::string& cookie = "", http::verb verb = http::verb::get) {
+  HttpResult get(const std::string& target, http::verb verb = http::verb::get, const std::string& host_header = "") {
     boost::asio::io_context io;
     beast::tcp_stream stream(io);
     stream.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port_)));
     http::request<http::string_body> request(verb, target, 11);
-    request.set(http::field::host, host());
-    if (!cookie.empty()) request.set(http::field::cookie, cookie);
+    request.set(http::field::host, host_header.empty() ? host() : host_header);
     request.prepare_payload();
     http::write(stream, request);
     beast::flat_buffer buffer;
-    http::response<http::string_body> response;
-    http::read(stream, buffer, response);
+    http::response_parser<http::string_body> parser;
+    if (verb == http::verb::head) parser.skip(true);  // a reply to HEAD has no body
+    http::read(stream, buffer, parser);
+    const auto& response = parser.get();
     HttpResult r{static_cast<int>(response.result_int()), response.body(), ""};
-    if (const auto it = response.find(http::field::set_cookie); it != response.end()) r.set_cookie = std::string(it->value());
+    if (const auto it = response.find(http::field::content_length); it != response.end()) r.content_length = std::string(it->value());
     return r;
   }
 
@@ -122,9 +123,8 @@ class WebServerTest : public ::testing::Test {
     boost::asio::io_context io;
     beast::tcp_stream stream(io);
     stream.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port_)));
-    http::request<http::string_body> request(http::verb::get, "/ws", 11);
+    http::request<http::string_body> request(http::verb::get, with_token("/ws"), 11);
     request.set(http::field::host, host());
-    request.set(http::field::cookie, cookie());
     request.set(http::field::connection, "Upgrade");
     request.set(http::field::upgrade, "websocket");
     request.set(http::field::sec_websocket_version, "13");
@@ -148,14 +148,12 @@ class WebServerTest : public ::testing::Test {
     socket.open(tcp::v4());
     if (rcvbuf > 0) socket.set_option(boost::asio::socket_base::receive_buffer_size(rcvbuf));
     socket.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port_)));
-    const std::string c = cookie();
-    page->ws.set_option(websocket::stream_base::decorator([c, origin](websocket::request_type& r) {
-      r.set(http::field::cookie, c);
+    page->ws.set_option(websocket::stream_base::decorator([origin](websocket::request_type& r) {
       if (!origin.empty()) r.set(http::field::origin, origin);
     }));
     websocket::response_type response;
     boost::system::error_code error;
-    page->ws.handshake(response, host(), "/ws", error);
+    page->ws.handshake(response, host(), with_token("/ws"), error);
     if (error) {
       // Beast 1.74 leaves `response` empty when the upgrade is declined: ask again in plain HTTP.
       if (refused_status != nullptr) *refused_status = upgrade_status(origin);
@@ -188,24 +186,28 @@ TEST_F(WebServerTest, ServesThePageOnlyWithTheToken) {
   EXPECT_EQ(get("/api/snapshot").status, 401);
   EXPECT_EQ(get("/api/snapshot").body.find("run data"), std::string::npos);
   EXPECT_EQ(get("/?token=0123").status, 403);
-  EXPECT_EQ(get("/app.js", fmt::format("lauv_hil_token_{}=wrong", port_)).status, 403);
+  EXPECT_EQ(get("/app.js?token=wrong").status, 403);
+  EXPECT_EQ(get(with_token("/"), http::verb::get, "evil.example:" + std::to_string(port_)).status, 403);  // DNS rebinding
 
-  const HttpResult page = get("/?token=" + token_);
+  // The page carries the token in its own URLs: the server writes it in.
+  const HttpResult page = get(with_token("/"));
   EXPECT_EQ(page.status, 200);
-  EXPECT_EQ(page.body, "<!doctype html><title>lauv-hil</title>");
-  EXPECT_NE(page.set_cookie.find(cookie()), std::string::npos) << page.set_cookie;
-  EXPECT_NE(page.set_cookie.find("HttpOnly"), std::string::npos);
-  EXPECT_NE(page.set_cookie.find("SameSite=Strict"), std::string::npos);
-  EXPECT_EQ(get("/app.js", cookie()).body, "console.log('app');");
-  EXPECT_EQ(get("/style.css", cookie()).body, "body{}");
-  EXPECT_EQ(get("/lib/chart.js", cookie()).body, "/* chart */");
-  EXPECT_EQ(get("/api/snapshot", cookie()).body, backend_.snapshot_message());
-  EXPECT_EQ(get("/etc/passwd", cookie()).status, 404);
-  EXPECT_EQ(get("/../index.html", cookie()).status, 404);
-  EXPECT_EQ(get("/", cookie(), http::verb::post).status, 405);
+  EXPECT_EQ(page.body, "<!doctype html><title>lauv-hil</title><meta content=\"" + token_ + "\">");
+  EXPECT_EQ(get(with_token("/app.js")).body, "console.log('app');");
+  EXPECT_EQ(get(with_token("/style.css")).body, "body{}");
+  EXPECT_EQ(get(with_token("/lib/chart.js")).body, "/* chart */");
+  EXPECT_EQ(get(with_token("/api/snapshot")).body, backend_.snapshot_message());
+  EXPECT_EQ(get(with_token("/etc/passwd")).status, 404);
+  EXPECT_EQ(get(with_token("/../index.html")).status, 404);
+  EXPECT_EQ(get(with_token("/"), http::verb::post).status, 405);
+  const HttpResult head = get(with_token("/app.js"), http::verb::head);
+  EXPECT_EQ(head.status, 200);
+  EXPECT_EQ(head.body, "");
+  EXPECT_EQ(head.content_length, "19");  // what GET sends
   const WebCounters c = counters();
   EXPECT_EQ(c.refused_no_token, 3u);
   EXPECT_EQ(c.refused_wrong_token, 2u);
+  EXPECT_EQ(c.refused_origin, 1u);
   EXPECT_EQ(c.not_found, 2u);
 }
 

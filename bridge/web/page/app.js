@@ -49,7 +49,9 @@
     setConn('connecting');
     let ws;
     try {
-      ws = new WebSocket((location.protocol === 'https:' ? 'wss://' : 'ws://') + location.host + '/ws');
+      // The run's token, put in the page by the server (never a cookie: those go to every port of the host).
+      const token = (document.querySelector('meta[name="lauv-hil-token"]') || {}).content || '';
+      ws = new WebSocket((location.protocol === 'https:' ? 'wss://' : 'ws://') + location.host + '/ws?token=' + encodeURIComponent(token));
     } catch (e) { scheduleRetry(); return; }
     S.ws = ws;
     ws.onopen = () => setConn('connected');
@@ -180,6 +182,8 @@
     for (const s0 of samples) {
       const s = obj(s0), t = num(s.t);
       if (!Number.isFinite(t)) continue;
+      // The hello and the next update may both hold a sample: keep time going forward.
+      if (v.last && t <= num(v.last.t)) continue;
       v.ring.push(s);
       v.last = s;
       const n = num(s.north_m), e = num(s.east_m);
@@ -549,6 +553,11 @@
       drawPlan(v);
       drawJitter(v);
     }
+    // What a redraw of every chart costs here (the browser test reports it).
+    const ms = performance.now() - S.lastDraw, b = document.body.dataset;
+    b.drawMs = ms.toFixed(2);
+    b.drawMsMax = Math.max(ms, Number(b.drawMsMax || 0)).toFixed(2);
+    b.drawSamples = String(S.vehicles.reduce((n, v) => n + v.ring.length, 0));
   }
 
   // One pending draw at a time (only its own callback clears the flag), at most every DRAW_MS.
