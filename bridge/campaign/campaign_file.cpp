@@ -250,6 +250,9 @@ CampaignSpec load_campaign_file(const std::string& path) {
     check_placeholders(spec.program[i], spec, path, line_of(root["program"]["command"][i]), fmt::format("program.command[{}]", i));
   for (std::size_t i = 0; i < spec.files.size(); ++i)
     check_placeholders(spec.files[i].text, spec, spec.files[i].template_path, 0, spec.files[i].output);
+  if (spec.faketime && spec.pacing == CampaignPacing::kFast)
+    throw ConfigError(path, line_of(root["program"]["faketime"]), "program.faketime",
+                      "scales the program's clocks to the bridge's real-time pace: it needs pacing realtime or {speedup: F}, not fast");
   spec.criteria = parse_criteria(root["verdicts"], path);
   return spec;
 }

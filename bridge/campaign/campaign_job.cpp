@@ -30,7 +30,7 @@ extern "C" void on_stop_signal(int) { g_stop = true; }
 
 constexpr auto kBridgeReadyTimeout = std::chrono::seconds(60);
 constexpr std::size_t kTracePoints = 400;
-constexpr const char* kLibFaketime = "/usr/lib/x86_64-linux-gnu/faketime/libfaketime.so.1";
+constexpr const char* kLibFaketime = "/usr/lib/x86_64-linux-gnu/faketime/libfaketimeMT.so.1";
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -104,6 +104,16 @@ std::vector<std::string> bridge_command(const CampaignSpec& spec, const Campaign
   if (spec.pacing == CampaignPacing::kSpeedup) argv.insert(argv.end(), {"--speedup", speedup_text(spec.speedup)});
   if (options.cpu) argv.insert(argv.end(), {"--cpu", std::to_string(*options.cpu)});
   return argv;
+}
+
+// What the bridge said last (its error, when it did not start), for the verdict's reason.
+std::string last_line_of(const std::string& file) {
+  std::ifstream in(file);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  if (last.size() > 400) last = last.substr(0, 400) + "...";
+  return last.empty() ? "see bridge.log" : last;
 }
 
 bool bridge_answers(const std::string& socket) {
@@ -219,6 +229,12 @@ std::optional<VerdictKind> run_campaign_job(const CampaignSpec& spec, const Camp
   for (const auto& f : spec.files) write_file(paths.job_dir + "/" + f.output, render(f.text, values));
   std::vector<std::string> program;
   for (const auto& a : spec.program) program.push_back(render(a, values));
+  // A bare name that is one of lauv-hil's own programs (lauv-onboard-serial) is the one beside
+  // this lauv-hil: a build tree's or an install's, never a stray older copy on PATH.
+  if (!program.empty() && program[0].find('/') == std::string::npos) {
+    const fs::path sibling = fs::path(options.self_exe).parent_path() / program[0];
+    if (fs::is_regular_file(sibling, ec) && ::access(sibling.c_str(), X_OK) == 0) program[0] = sibling.string();
+  }
   const std::vector<std::string> bridge = bridge_command(spec, job, options, paths);
 
   nlohmann::ordered_json job_json{{"id", job.id}, {"index", job.index}, {"axes", job_axes_json(spec, job)}, {"seed", job.seed},
@@ -241,8 +257,8 @@ std::optional<VerdictKind> run_campaign_job(const CampaignSpec& spec, const Camp
     if (!bridge_process.running()) {
       // A fast job without a program may be over before anyone asked; with one, it never saw a bridge.
       if (bridge_process.exit_status() != 0 || !program.empty())
-        outcome.start_error = fmt::format("lauv-hil run ended before it answered on its control socket (exit status {}; see bridge.log)",
-                                          bridge_process.exit_status().value_or(-1));
+        outcome.start_error = fmt::format("lauv-hil run ended before it answered on its control socket (exit status {}): {}",
+                                          bridge_process.exit_status().value_or(-1), last_line_of(paths.job_dir + "/bridge.log"));
     } else if (Clock::now() >= ready_by) {
       outcome.start_error = "lauv-hil run did not answer on its control socket within 60 s";
     }
@@ -251,11 +267,11 @@ std::optional<VerdictKind> run_campaign_job(const CampaignSpec& spec, const Camp
     outcome.started = true;
     if (!program.empty()) {
       ChildSpec p{program, paths.job_dir, paths.job_dir + "/program.log", {"LAUV_HIL_JOB=" + job.id}, options.cpu};
-      if (spec.faketime && spec.pacing == CampaignPacing::kSpeedup) {
-        // The program's clocks and sleeps at the bridge's pace (measured: README, Campaigns).
+      if (spec.faketime) {
+        // The program's clocks and sleeps at the bridge's pace (measured: README, Campaigns;
+        // tools/faketime-check). The MT library: a program may have threads.
         p.environment.push_back(std::string("LD_PRELOAD=") + kLibFaketime);
-        p.environment.push_back("FAKETIME=+0 x" + speedup_text(spec.speedup));
-        p.environment.push_back("FAKETIME_NO_CACHE=1");
+        p.environment.push_back("FAKETIME=+0 x" + speedup_text(spec.pacing == CampaignPacing::kSpeedup ? spec.speedup : 1.0));
       }
       if (auto error = program_process.start(p)) {
         outcome.started = false;
@@ -277,6 +293,10 @@ std::optional<VerdictKind> run_campaign_job(const CampaignSpec& spec, const Camp
   if (program_process.running()) {
     outcome.program_stopped_by_campaign = true;
     program_process.stop(std::chrono::seconds(5));
+  } else if (!program.empty() && bridge_process.running() && !stop_requested()) {
+    // The program ended on its own: the bridge sees its last acts (ports closed, a last frame)
+    // only in its next wakes, so it gets a moment before it is stopped.
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   bridge_process.stop(std::chrono::seconds(30));  // SIGTERM: a clean stop, its summary written
   bridge_wall_s = seconds_since(bridge_start);

@@ -153,7 +153,7 @@ LocalRunResult run_campaign_locally(const std::vector<CampaignJob>& jobs, const 
       it = running.erase(it);
     }
     print_status(false);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // a job's end is seen within 10 ms
   }
   if (result.interrupted) {
     // Each job runner stops its bridge and program on SIGTERM and leaves no verdict.

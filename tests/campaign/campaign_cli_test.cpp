@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <thread>
 
@@ -214,6 +215,41 @@ verdicts:
   EXPECT_EQ(resumed.exit_code, 0) << resumed.out << resumed.err;
   EXPECT_EQ(read_json(out + "/jobs/none_s1/verdict.json")["verdict"], "pass");
   EXPECT_EQ(read_json(out + "/jobs/none_s2/verdict.json")["verdict"], "pass");
+}
+
+// CAN jobs two at once: each in its own User-Mode Linux with its own vcan0, so a frame one
+// job puts on its bus is on that bus only (both name the same interface, vcan0).
+TEST(CampaignRun, CanJobsAtOnceEachHaveTheirOwnBus) {
+  const std::string dir = fresh_test_dir(current_test_name());
+  write_file(dir + "/babble.yaml", R"(name: babble
+faults:
+  - name: stranger
+    kind: inject
+    params: {frame: "7AA#C0FFEE", rate_hz: 20}
+    trigger: {at_s: 1}
+)");
+  write_file(dir + "/bus.yaml", fmt::format(R"(name: bus
+bridge: {{config: lauv}}
+pacing: fast
+duration_s: 5
+jobs_at_once: 2
+axes:
+  scenarios: [none, {}/babble.yaml]
+verdicts:
+  - name: on time
+    timing: {{step_lateness_p99_below_s: 0.005}}
+)", dir));
+  const CommandResult run = run_command(fmt::format("{} campaign run {}/bus.yaml --dir {}/out --quiet", hil(), dir, dir));
+  EXPECT_EQ(run.exit_code, 0) << run.out << run.err;
+  const std::string quiet = read_file(dir + "/out/jobs/none_s1/run/can.log");
+  const std::string babbling = read_file(dir + "/out/jobs/babble_s1/run/can.log");
+  ASSERT_FALSE(quiet.empty());
+  EXPECT_NE(babbling.find(" vcan0 7AA#C0FFEE"), std::string::npos) << "the injected frames are on their own job's bus";
+  EXPECT_EQ(quiet.find("7AA#"), std::string::npos) << "and not on the other job's";
+  const double t0 = read_json(dir + "/out/jobs/none_s1/verdict.json")["timing"]["started_at_s"].get<double>();
+  const double t1 = read_json(dir + "/out/jobs/babble_s1/verdict.json")["timing"]["started_at_s"].get<double>();
+  const double wall0 = read_json(dir + "/out/jobs/none_s1/verdict.json")["timing"]["job_wall_s"].get<double>();
+  EXPECT_LT(std::abs(t1 - t0), wall0) << "the two ran at the same time";
 }
 
 }  // namespace
