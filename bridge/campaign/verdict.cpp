@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "config/config_error.h"
+#include "config/named_config_errors.h"
 #include "config/param_schema.h"
 #include "config/yaml_core_schema.h"
 
@@ -97,25 +98,6 @@ std::string kind_list() {
   return list;
 }
 
-// Errors about one criterion carry its name once it has one ("criterion 'x': ...").
-struct CriterionErrors {
-  std::string file;
-  std::string name;
-  std::string named(const std::string& message) const { return (name.empty() ? "" : "criterion '" + name + "': ") + message; }
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& message) const {
-    throw ConfigError(file, line_of(node), key, named(message));
-  }
-  // Reads with a schema; its errors get the criterion's name.
-  template <typename Read>
-  void reading(Read&& read) const {
-    try {
-      read();
-    } catch (const ConfigError& e) {
-      if (name.empty()) throw;
-      throw ConfigError(e.file(), e.line(), e.key(), named(e.message()));
-    }
-  }
-};
 
 // A number under the one value rule (yaml_core_schema.h), for the elements of window_s.
 double core_number(const YAML::Node& n, const std::string& file, const std::string& key) {
@@ -141,11 +123,11 @@ void read_window(const YAML::Node& v, const std::string& file, const std::string
 }
 
 // The kind's value must be a mapping: say what one looks like.
-void expect_mapping(const CriterionErrors& c, const YAML::Node& v, const KindKey& kind) {
+void expect_mapping(const NamedConfigErrors& c, const YAML::Node& v, const KindKey& kind) {
   if (!v.IsMap()) c.fail(v, kind.key, fmt::format("expected a mapping, e.g. {}", kind.example));
 }
 
-void require(const CriterionErrors& c, const YAML::Node& v, const std::string& kind, const char* key, const char* what) {
+void require(const NamedConfigErrors& c, const YAML::Node& v, const std::string& kind, const char* key, const char* what) {
   if (!v[key]) c.fail(v, kind + "." + key, fmt::format("{} needs {} ({})", kind, key, what));
 }
 
@@ -154,7 +136,7 @@ std::function<std::string()> more_than_zero(const char* key, const double* value
 }
 
 // max_abs_error and max_abs: a truth.csv column, a bound, an optional window.
-void read_signal_bound(const CriterionErrors& c, const YAML::Node& v, const KindKey& kind, Criterion& out) {
+void read_signal_bound(const NamedConfigErrors& c, const YAML::Node& v, const KindKey& kind, Criterion& out) {
   expect_mapping(c, v, kind);
   const bool with_target = kind.kind == CriterionKind::kMaxAbsError;
   const std::string& file = c.file;
@@ -173,7 +155,7 @@ void read_signal_bound(const CriterionErrors& c, const YAML::Node& v, const Kind
   if (out.signal.empty()) c.fail(v["signal"], std::string(kind.key) + ".signal", "the signal must not be empty");
 }
 
-void read_summary(const CriterionErrors& c, const YAML::Node& v, const KindKey& kind, Criterion& out) {
+void read_summary(const NamedConfigErrors& c, const YAML::Node& v, const KindKey& kind, Criterion& out) {
   expect_mapping(c, v, kind);
   ParamSchema s(ParamRules::kScenario);
   s.text("key", &out.key, "a dotted path in summary.json, e.g. bus.tx_dropped")
@@ -191,7 +173,7 @@ void read_summary(const CriterionErrors& c, const YAML::Node& v, const KindKey& 
     c.fail(v["min"], "summary.min", fmt::format("min ({}) is more than max ({})", number_text(*out.min), number_text(*out.max)));
 }
 
-void read_event(const CriterionErrors& c, const YAML::Node& v, const KindKey& kind, Criterion& out) {
+void read_event(const NamedConfigErrors& c, const YAML::Node& v, const KindKey& kind, Criterion& out) {
   expect_mapping(c, v, kind);
   ParamSchema s(ParamRules::kScenario);
   s.text("event", &out.event, "the event's name in events.jsonl")
@@ -206,7 +188,7 @@ void read_event(const CriterionErrors& c, const YAML::Node& v, const KindKey& ki
   if (out.event.empty()) c.fail(v["event"], "event.event", "the event must not be empty");
 }
 
-void read_timing(const CriterionErrors& c, const YAML::Node& v, const KindKey& kind, Criterion& out) {
+void read_timing(const NamedConfigErrors& c, const YAML::Node& v, const KindKey& kind, Criterion& out) {
   expect_mapping(c, v, kind);
   ParamSchema s(ParamRules::kScenario);
   s.number("step_lateness_p99_below_s", &out.step_lateness_p99_below_s, 0.0, kHuge, "s", "the bridge's step lateness budget")
@@ -217,7 +199,7 @@ void read_timing(const CriterionErrors& c, const YAML::Node& v, const KindKey& k
 }
 
 Criterion parse_criterion(const YAML::Node& n, const std::string& file) {
-  CriterionErrors c{file, ""};
+  NamedConfigErrors c{file, "criterion", ""};
   if (!n.IsMap()) c.fail(n, "", fmt::format("a criterion is a mapping: a name and one kind ({})", kind_list()));
   Criterion out;
   out.line = line_of(n);

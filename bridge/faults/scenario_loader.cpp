@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "config/config_error.h"
+#include "config/named_config_errors.h"
 #include "config/param_schema.h"
 #include "fault_kind.h"
 
@@ -13,25 +14,6 @@ namespace lauv::bridge {
 
 namespace {
 
-// Errors about one fault carry its name once it has one ("fault 'x': ...").
-struct FaultErrors {
-  std::string source;
-  std::string fault;
-  std::string named(const std::string& message) const { return (fault.empty() ? "" : "fault '" + fault + "': ") + message; }
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& message) const {
-    throw ConfigError(source, line_of(node), key, named(message));
-  }
-  // Reads with a schema; its errors get the fault's name.
-  template <typename Read>
-  void reading(Read&& read) const {
-    try {
-      read();
-    } catch (const ConfigError& e) {
-      if (fault.empty()) throw;
-      throw ConfigError(e.file(), e.line(), e.key(), named(e.message()));
-    }
-  }
-};
 
 std::uint32_t read_can_id(const YAML::Node& n, const std::string& file, const std::string& key) {
   if (!n.IsScalar()) throw ConfigError(file, line_of(n), key, "expected a string");
@@ -109,8 +91,8 @@ void read_target(const YAML::Node& n, const std::string& file, const can::Databa
 
 const std::vector<std::string> kTriggerEvents{"start", "first_command", "first_serial_request"};
 
-void read_trigger(const FaultErrors& c, const YAML::Node& n, FaultSpec& f) {
-  const std::string& file = c.source;
+void read_trigger(const NamedConfigErrors& c, const YAML::Node& n, FaultSpec& f) {
+  const std::string& file = c.file;
   ParamSchema s(ParamRules::kScenario);
   s.number("at_s", &f.trigger.at_s, 0.0, 1e300, "s", "virtual time")
       .choice("after", kTriggerEvents, [&](size_t i) { f.trigger.after_event = kTriggerEvents[i]; }, "an event")
@@ -137,24 +119,24 @@ void read_trigger(const FaultErrors& c, const YAML::Node& n, FaultSpec& f) {
   }
 }
 
-void read_repeat(const FaultErrors& c, const YAML::Node& r, FaultSpec& f) {
+void read_repeat(const NamedConfigErrors& c, const YAML::Node& r, FaultSpec& f) {
   ParamSchema s(ParamRules::kScenario);
   s.integer("count", &f.repeat_count, 0, 1000000, "activations in all (0: forever)")
       .number("every_s", &f.repeat_every_s, 0.0, 1e300, "s", "between activation starts");
-  c.reading([&] { s.apply(r, c.source, "repeat"); });
+  c.reading([&] { s.apply(r, c.file, "repeat"); });
   if (!f.trigger.when && f.repeat_count != 1 && f.repeat_every_s <= 0.0)
     c.fail(r, "repeat.every_s", "a repeated time trigger needs every_s > 0");
   if (f.duration_s && f.repeat_every_s > 0.0 && *f.duration_s > f.repeat_every_s)
     c.fail(r, "repeat.every_s", "every_s must be at least duration_s");
 }
 
-void read_params(const FaultErrors& c, const YAML::Node& fault, const can::Database& dbc, FaultSpec& f) {
+void read_params(const NamedConfigErrors& c, const YAML::Node& fault, const can::Database& dbc, FaultSpec& f) {
   // Absent: read as an empty mapping (the kind's own defaults, then what it cannot do without).
   const YAML::Node n = fault["params"] ? fault["params"] : YAML::Node(YAML::NodeType::Map);
   std::unique_ptr<FaultParams> params = f.kind->make_params();
   ParamSchema s(ParamRules::kScenario);
   params->declare(s);
-  c.reading([&] { s.apply(n, c.source, "params"); });
+  c.reading([&] { s.apply(n, c.file, "params"); });
   std::set<std::string> given;
   for (const auto& kv : n) given.insert(kv.first.Scalar());
   const auto fail = [&](const FaultProblem& p) { c.fail(p.at == FaultProblem::At::kParams ? n : fault, p.key, p.message); };
@@ -164,7 +146,7 @@ void read_params(const FaultErrors& c, const YAML::Node& fault, const can::Datab
 }
 
 // What the kind needs its target to name.
-void check_target(const FaultErrors& c, const YAML::Node& n, const FaultSpec& f) {
+void check_target(const NamedConfigErrors& c, const YAML::Node& n, const FaultSpec& f) {
   const FaultTarget& t = f.target;
   const FaultTargetNeeds& needs = f.kind->needs;
   const char* kind = f.kind->name;
@@ -181,7 +163,7 @@ void check_target(const FaultErrors& c, const YAML::Node& n, const FaultSpec& f)
 }  // namespace
 
 FaultSpec parse_fault(const YAML::Node& n, const std::string& source, const can::Database& dbc) {
-  FaultErrors c{source, ""};
+  NamedConfigErrors c{source, "fault", ""};
   FaultSpec f;
   std::string kind_name;
   ParamSchema s(ParamRules::kScenario);
@@ -196,7 +178,7 @@ FaultSpec parse_fault(const YAML::Node& n, const std::string& source, const can:
   s.check_keys(n, source, "");
   f.origin = FaultOrigin{source, line_of(n)};
   s.apply_key(n, "name", source, "");
-  c.fault = f.name;
+  c.name = f.name;
   if (!n["kind"]) c.fail(n, "kind", "every fault needs a kind");
   c.reading([&] { s.apply_key(n, "kind", source, ""); });
   f.kind = find_fault_kind(kind_name);
@@ -206,7 +188,7 @@ FaultSpec parse_fault(const YAML::Node& n, const std::string& source, const can:
     c.fail(n["kind"], "kind", fmt::format("unknown fault kind '{}'{}", kind_name, allowed_words_hint(kind_name, names)));
   }
   if (f.name.empty()) f.name = f.kind->name;
-  c.fault = f.name;
+  c.name = f.name;
   c.reading([&] { s.apply_key(n, "target", source, ""); });
   read_params(c, n, dbc, f);
   if (n["trigger"]) read_trigger(c, n["trigger"], f);

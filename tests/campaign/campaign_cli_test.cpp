@@ -33,26 +33,11 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(text, nullptr, false);
 }
 
-// A fast campaign on the serial LAUV with no program: the vehicle sits at the surface, a
-// current of 0.5 m/s carries it 10 m in 20 s, so "stays put" fails there and passes without.
+// tests/campaign/data/drift.yaml, copied into the test's folder (a campaign folder keeps its
+// file's path): 4 fast jobs, 2 pass and 2 fail ("stays put" in a 0.5-m/s current).
 std::string fast_campaign(const std::string& dir) {
   const std::string file = dir + "/drift.yaml";
-  write_file(file, R"(name: drift
-bridge: {config: lauv-serial}
-pacing: fast
-duration_s: 20
-axes:
-  seeds: [1, 2]
-  sweeps:
-    current: {key: environment.current_ned_m_s, values: [[0, 0, 0], [0.5, 0, 0]]}
-verdicts:
-  - name: stays put
-    max_abs: {signal: x_m, below: 2}
-  - name: no bad requests
-    summary: {key: serial.keller.bad_requests, max: 0}
-  - name: bridge on time
-    timing: {step_lateness_p99_below_s: 0.005}
-)");
+  write_file(file, read_file(source_path("tests/campaign/data/drift.yaml")));
   return file;
 }
 
@@ -147,17 +132,17 @@ TEST(CampaignRun, RealTimeJobsTwoAtOnceEachFlyTheirOwnVehicle) {
   write_file(file, fmt::format(R"(name: pair
 bridge: {{config: lauv-serial}}
 pacing: realtime
-duration_s: 36
+duration_s: 28
 jobs_at_once: 2
 axes:
   seeds: [1, 2]
 program:
-  command: [{}, --tty-dir, "{{tty_dir}}", --depth, "2", --heading, "30", --duration, "34"]
+  command: [{}, --tty-dir, "{{tty_dir}}", --depth, "2", --heading, "30", --duration, "26"]
 verdicts:
   - name: program exits 0
     program_exit: 0
   - name: dives
-    max_abs_error: {{signal: depth_m, target: 2.0, window_s: [28, 34], below: 0.5}}
+    max_abs_error: {{signal: depth_m, target: 2.0, window_s: [22, 26], below: 0.5}}
 )", binary_path("lauv-onboard-serial")));
   const CommandResult run = run_command(fmt::format("{} campaign run {} --dir {} --quiet", hil(), file, dir + "/out"));
   EXPECT_EQ(run.exit_code, 0) << run.out << run.err;
@@ -185,7 +170,7 @@ TEST(CampaignRun, InterruptedThenResumed) {
   write_file(file, R"(name: two
 bridge: {config: lauv-serial}
 pacing: realtime
-duration_s: 6
+duration_s: 4
 jobs_at_once: 1
 axes:
   seeds: [1, 2]

@@ -18,21 +18,7 @@ chmod 755 "$tmp"
 cleanup() { "$source_dir/tools/slurm-local" stop "$tmp/slurm" >/dev/null 2>&1; rm -rf "$tmp"; }
 trap cleanup EXIT
 
-cat >"$tmp/drift.yaml" <<'YAML'
-name: drift
-bridge: {config: lauv-serial}
-pacing: fast
-duration_s: 20
-axes:
-  seeds: [1, 2]
-  sweeps:
-    current: {key: environment.current_ned_m_s, values: [[0, 0, 0], [0.5, 0, 0]]}
-verdicts:
-  - name: stays put
-    max_abs: {signal: x_m, below: 2}
-  - name: bridge on time
-    timing: {step_lateness_p99_below_s: 0.005}
-YAML
+cp "$source_dir/tests/campaign/data/drift.yaml" "$tmp/drift.yaml"  # the C++ CLI test's campaign too
 
 env_line=$("$source_dir/tools/slurm-local" start "$tmp/slurm") || { echo "FAIL: tools/slurm-local start" >&2; exit 1; }
 eval "$env_line"

@@ -228,7 +228,7 @@ TEST(WorldPhysics, ASpeedupWorldThatFallsBehindHasLatenessQuantilesBelowItsMaxim
 TEST(UserInputs, AnUnknownSubcommandListsTheCommands) {
   const CommandResult r = run_command(binary_path("lauv-hil") + " frobnicate");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err, "lauv-hil: unknown command 'frobnicate'; the commands are: trim, sim, config, run, ctl, jitter, replay, bus-analysis "
+  EXPECT_EQ(r.err, "lauv-hil: unknown command 'frobnicate'; the commands are: trim, sim, config, run, ctl, jitter, replay, bus-analysis, campaign "
                    "(lauv-hil COMMAND --help)\n");
 }
 

@@ -18,5 +18,6 @@ target_include_directories(fuzz_serial_twins PRIVATE ${PROJECT_SOURCE_DIR}/tests
 lauv_fuzz_target(fuzz_control_protocol lauv_bridge_control)
 lauv_fuzz_target(fuzz_scenario lauv_bridge_runtime)
 lauv_fuzz_target(fuzz_config lauv_bridge_config)
+lauv_fuzz_target(fuzz_campaign lauv_bridge_campaign)
 
 add_custom_target(lauv_fuzz_all DEPENDS ${LAUV_FUZZ_TARGETS})

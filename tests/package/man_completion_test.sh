@@ -83,7 +83,7 @@ for program in "${programs[@]:1}"; do
   fi
 done
 complete_line() { COMP_WORDS=("$@"); COMP_CWORD=$(($# - 1)); COMPREPLY=(); _lauv_hil; echo "${COMPREPLY[*]}"; }
-expect_eq "complete 'lauv-hil '" "trim sim config run ctl jitter replay bus-analysis --help --version" "$(complete_line "$hil" "")"
+expect_eq "complete 'lauv-hil '" "trim sim config run ctl jitter replay bus-analysis campaign --help --version" "$(complete_line "$hil" "")"
 expect_eq "complete 'lauv-hil ru'" "run" "$(complete_line "$hil" ru)"
 expect_eq "complete 'lauv-hil replay --lo'" "--loop --log-interface --log-dir --log-max-mb --log-keep" "$(complete_line "$hil" replay --lo)"
 expect_eq "complete 'lauv-hil run --fa'" "--fast" "$(complete_line "$hil" run --fa)"
