@@ -197,6 +197,27 @@ void check_placeholders(const std::string& text, const CampaignSpec& spec, const
   }
 }
 
+// The byte offset of the first byte that is not part of valid UTF-8, or npos: a campaign's
+// names and values go into JSON files and a web page.
+std::size_t first_invalid_utf8(const std::string& s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || i + n > s.size()) return i;
+    for (std::size_t k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return i;
+    const std::uint32_t cp = n == 1 ? c
+                           : n == 2 ? (c & 0x1Fu) << 6 | (s[i + 1] & 0x3F)
+                           : n == 3 ? (c & 0x0Fu) << 12 | (s[i + 1] & 0x3F) << 6 | (s[i + 2] & 0x3F)
+                                    : (c & 0x07u) << 18 | (s[i + 1] & 0x3F) << 12 | (s[i + 2] & 0x3F) << 6 | (s[i + 3] & 0x3F);
+    const bool overlong = (n == 2 && cp < 0x80) || (n == 3 && cp < 0x800) || (n == 4 && cp < 0x10000);
+    if (overlong || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return i;
+    i += n;
+  }
+  return std::string::npos;
+}
+
 }  // namespace
 
 bool is_campaign_placeholder(const std::string& name, const std::vector<CampaignTemplateFile>& files) {
@@ -226,6 +247,9 @@ CampaignSpec load_campaign_file(const std::string& path) {
     text << in.rdbuf();
     spec.text = text.str();
   }
+  if (const std::size_t bad = first_invalid_utf8(spec.text); bad != std::string::npos)
+    throw ConfigError(path, 1 + static_cast<int>(std::count(spec.text.begin(), spec.text.begin() + static_cast<std::ptrdiff_t>(bad), '\n')),
+                      "", fmt::format("byte {} is not UTF-8 (a campaign file is UTF-8 text)", bad));
   check_keys(root, path, "", {"name", "bridge", "pacing", "duration_s", "timeout_s", "jobs_at_once", "axes", "program", "verdicts"});
   for (const char* required : {"name", "bridge", "duration_s", "verdicts"})
     if (!root[required]) throw ConfigError(path, line_of(root), required, "missing (a campaign needs name, bridge, duration_s, verdicts)");

@@ -16,6 +16,7 @@
 
 #include <fmt/format.h>
 
+#include "logging/log_text.h"
 #include "campaign/child_process.h"
 #include "control/control_client.h"
 
@@ -239,7 +240,7 @@ std::optional<VerdictKind> run_campaign_job(const CampaignSpec& spec, const Camp
 
   nlohmann::ordered_json job_json{{"id", job.id}, {"index", job.index}, {"axes", job_axes_json(spec, job)}, {"seed", job.seed},
                                   {"bridge_command", bridge}, {"program_command", program}, {"placeholders", values}};
-  write_file(paths.job_dir + "/job.json", job_json.dump(2) + "\n");
+  write_file(paths.job_dir + "/job.json", json_text(job_json, 2) + "\n");
 
   JobOutcome outcome;
   outcome.run_dir = paths.run_dir;
@@ -321,7 +322,7 @@ std::optional<VerdictKind> run_campaign_job(const CampaignSpec& spec, const Camp
                  {"job_wall_s", job_wall_s},
                  // What the campaign adds beside the bridge's own life: setup, judging, collecting.
                  {"overhead_s", job_wall_s - bridge_wall_s}};
-  write_file(paths.job_dir + "/verdict.json", v.dump(1) + "\n");
+  write_file(paths.job_dir + "/verdict.json", json_text(v, 1) + "\n");
   return verdict.kind;
 }
 

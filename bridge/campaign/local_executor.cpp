@@ -1,5 +1,6 @@
 #include "local_executor.h"
 
+#include <signal.h>
 #include <sys/sysinfo.h>
 #include <unistd.h>
 
@@ -13,6 +14,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "logging/log_text.h"
 #include "campaign/campaign_job.h"
 #include "campaign/child_process.h"
 #include "runtime/terminal_line.h"
@@ -141,14 +143,11 @@ LocalRunResult run_campaign_locally(const std::vector<CampaignJob>& jobs, const 
                                                           r.process.exit_status().value_or(-1), r.job->id)}},
                                  {"criteria", nlohmann::ordered_json::array()}};
         fs::create_directories(job_paths(options.campaign_dir, *r.job).job_dir);
-        std::ofstream(job_paths(options.campaign_dir, *r.job).job_dir + "/verdict.json") << v.dump(1) << "\n";
+        std::ofstream(job_paths(options.campaign_dir, *r.job).job_dir + "/verdict.json") << json_text(v, 1) << "\n";
       }
       if (options.json)
-        fmt::print("{}\n", nlohmann::ordered_json{{"job", r.job->id},
-                                                  {"verdict", verdict.value_or("invalid")},
-                                                  {"done", result.ran},
-                                                  {"of", todo.size()}}
-                               .dump());
+        fmt::print("{}\n", json_text(nlohmann::ordered_json{
+                                {"job", r.job->id}, {"verdict", verdict.value_or("invalid")}, {"done", result.ran}, {"of", todo.size()}}));
       slot_busy[static_cast<std::size_t>(r.slot)] = false;
       it = running.erase(it);
     }

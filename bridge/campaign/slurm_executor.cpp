@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "logging/log_text.h"
 #include "campaign/campaign_job.h"
 
 namespace lauv::bridge {
@@ -78,7 +79,7 @@ std::string submit_to_slurm(const std::vector<CampaignJob>& jobs, const SlurmSub
   std::string id = out.text.substr(0, out.text.find_first_of(";\n"));
   if (out.status != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
     throw std::runtime_error(fmt::format("sbatch failed (status {}): {}", out.status, out.text.empty() ? "no output" : out.text));
-  std::ofstream(slurm_dir / "submitted.json") << nlohmann::ordered_json{{"job_id", id}, {"jobs", jobs.size()}, {"script", script}}.dump(1)
+  std::ofstream(slurm_dir / "submitted.json") << json_text(nlohmann::ordered_json{{"job_id", id}, {"jobs", jobs.size()}, {"script", script}}, 1)
                                               << "\n";
   return id;
 }

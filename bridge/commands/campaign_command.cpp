@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "logging/log_text.h"
 #include "campaign/campaign_file.h"
 #include "campaign/campaign_job.h"
 #include "campaign/campaign_plan.h"
@@ -71,7 +72,7 @@ void prepare_campaign_dir(const CampaignSpec& spec, const std::vector<CampaignJo
   }
   fs::create_directories(fs::path(dir) / "jobs");
   std::ofstream(copy) << spec.text;
-  std::ofstream(fs::path(dir) / "campaign.json") << campaign_json(spec, jobs).dump(1) << "\n";
+  std::ofstream(fs::path(dir) / "campaign.json") << json_text(campaign_json(spec, jobs), 1) << "\n";
 }
 
 // The campaign of a folder: its campaign.json names the file, which must still read as the copy.
@@ -89,7 +90,7 @@ CampaignSpec campaign_of_dir(const std::string& dir) {
 
 void print_plan(const CampaignSpec& spec, const std::vector<CampaignJob>& jobs, bool json) {
   if (json) {
-    fmt::print("{}\n", campaign_json(spec, jobs).dump(1));
+    fmt::print("{}\n", json_text(campaign_json(spec, jobs), 1));
     return;
   }
   const auto axes = campaign_axes(spec);
@@ -202,7 +203,7 @@ void add_campaign_command(CLI::App& app, int& exit_code) {
   status->callback([opt, &exit_code] {
     const CampaignStatus s = campaign_status(opt->dir);
     if (opt->json) {
-      fmt::print("{}\n", campaign_status_json(s).dump(1));
+      fmt::print("{}\n", json_text(campaign_status_json(s), 1));
     } else {
       fmt::print("campaign {}: {} jobs: {} pass, {} fail, {} invalid, {} not run{}\n", opt->dir, s.jobs, s.pass, s.fail, s.invalid,
                  s.not_run, s.slurm_job.empty() ? "" : fmt::format(" (Slurm array {}: {})", s.slurm_job, s.slurm_summary));

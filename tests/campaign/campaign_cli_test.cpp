@@ -57,6 +57,14 @@ TEST(CampaignFile, ErrorsNameTheFileLineAndKey) {
   EXPECT_NE(placeholder.err.find(file + ":5"), std::string::npos) << placeholder.err;
   EXPECT_NE(placeholder.err.find("{tty_dri}"), std::string::npos) << placeholder.err;
   EXPECT_NE(placeholder.err.find("did you mean 'tty_dir'"), std::string::npos) << placeholder.err;
+
+  // Bytes that are not UTF-8 (found by fuzz_campaign: they broke campaign.json).
+  write_file(file, "name: bad\nbridge: {config: lauv-serial}\nduration_s: 20\naxes:\n  sweeps:\n    x: {key: k, values: [\"\xff\"]}\n"
+                   "verdicts: []\n");
+  const CommandResult bytes = run_command(fmt::format("{} campaign plan --json {}", hil(), file));
+  EXPECT_EQ(bytes.exit_code, 2);
+  EXPECT_NE(bytes.err.find(file + ":6"), std::string::npos) << bytes.err;
+  EXPECT_NE(bytes.err.find("not UTF-8"), std::string::npos) << bytes.err;
 }
 
 TEST(CampaignPlan, JobIdsNameTheirAxisValues) {
