@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -129,6 +130,23 @@ TEST(CampaignRun, AFastCampaignIsJudgedReportedResumedAndRerun) {
   const CommandResult other = run_command(fmt::format("{} campaign run {} --dir {}", hil(), dir + "/other.yaml", cdir));
   EXPECT_EQ(other.exit_code, 1);
   EXPECT_NE(other.err.find("holds another campaign"), std::string::npos) << other.err;
+}
+
+// --pin-cpus: each job's bridge (and program) pinned to its slot's CPU (lauv-hil run --cpu).
+TEST(CampaignRun, PinnedJobsRunOnTheirSlotsCpu) {
+  const std::string dir = fresh_test_dir(current_test_name());
+  const CommandResult run = run_command(fmt::format("{} campaign run {} --dir {}/out --jobs 2 --pin-cpus --quiet", hil(), fast_campaign(dir), dir));
+  EXPECT_EQ(run.exit_code, 1) << run.err;  // the drift campaign's two failures
+  const int cpus = static_cast<int>(std::thread::hardware_concurrency());
+  for (const char* job : {"none_current0_s1", "none_current0_s2", "none_current1_s1", "none_current1_s2"}) {
+    const nlohmann::json command = read_json(fmt::format("{}/out/jobs/{}/job.json", dir, job))["bridge_command"];
+    const auto cpu = std::find(command.begin(), command.end(), "--cpu");
+    ASSERT_NE(cpu, command.end()) << job << ": " << command.dump();
+    const int n = std::stoi((cpu + 1)->get<std::string>());
+    EXPECT_TRUE(n >= 0 && n < std::max(1, std::min(cpus, 2))) << job << " on CPU " << n;
+  }
+  const nlohmann::json first = read_json(dir + "/out/jobs/none_current0_s1/job.json")["bridge_command"];
+  EXPECT_EQ(*(std::find(first.begin(), first.end(), "--cpu") + 1), "0");  // the first job, the first slot
 }
 
 // Real-time jobs two at once, each with its own lauv-onboard-serial: both dive and hold depth
