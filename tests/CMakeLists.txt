@@ -91,7 +91,9 @@ target_link_libraries(web_tests PRIVATE lauv_bridge_web)
 
 # Campaigns: the verdicts on a job's logs, the report.
 lauv_test(campaign_tests
-  campaign/verdict_test.cpp
+  campaign/criteria_parse_test.cpp
+  campaign/verdict_signal_test.cpp
+  campaign/verdict_job_test.cpp
   campaign/campaign_report_test.cpp
 )
 target_link_libraries(campaign_tests PRIVATE lauv_bridge_campaign)
@@ -115,12 +117,12 @@ endif()
 add_test(NAME web_live_view_browser
   COMMAND ${LAUV_SYSTEM_PYTHON3} -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/web/test_live_view_browser.py)
 set_tests_properties(web_live_view_browser PROPERTIES TIMEOUT 400 RESOURCE_LOCK realtime_uml
-  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;LAUV_HIL=$<TARGET_FILE:lauv-hil>;LAUV_ONBOARD_SERIAL=$<TARGET_FILE:lauv-onboard-serial>;PYTHONDONTWRITEBYTECODE=1")
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python:${CMAKE_CURRENT_SOURCE_DIR}/support;LAUV_HIL=$<TARGET_FILE:lauv-hil>;LAUV_ONBOARD_SERIAL=$<TARGET_FILE:lauv-onboard-serial>;PYTHONDONTWRITEBYTECODE=1")
 # A campaign's report.html in headless Chromium: it loads, every plot draws, the numbers are report.json's.
 add_test(NAME campaign_report_browser
   COMMAND ${LAUV_SYSTEM_PYTHON3} -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/campaign/test_campaign_report_browser.py)
 set_tests_properties(campaign_report_browser PROPERTIES TIMEOUT 300
-  ENVIRONMENT "LAUV_CAMPAIGN_REPORT=$<TARGET_FILE:lauv-hil> campaign report;PYTHONDONTWRITEBYTECODE=1")
+  ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/support;LAUV_CAMPAIGN_REPORT=$<TARGET_FILE:lauv-hil> campaign report;PYTHONDONTWRITEBYTECODE=1")
 add_test(NAME python_ctl_client COMMAND ${LAUV_SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set_tests_properties(python_ctl_client PROPERTIES TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;LAUV_HIL=$<TARGET_FILE:lauv-hil>;PYTHONDONTWRITEBYTECODE=1")

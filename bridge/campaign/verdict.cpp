@@ -463,15 +463,7 @@ Judged judged(CriterionResult r) { return Judged{std::move(r), ""}; }
 
 // " (did you mean 'x'?); there: a, b, c": the keys near a missing one.
 std::string nearby_keys(const std::string& word, const std::vector<std::string>& keys) {
-  std::string best;
-  size_t best_distance = 4;
-  for (const auto& k : keys) {
-    const size_t d = edit_distance(word, k);
-    if (d < best_distance) {
-      best_distance = d;
-      best = k;
-    }
-  }
+  const std::string best = nearest_word(word, keys);
   std::string list;
   for (const auto& k : keys) list += (list.empty() ? "" : ", ") + k;
   return (best.empty() ? "" : fmt::format(" (did you mean '{}'?)", best)) + (list.empty() ? " (it is empty)" : "; there: " + list);

@@ -110,7 +110,7 @@ std::string scalar_text(const YAML::Node& n, const std::string& file, const std:
 }
 }  // namespace
 
-std::string allowed_words_hint(const std::string& word, const std::vector<std::string>& allowed) {
+std::string nearest_word(const std::string& word, const std::vector<std::string>& allowed) {
   std::string best;
   size_t best_d = 4;
   for (const auto& a : allowed) {
@@ -120,6 +120,11 @@ std::string allowed_words_hint(const std::string& word, const std::vector<std::s
       best = a;
     }
   }
+  return best;
+}
+
+std::string allowed_words_hint(const std::string& word, const std::vector<std::string>& allowed) {
+  const std::string best = nearest_word(word, allowed);
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
   return (best.empty() ? "" : fmt::format(" (did you mean '{}'?)", best)) + (list.empty() ? " (takes none)" : " (allowed: " + list + ")");

@@ -120,6 +120,8 @@ YAML::Node load_yaml_file(const std::string& file);
 std::string key_text(const YAML::Node& key, const std::string& file, const std::string& path);
 
 int line_of(const YAML::Node& node);  // 1-based, 0 when unknown
+// The word of `allowed` nearest to `word` (edit distance below 4), for "did you mean"; "" when none.
+std::string nearest_word(const std::string& word, const std::vector<std::string>& allowed);
 // Levenshtein distance, for "did you mean" hints.
 size_t edit_distance(const std::string& a, const std::string& b);
 // " (did you mean 'x'?) (allowed: a, b)" or " (takes none)": the scenario rules' hint.

@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_facts.h"
 #include "run_command.h"
 #include "test_files.h"
 #include "test_paths.h"
@@ -212,8 +213,7 @@ verdicts:
   }
   // Once the first job's bridge is up (its control socket), Ctrl-C.
   const std::string socket = out + "/jobs/none_s1/control.sock";
-  for (int i = 0; i < 3000 && !fs::exists(socket); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_TRUE(fs::exists(socket));
+  ASSERT_TRUE(wait_until([&] { return fs::exists(socket); }, 30.0, 0.01));
   ::kill(pid, SIGINT);
   int status = 0;
   ::waitpid(pid, &status, 0);

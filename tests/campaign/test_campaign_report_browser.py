@@ -23,19 +23,14 @@ import subprocess
 
 import pytest
 
-CHROMIUM = shutil.which("chromium")
-CHROMEDRIVER = shutil.which("chromedriver")
-
 try:
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
     from selenium.webdriver.common.by import By
-except ImportError:  # pragma: no cover - the skip below says what is missing
-    webdriver = None
+except ImportError:  # pragma: no cover - skipped below
+    pass
 
-pytestmark = pytest.mark.skipif(
-    webdriver is None or CHROMIUM is None or CHROMEDRIVER is None,
-    reason="needs Debian's chromium, chromium-driver and python3-selenium (tools/install-deps installs them)")
+from headless_chromium import browser, skip_without_chromium
+
+pytestmark = skip_without_chromium
 
 AXES = ["mission", "seed", "scenario"]  # mission has one value: the grid is seed x scenario
 CRITERIA = ["depth_hold", "max_roll", "exit_ok", "fault_reported", "bridge_timing"]
@@ -120,16 +115,6 @@ def run_report(folder):
     # 1: a job failed, was invalid or did not run (this campaign has such jobs), the report written.
     assert done.returncode in (0, 1), "{} exited {}: {}{}".format(command, done.returncode, done.stdout, done.stderr)
     assert (folder / "report.json").exists(), done.stderr
-
-
-def browser(tmp_path):
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    for argument in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,1000",
-                     "--user-data-dir={}".format(tmp_path / "chromium-profile")):
-        options.add_argument(argument)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
 
 
 class _Tags(html.parser.HTMLParser):

@@ -13,7 +13,6 @@ import base64
 import csv
 import json
 import os
-import shutil
 import socket
 import subprocess
 import time
@@ -26,20 +25,15 @@ from lauv_hil_ctl import start_run, wait_until
 
 LAUV_HIL = os.environ.get("LAUV_HIL", "lauv-hil")
 ONBOARD = os.environ.get("LAUV_ONBOARD_SERIAL", "lauv-onboard-serial")
-CHROMIUM = shutil.which("chromium")
-CHROMEDRIVER = shutil.which("chromedriver")
-
 try:
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select
-except ImportError:  # pragma: no cover - the skip below says what is missing
-    webdriver = None
+except ImportError:  # pragma: no cover - skipped below
+    pass
 
-pytestmark = pytest.mark.skipif(
-    webdriver is None or CHROMIUM is None or CHROMEDRIVER is None,
-    reason="needs Debian's chromium, chromium-driver and python3-selenium (tools/install-deps installs them)")
+from headless_chromium import browser, skip_without_chromium
+
+pytestmark = skip_without_chromium
 
 
 def http_status(url, headers=None):
@@ -114,16 +108,6 @@ def flying(tmp_path):
             onboard.terminate()
             onboard.wait(timeout=30)
             onboard_log.close()
-
-
-def browser(tmp_path):
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    for argument in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,1000",
-                     "--user-data-dir={}".format(tmp_path / "chromium-profile")):
-        options.add_argument(argument)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
 
 
 def test_the_page_shows_the_run_and_drives_it(flying):

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "control/control_test_support.h"
+#include "bridge_facts.h"
 #include "control/fake_control_handler.h"
 #include "web/web_server.h"
 #include "web/web_socket_session.h"
@@ -88,14 +89,6 @@ class WebServerTest : public ::testing::Test {
   }
   std::size_t pages() {
     return io_.call([this] { return server_->pages(); });
-  }
-  template <typename Predicate>
-  bool wait_for(Predicate done) {
-    for (int i = 0; i < 1000; ++i) {
-      if (done()) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return done();
   }
   std::string with_token(const std::string& path) const { return path + "?token=" + token_; }
   std::string host() const { return fmt::format("127.0.0.1:{}", port_); }
@@ -279,7 +272,7 @@ TEST_F(WebServerTest, ServesAtMostMaxClientsPages) {
   EXPECT_EQ(counters().refused_too_many, 2u);  // the handshake and the plain request that read its status
   held.front()->ws.close(websocket::close_code::normal);
   held.erase(held.begin());
-  ASSERT_TRUE(wait_for([&] { return pages() == 2; }));
+  ASSERT_TRUE(test::wait_until([&] { return pages() == 2; }));
   EXPECT_TRUE(open_page(""));  // a slot is free again
 }
 
@@ -293,7 +286,7 @@ TEST_F(WebServerTest, TwentyPagesComingAndGoingLeaveNothingBehind) {
       page->ws.close(websocket::close_code::going_away);
     }  // the others just drop the connection
   }
-  EXPECT_TRUE(wait_for([&] { return pages() == 0; }));
+  EXPECT_TRUE(test::wait_until([&] { return pages() == 0; }));
   EXPECT_EQ(counters().pages_connected, 20u);
   // And the server still serves.
   auto page = open_page("");
@@ -305,7 +298,7 @@ TEST_F(WebServerTest, APageThatNeverReadsLosesUpdatesNotMemory) {
   ASSERT_EQ(start(options()), std::nullopt);
   auto stalled = open_page("", nullptr, 4096);
   ASSERT_TRUE(stalled);
-  ASSERT_TRUE(wait_for([&] { return pages() == 1; }));
+  ASSERT_TRUE(test::wait_until([&] { return pages() == 1; }));
   const std::string update = R"({"type":"update",)" + std::string(R"("pad":")") + std::string(64 * 1024, 'x') + "\"}";
   const long rss_before = rss_kib();
   constexpr int kUpdates = 2000;  // 128 MiB in all
